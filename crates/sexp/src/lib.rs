@@ -1,0 +1,1 @@
+//! SimSpark S-expressions.
