@@ -1,0 +1,200 @@
+//! SimSpark's two number formats, written straight into a byte buffer.
+//!
+//! - Agent percepts print floats as C's `printf("%.2f")` does: fixed notation, two decimals,
+//!   `-0.00` for small negative values and for negative zero.
+//! - Monitor messages print floats as a C++ stream does by default (`%g` with 6 significant
+//!   digits): `1`, `0.0402764`, `-8.74228e-08`, `-0`.
+//!
+//! Both round the exact binary value half-to-even, as glibc does.
+
+use std::io::Write;
+
+/// Appends `value` in fixed notation with two decimals, like C's `printf("%.2f", (double)value)`.
+pub fn write_fixed2(out: &mut Vec<u8>, value: f32) {
+    if !value.is_finite() {
+        write_non_finite(out, value as f64);
+        return;
+    }
+    // An f32 has 24 significant bits and 100 needs 7, so this product is exact in f64:
+    // rounding it is rounding the exact decimal value, as glibc does.
+    let scaled = (value as f64 * 100.0).abs().round_ties_even();
+    if scaled >= 1e18 {
+        // Beyond u64 range: the general (slow, exact) path.
+        let _ = write!(out, "{:.2}", value as f64);
+        return;
+    }
+    if value.is_sign_negative() {
+        out.push(b'-');
+    }
+    let cents = scaled as u64;
+    write_u64(out, cents / 100);
+    let frac = (cents % 100) as u8;
+    out.extend_from_slice(&[b'.', b'0' + frac / 10, b'0' + frac % 10]);
+}
+
+/// Appends `value` like a default C++ stream (`%g`, 6 significant digits, trailing zeros removed).
+///
+/// Pass an `f32` as `value as f64`: the original's matrices are floats promoted on output.
+pub fn write_g6(out: &mut Vec<u8>, value: f64) {
+    if !value.is_finite() {
+        write_non_finite(out, value);
+        return;
+    }
+    if value == 0.0 {
+        out.extend_from_slice(if value.is_sign_negative() { b"-0" } else { b"0" });
+        return;
+    }
+    if value.fract() == 0.0 && value.abs() < 1e6 {
+        // Small integers are the most common monitor number (`1`, `0`, `-1`): no float formatting.
+        if value < 0.0 {
+            out.push(b'-');
+        }
+        write_u64(out, value.abs() as u64);
+        return;
+    }
+    // The exponent of the value rounded to 6 significant digits decides the notation (C99 7.21.6.1).
+    let mut sci = [0u8; 40];
+    let sci_len = {
+        let mut cursor = &mut sci[..];
+        let _ = write!(cursor, "{value:.5e}");
+        40 - cursor.len()
+    };
+    let sci = &sci[..sci_len];
+    let e_pos = sci.iter().position(|&b| b == b'e').unwrap_or(sci_len);
+    let exponent: i32 = std::str::from_utf8(&sci[e_pos + 1..])
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    if (-4..6).contains(&exponent) {
+        let decimals = (5 - exponent) as usize;
+        let start = out.len();
+        let _ = write!(out, "{value:.decimals$}");
+        strip_trailing_zeros(out, start);
+    } else {
+        let start = out.len();
+        out.extend_from_slice(&sci[..e_pos]);
+        strip_trailing_zeros(out, start);
+        out.push(b'e');
+        out.push(if exponent < 0 { b'-' } else { b'+' });
+        let magnitude = exponent.unsigned_abs();
+        if magnitude < 10 {
+            out.push(b'0');
+        }
+        write_u64(out, magnitude as u64);
+    }
+}
+
+/// Appends a decimal integer.
+pub fn write_i64(out: &mut Vec<u8>, value: i64) {
+    if value < 0 {
+        out.push(b'-');
+    }
+    write_u64(out, value.unsigned_abs());
+}
+
+fn write_u64(out: &mut Vec<u8>, mut value: u64) {
+    let mut digits = [0u8; 20];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (value % 10) as u8;
+        value /= 10;
+        if value == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[i..]);
+}
+
+/// C prints `nan`, `-nan`, `inf`, `-inf`.
+fn write_non_finite(out: &mut Vec<u8>, value: f64) {
+    if value.is_sign_negative() {
+        out.push(b'-');
+    }
+    out.extend_from_slice(if value.is_nan() { b"nan" } else { b"inf" });
+}
+
+/// Removes trailing zeros after a decimal point, and the point itself if nothing follows it.
+fn strip_trailing_zeros(out: &mut Vec<u8>, start: usize) {
+    if !out[start..].contains(&b'.') {
+        return;
+    }
+    while out.last() == Some(&b'0') {
+        out.pop();
+    }
+    if out.last() == Some(&b'.') {
+        out.pop();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fixed2(v: f32) -> String {
+        let mut out = Vec::new();
+        write_fixed2(&mut out, v);
+        String::from_utf8(out).unwrap()
+    }
+
+    fn g6(v: f64) -> String {
+        let mut out = Vec::new();
+        write_g6(&mut out, v);
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn fixed2_matches_printf() {
+        assert_eq!(fixed2(0.0), "0.00");
+        assert_eq!(fixed2(-0.0), "-0.00");
+        assert_eq!(fixed2(-0.001), "-0.00");
+        assert_eq!(fixed2(69.62), "69.62");
+        assert_eq!(fixed2(-57.58), "-57.58");
+        assert_eq!(fixed2(9.81), "9.81");
+        assert_eq!(fixed2(0.125), "0.12"); // exact tie: half to even
+        assert_eq!(fixed2(0.375), "0.38");
+        assert_eq!(fixed2(0.005), "0.00"); // 0.005f32 is 0.00499999988...
+        assert_eq!(fixed2(0.015), "0.01"); // 0.015f32 is 0.01499999966...
+        assert_eq!(fixed2(0.025), "0.03"); // 0.025f32 is 0.02500000037...
+        assert_eq!(fixed2(1e20), "100000002004087734272.00");
+        assert_eq!(fixed2(f32::NAN), "nan");
+        assert_eq!(fixed2(f32::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn fixed2_agrees_with_the_exact_formatter_everywhere() {
+        // Rust's `{:.2}` on f64 rounds the exact value half to even, like glibc.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..20_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let v = f32::from_bits(state as u32);
+            if !v.is_finite() || v.abs() > 1e15 {
+                continue;
+            }
+            assert_eq!(fixed2(v), format!("{:.2}", v as f64), "value {v:e}");
+        }
+    }
+
+    #[test]
+    fn g6_matches_cpp_streams() {
+        assert_eq!(g6(1.0), "1");
+        assert_eq!(g6(-0.0), "-0");
+        assert_eq!(g6(0.0), "0");
+        assert_eq!(g6(0.0402764), "0.0402764");
+        assert_eq!(g6(-8.742278e-8_f32 as f64), "-8.74228e-08");
+        assert_eq!(g6(4.371139e-8_f32 as f64), "4.37114e-08");
+        assert_eq!(g6(1.91069e-15), "1.91069e-15");
+        assert_eq!(g6(15.3_f32 as f64), "15.3");
+        assert_eq!(g6(-15.3_f32 as f64), "-15.3");
+        assert_eq!(g6(123456.0), "123456");
+        assert_eq!(g6(1234567.0), "1.23457e+06");
+        assert_eq!(g6(999999.5), "1e+06");
+        assert_eq!(g6(0.0001), "0.0001");
+        assert_eq!(g6(0.00001), "1e-05");
+        assert_eq!(g6(2.5e100), "2.5e+100");
+        assert_eq!(g6(0.1 + 0.2), "0.3");
+        assert_eq!(g6(f64::NAN), "nan");
+    }
+}
