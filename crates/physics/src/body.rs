@@ -1,0 +1,93 @@
+//! Rigid bodies: description and state.
+
+use crate::{CollisionGroup, Iso3, MassProps, Mat3, Quat, Vec3};
+
+/// Description of a rigid body. The body frame is at the centre of mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyDesc {
+    /// Initial pose of the centre-of-mass frame in the world.
+    pub pose: Iso3,
+    /// Total mass (kg); must be positive.
+    pub mass: f64,
+    /// Inertia about the centre of mass in the body frame (kg m^2).
+    pub inertia: Mat3,
+    /// Linear drag coefficient c: a force -c v is applied each step (rcssserver3d's DragController).
+    pub linear_drag: f64,
+    /// Angular drag coefficient: a torque -c w is applied each step.
+    pub angular_drag: f64,
+    /// Collision group of the body (informational; geoms carry their own group for filtering).
+    pub group: CollisionGroup,
+}
+
+impl BodyDesc {
+    /// A body at `pose` with the given mass properties, no drag and no group.
+    pub fn new(pose: Iso3, mass: MassProps) -> BodyDesc {
+        BodyDesc {
+            pose,
+            mass: mass.mass,
+            inertia: mass.inertia,
+            linear_drag: 0.0,
+            angular_drag: 0.0,
+            group: CollisionGroup::NONE,
+        }
+    }
+}
+
+/// The moving state and constant properties of one body.
+#[derive(Debug, Clone)]
+pub(crate) struct Body {
+    pub pos: Vec3,
+    pub rot: Quat,
+    pub lin_vel: Vec3,
+    pub ang_vel: Vec3,
+    pub mass: f64,
+    pub inertia: Mat3,
+    pub inv_inertia: Mat3,
+    pub linear_drag: f64,
+    pub angular_drag: f64,
+    pub force: Vec3,
+    pub torque: Vec3,
+    pub enabled: bool,
+    pub idle_steps: u32,
+    pub idle_time: f64,
+}
+
+impl Body {
+    pub fn from_desc(desc: &BodyDesc) -> Body {
+        // A singular inertia (e.g. a point mass) would poison the solve; fall back to a tiny isotropic one.
+        let inv_inertia = desc
+            .inertia
+            .try_inverse()
+            .unwrap_or_else(|| Mat3::from_diagonal_element(0.0));
+        Body {
+            pos: desc.pose.translation.vector,
+            rot: desc.pose.rotation,
+            lin_vel: Vec3::zeros(),
+            ang_vel: Vec3::zeros(),
+            mass: desc.mass,
+            inertia: desc.inertia,
+            inv_inertia,
+            linear_drag: desc.linear_drag,
+            angular_drag: desc.angular_drag,
+            force: Vec3::zeros(),
+            torque: Vec3::zeros(),
+            enabled: true,
+            idle_steps: 0,
+            idle_time: 0.0,
+        }
+    }
+
+    pub fn pose(&self) -> Iso3 {
+        Iso3::from_parts(self.pos.into(), self.rot)
+    }
+
+    /// True if every number of the state is finite.
+    pub fn is_finite(&self) -> bool {
+        self.pos.iter().all(|x| x.is_finite())
+            && self.rot.coords.iter().all(|x| x.is_finite())
+            && self.lin_vel.iter().all(|x| x.is_finite())
+            && self.ang_vel.iter().all(|x| x.is_finite())
+            && self.force.iter().all(|x| x.is_finite())
+            && self.torque.iter().all(|x| x.is_finite())
+    }
+}

@@ -1,0 +1,198 @@
+//! Collision detection: broad phase, filtering and the narrow-phase dispatch to the primitive tests.
+
+mod boxes;
+mod primitives;
+
+use crate::{GeomId, Iso3, Point3, Shape, Vec3};
+
+/// A contact point of the last step (ODE's `dContactGeom` plus the force the solver found).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// The first geom of the pair (lower index).
+    pub geom_a: GeomId,
+    /// The second geom of the pair.
+    pub geom_b: GeomId,
+    /// Contact position in world coordinates.
+    pub point: Point3,
+    /// Unit normal pointing from geom b into geom a (the direction a is pushed).
+    pub normal: Vec3,
+    /// Penetration depth (m), non-negative.
+    pub depth: f64,
+    /// Constraint force applied on geom a's body by this contact (world frame); geom b receives the
+    /// negative.
+    pub force_on_a: Vec3,
+}
+
+/// Force and position of one contact as one geom feels it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactFeedback {
+    /// Contact position in world coordinates.
+    pub point: Point3,
+    /// Force applied on the geom asked about (world frame).
+    pub force: Vec3,
+}
+
+/// A contact from a primitive test: normal pointing into the first shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RawContact {
+    pub point: Vec3,
+    pub normal: Vec3,
+    pub depth: f64,
+}
+
+/// Axis-aligned bounding box of a shape at a pose; `None` for unbounded shapes (planes).
+pub(crate) fn aabb(shape: &Shape, pose: &Iso3) -> Option<(Vec3, Vec3)> {
+    let c = pose.translation.vector;
+    let half = match *shape {
+        Shape::Plane { .. } => return None,
+        Shape::Sphere { radius } => Vec3::from_element(radius),
+        Shape::Box { half_extents } => {
+            let r = pose.rotation.to_rotation_matrix();
+            let m = r.matrix().abs();
+            m * half_extents
+        }
+        Shape::Capsule {
+            radius,
+            half_length,
+        } => {
+            let axis = pose.rotation * Vec3::z();
+            axis.abs() * half_length + Vec3::from_element(radius)
+        }
+    };
+    Some((c - half, c + half))
+}
+
+fn flipped(mut v: Vec<RawContact>) -> Vec<RawContact> {
+    for c in v.iter_mut() {
+        c.normal = -c.normal;
+    }
+    v
+}
+
+/// Contacts between two shapes at their world poses, normals pointing into the first. At most `max`.
+pub(crate) fn collide(
+    sa: &Shape,
+    pa: &Iso3,
+    sb: &Shape,
+    pb: &Iso3,
+    max: usize,
+    out: &mut Vec<RawContact>,
+) {
+    use primitives::*;
+    let start = out.len();
+    let found: Vec<RawContact> = match (sa, sb) {
+        (Shape::Plane { .. }, Shape::Plane { .. }) => Vec::new(),
+        (_, Shape::Plane { normal, d }) => shape_plane(sa, pa, normal, *d, pb),
+        (Shape::Plane { normal, d }, _) => flipped(shape_plane(sb, pb, normal, *d, pa)),
+        (Shape::Sphere { radius: ra }, Shape::Sphere { radius: rb }) => {
+            sphere_sphere(&pa.translation.vector, *ra, &pb.translation.vector, *rb)
+                .into_iter()
+                .collect()
+        }
+        (Shape::Sphere { radius }, Shape::Box { half_extents }) => {
+            sphere_box(&pa.translation.vector, *radius, pb, half_extents)
+                .into_iter()
+                .collect()
+        }
+        (Shape::Box { half_extents }, Shape::Sphere { radius }) => flipped(
+            sphere_box(&pb.translation.vector, *radius, pa, half_extents)
+                .into_iter()
+                .collect(),
+        ),
+        (
+            Shape::Capsule {
+                radius,
+                half_length,
+            },
+            Shape::Sphere { radius: rs },
+        ) => capsule_sphere(pa, *radius, *half_length, &pb.translation.vector, *rs)
+            .into_iter()
+            .collect(),
+        (
+            Shape::Sphere { radius: rs },
+            Shape::Capsule {
+                radius,
+                half_length,
+            },
+        ) => flipped(
+            capsule_sphere(pb, *radius, *half_length, &pa.translation.vector, *rs)
+                .into_iter()
+                .collect(),
+        ),
+        (
+            Shape::Capsule {
+                radius,
+                half_length,
+            },
+            Shape::Box { half_extents },
+        ) => capsule_box(pa, *radius, *half_length, pb, half_extents),
+        (
+            Shape::Box { half_extents },
+            Shape::Capsule {
+                radius,
+                half_length,
+            },
+        ) => flipped(capsule_box(pb, *radius, *half_length, pa, half_extents)),
+        (
+            Shape::Capsule {
+                radius: r1,
+                half_length: h1,
+            },
+            Shape::Capsule {
+                radius: r2,
+                half_length: h2,
+            },
+        ) => capsule_capsule(pa, *r1, *h1, pb, *r2, *h2)
+            .into_iter()
+            .collect(),
+        (Shape::Box { half_extents: ea }, Shape::Box { half_extents: eb }) => {
+            boxes::box_box(pa, ea, pb, eb)
+        }
+    };
+    out.extend(found.into_iter().take(max));
+    // Never hand a non-finite contact to the solver.
+    let mut i = start;
+    while i < out.len() {
+        let c = &out[i];
+        let ok = c.point.iter().all(|x| x.is_finite())
+            && c.normal.iter().all(|x| x.is_finite())
+            && c.depth.is_finite();
+        if ok {
+            i += 1;
+        } else {
+            out.remove(i);
+        }
+    }
+}
+
+/// Pick at most `max` of `points` (deepest first, then greedily the farthest from those picked), the
+/// way ODE keeps a spread-out manifold.
+pub(crate) fn reduce(mut points: Vec<RawContact>, max: usize) -> Vec<RawContact> {
+    if points.len() <= max {
+        return points;
+    }
+    let mut picked = Vec::with_capacity(max);
+    let mut deepest = 0;
+    for (i, p) in points.iter().enumerate() {
+        if p.depth > points[deepest].depth {
+            deepest = i;
+        }
+    }
+    picked.push(points.swap_remove(deepest));
+    while picked.len() < max && !points.is_empty() {
+        let mut best = 0;
+        let mut best_d = -1.0;
+        for (i, p) in points.iter().enumerate() {
+            let d = picked
+                .iter()
+                .map(|q: &RawContact| (q.point - p.point).norm_squared())
+                .fold(f64::INFINITY, f64::min);
+            if d > best_d {
+                best_d = d;
+                best = i;
+            }
+        }
+        picked.push(points.swap_remove(best));
+    }
+    picked
+}

@@ -1,0 +1,340 @@
+//! Primal active-set solution of the boxed LCP of one island.
+//!
+//! Starting from a feasible force vector (clamped rows at their bounds, the rest at zero) and a guess of
+//! the clamped set (last step's, when the row still exists), each iteration solves the equality problem
+//! of the free rows exactly; if the solution leaves the box, it steps to the first bound it meets and
+//! clamps that row; otherwise it releases the clamped row whose multiplier has the wrong sign. For a
+//! strictly convex QP this ends at the unique LCP solution, the one ODE's Dantzig pivoting finds.
+
+use super::ConstraintNode;
+use super::ldl::{Factor, M6, Structure, V6};
+use crate::Mat3;
+
+/// What the solver needs of a body: mass, world inertia, velocity and external force (linear, angular).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct IslandBody {
+    pub mass: f64,
+    pub inertia: Mat3,
+    pub inv_inertia: Mat3,
+    pub vel: V6,
+    pub force: V6,
+}
+
+impl IslandBody {
+    /// M^-1 f for a 6-vector f.
+    pub fn inv_mass_times(&self, f: &V6) -> V6 {
+        let lin = f.fixed_rows::<3>(0) / self.mass;
+        let ang = self.inv_inertia * f.fixed_rows::<3>(3);
+        V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    }
+}
+
+/// Whether a row is solved for or held at a bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) enum RowState {
+    /// Solved for (constraint holds with equality).
+    #[default]
+    Free,
+    /// Held at its lower bound.
+    Lo,
+    /// Held at its upper bound.
+    Hi,
+}
+
+/// Reusable buffers of the island solver.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Workspace {
+    structure: Structure,
+    factor: Factor,
+    ja: Vec<M6>,
+    jb: Vec<M6>,
+    b: Vec<V6>,
+    cfm_h: Vec<V6>,
+    rhs: Vec<V6>,
+    edges: Vec<(usize, usize)>,
+}
+
+/// The outcome of one island solve.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Outcome {
+    pub factorizations: usize,
+    pub capped: bool,
+}
+
+fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
+    match state {
+        RowState::Free => 0.0,
+        RowState::Lo => node.rows[r].lo,
+        RowState::Hi => node.rows[r].hi,
+    }
+}
+
+/// Solve the island's LCP. `states` and `lambda` are per node and row; on entry `states` holds the guess
+/// (rows whose guessed bound is infinite are treated as free), on exit the final clamped set and forces.
+/// Returns `None` if the system is singular beyond repair (only with zero CFM and redundant rows).
+pub(crate) fn solve_island(
+    bodies: &[IslandBody],
+    nodes: &[ConstraintNode],
+    h: f64,
+    states: &mut [[RowState; 6]],
+    lambda: &mut [[f64; 6]],
+    ws: &mut Workspace,
+) -> Option<Outcome> {
+    let nb = bodies.len();
+    let nc = nodes.len();
+    let n = nb + nc;
+    let inv_h = 1.0 / h;
+    // Jacobian blocks (rows x body dims), rhs b, CFM/h.
+    ws.ja.clear();
+    ws.jb.clear();
+    ws.b.clear();
+    ws.cfm_h.clear();
+    ws.edges.clear();
+    let mut bmax: f64 = 0.0;
+    for (ci, node) in nodes.iter().enumerate() {
+        let mut ja = M6::zeros();
+        let mut jb = M6::zeros();
+        let mut b = V6::zeros();
+        let mut cfm = V6::from_element(1.0);
+        let body_a = &bodies[node.a];
+        let acc_a = body_a.vel * inv_h + body_a.inv_mass_times(&body_a.force);
+        let acc_b = node.b.map(|bi| {
+            let body = &bodies[bi];
+            body.vel * inv_h + body.inv_mass_times(&body.force)
+        });
+        for r in 0..node.len {
+            let row = &node.rows[r];
+            let mut bval = row.c * inv_h;
+            for j in 0..6 {
+                ja[(r, j)] = row.ja[j];
+                bval -= row.ja[j] * acc_a[j];
+            }
+            if let Some(acc_b) = &acc_b {
+                for j in 0..6 {
+                    jb[(r, j)] = row.jb[j];
+                    bval -= row.jb[j] * acc_b[j];
+                }
+            }
+            b[r] = bval;
+            cfm[r] = row.cfm * inv_h;
+            bmax = bmax.max(bval.abs());
+            // A guessed bound that is infinite (or a row now unbounded there) starts free.
+            if !bound_of(node, r, states[ci][r]).is_finite() {
+                states[ci][r] = RowState::Free;
+            }
+        }
+        for r in node.len..6 {
+            states[ci][r] = RowState::Free;
+        }
+        ws.ja.push(ja);
+        ws.jb.push(jb);
+        ws.b.push(b);
+        ws.cfm_h.push(cfm);
+        ws.edges.push((nb + ci, node.a));
+        if let Some(bi) = node.b {
+            ws.edges.push((nb + ci, bi));
+        }
+    }
+    ws.structure.build(n, &ws.edges);
+    // Feasible start: clamped rows at their bound, free rows at zero.
+    for (ci, node) in nodes.iter().enumerate() {
+        for r in 0..6 {
+            lambda[ci][r] = if r < node.len {
+                bound_of(node, r, states[ci][r])
+            } else {
+                0.0
+            };
+        }
+    }
+    let tol_w = 1e-10 * (1.0 + bmax);
+    let max_iter = 4 * 6 * nc + 20;
+    let mut factorizations = 0;
+    let mut trial: Vec<[f64; 6]> = vec![[0.0; 6]; nc];
+    loop {
+        if factorizations >= max_iter {
+            return Some(Outcome {
+                factorizations,
+                capped: true,
+            });
+        }
+        factorizations += 1;
+        if !assemble_and_solve(bodies, nodes, states, ws, nb) {
+            return None;
+        }
+        // Newton point of the free rows.
+        let mut alpha = 1.0;
+        let mut blocking: Option<(usize, usize, RowState)> = None;
+        for (ci, node) in nodes.iter().enumerate() {
+            for r in 0..node.len {
+                if states[ci][r] != RowState::Free {
+                    trial[ci][r] = lambda[ci][r];
+                    continue;
+                }
+                // The solve's constraint unknowns carry the sign of H = [[M, -J^T], [-J, -C]].
+                let target = ws.rhs[nb + ci][r];
+                trial[ci][r] = target;
+                let (lo, hi) = (node.rows[r].lo, node.rows[r].hi);
+                let cur = lambda[ci][r];
+                let slack = 1e-12 * (1.0 + cur.abs());
+                if target < lo - slack {
+                    let a = (lo - cur) / (target - cur);
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some((ci, r, RowState::Lo));
+                    }
+                } else if target > hi + slack {
+                    let a = (hi - cur) / (target - cur);
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some((ci, r, RowState::Hi));
+                    }
+                }
+            }
+        }
+        if let Some((bc, br, bstate)) = blocking {
+            let alpha = alpha.clamp(0.0, 1.0);
+            for (ci, node) in nodes.iter().enumerate() {
+                for r in 0..node.len {
+                    if states[ci][r] == RowState::Free {
+                        let v = lambda[ci][r] + alpha * (trial[ci][r] - lambda[ci][r]);
+                        lambda[ci][r] = v.clamp(node.rows[r].lo, node.rows[r].hi);
+                    }
+                }
+            }
+            states[bc][br] = bstate;
+            lambda[bc][br] = bound_of(&nodes[bc], br, bstate);
+            continue;
+        }
+        // The Newton point is feasible: take it, then check the clamped rows' multipliers.
+        for (ci, node) in nodes.iter().enumerate() {
+            for r in 0..node.len {
+                if states[ci][r] == RowState::Free {
+                    lambda[ci][r] = trial[ci][r].clamp(node.rows[r].lo, node.rows[r].hi);
+                }
+            }
+        }
+        let mut worst = tol_w;
+        let mut release: Option<(usize, usize)> = None;
+        for (ci, node) in nodes.iter().enumerate() {
+            for r in 0..node.len {
+                let state = states[ci][r];
+                if state == RowState::Free {
+                    continue;
+                }
+                let xa = ws.rhs[node.a];
+                let mut jx = 0.0;
+                for j in 0..6 {
+                    jx += ws.ja[ci][(r, j)] * xa[j];
+                }
+                if let Some(bi) = node.b {
+                    let xb = ws.rhs[bi];
+                    for j in 0..6 {
+                        jx += ws.jb[ci][(r, j)] * xb[j];
+                    }
+                }
+                let w = jx + ws.cfm_h[ci][r] * lambda[ci][r] - ws.b[ci][r];
+                let violation = match state {
+                    RowState::Lo => -w,
+                    RowState::Hi => w,
+                    RowState::Free => 0.0,
+                };
+                if violation > worst {
+                    worst = violation;
+                    release = Some((ci, r));
+                }
+            }
+        }
+        match release {
+            Some((ci, r)) => states[ci][r] = RowState::Free,
+            None => {
+                return Some(Outcome {
+                    factorizations,
+                    capped: false,
+                });
+            }
+        }
+    }
+}
+
+/// Build the augmented system for the current clamped set, factorise and solve it. On return `ws.rhs`
+/// holds, per body, `x = M^-1 J^T lambda` (all rows) and, per constraint node, the free rows' forces.
+fn assemble_and_solve(
+    bodies: &[IslandBody],
+    nodes: &[ConstraintNode],
+    states: &[[RowState; 6]],
+    ws: &mut Workspace,
+    nb: usize,
+) -> bool {
+    let n = nb + nodes.len();
+    let slots = ws.structure.slot_node.len();
+    ws.factor.reset(n, slots);
+    ws.rhs.clear();
+    ws.rhs.resize(n, V6::zeros());
+    for (k, body) in bodies.iter().enumerate() {
+        let mut d = M6::zeros();
+        d[(0, 0)] = body.mass;
+        d[(1, 1)] = body.mass;
+        d[(2, 2)] = body.mass;
+        d.fixed_view_mut::<3, 3>(3, 3).copy_from(&body.inertia);
+        ws.factor.diag[k] = d;
+        ws.factor.sign[k] = 1.0;
+    }
+    for (ci, node) in nodes.iter().enumerate() {
+        let k = nb + ci;
+        let mut d = M6::zeros();
+        let mut ja = ws.ja[ci];
+        let mut jb = ws.jb[ci];
+        let mut r_c = V6::zeros();
+        let mut f_a = V6::zeros();
+        let mut f_b = V6::zeros();
+        for r in 0..6 {
+            let state = if r < node.len {
+                states[ci][r]
+            } else {
+                RowState::Free
+            };
+            if r < node.len && state == RowState::Free {
+                d[(r, r)] = -ws.cfm_h[ci][r];
+                r_c[r] = -ws.b[ci][r];
+            } else {
+                d[(r, r)] = -1.0;
+                if r < node.len {
+                    // Clamped: its known force goes to the bodies' right-hand side.
+                    let lam = bound_of(node, r, state);
+                    for j in 0..6 {
+                        f_a[j] += ja[(r, j)] * lam;
+                        f_b[j] += jb[(r, j)] * lam;
+                    }
+                }
+                for j in 0..6 {
+                    ja[(r, j)] = 0.0;
+                    jb[(r, j)] = 0.0;
+                }
+            }
+        }
+        ws.factor.diag[k] = d;
+        ws.factor.sign[k] = -1.0;
+        ws.rhs[k] = r_c;
+        ws.rhs[node.a] += f_a;
+        place_block(ws, k, node.a, &ja);
+        if let Some(bi) = node.b {
+            ws.rhs[bi] += f_b;
+            place_block(ws, k, bi, &jb);
+        }
+    }
+    if !ws.factor.factorize(&ws.structure) {
+        return false;
+    }
+    ws.factor.solve(&ws.structure, &mut ws.rhs);
+    true
+}
+
+/// Put the coupling `-J` between constraint node `k` and body `body` into its slot, in the orientation
+/// the elimination order asks for.
+fn place_block(ws: &mut Workspace, k: usize, body: usize, j: &M6) {
+    if let Some(slot) = ws.structure.slot(k, body) {
+        ws.factor.blocks[slot] -= j;
+    } else if let Some(slot) = ws.structure.slot(body, k) {
+        ws.factor.blocks[slot] -= j.transpose();
+    }
+}

@@ -1,0 +1,94 @@
+//! The constraint solver of one island: rows, the boxed LCP and its solution.
+//!
+//! The LCP is ODE's: `(J M^-1 J^T + C/h) lambda = b + w` with `b = c/h - J (v/h + M^-1 f_ext)`,
+//! `lo <= lambda <= hi` and complementarity between `lambda` and `w`. Every row has a positive CFM, so
+//! the matrix is positive definite and the LCP is a strictly convex box-constrained QP with one solution,
+//! the one ODE's Dantzig solver finds. We find it with a primal active-set method (exact up to rounding)
+//! whose linear solves use a sparse block LDL^T factorisation of the augmented system
+//! `[[M, -J^T], [-J, -C/h]]` (Baraff's linear-time formulation): for a robot's joint tree there is no
+//! fill-in, so a solve costs time linear in the number of bodies.
+
+mod active_set;
+mod ldl;
+
+pub(crate) use active_set::{IslandBody, RowState, Workspace, solve_island};
+
+/// Counters of the last step, for benchmarks and diagnostics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Islands stepped.
+    pub islands: usize,
+    /// Constraint rows in all stepped islands.
+    pub rows: usize,
+    /// Factorisations (active-set iterations) summed over islands.
+    pub factorizations: usize,
+    /// Islands whose active-set iteration hit the iteration cap (the result is feasible but may be
+    /// slightly off the exact LCP solution).
+    pub capped: usize,
+}
+
+/// One constraint row: Jacobian on body a and body b (linear then angular), target velocity `c`,
+/// constraint force mixing and force bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Row {
+    pub ja: [f64; 6],
+    pub jb: [f64; 6],
+    pub c: f64,
+    pub cfm: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Row {
+    /// An unbounded row with zero Jacobian and target.
+    pub fn equality(cfm: f64) -> Row {
+        Row {
+            ja: [0.0; 6],
+            jb: [0.0; 6],
+            c: 0.0,
+            cfm,
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+        }
+    }
+
+    /// Set the Jacobian on body a.
+    pub fn set_a(&mut self, lin: &crate::Vec3, ang: &crate::Vec3) {
+        self.ja = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+    }
+
+    /// Set the Jacobian on body b.
+    pub fn set_b(&mut self, lin: &crate::Vec3, ang: &crate::Vec3) {
+        self.jb = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+    }
+}
+
+/// Up to six rows acting on the same one or two bodies (a joint, or one contact point).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ConstraintNode {
+    pub rows: [Row; 6],
+    pub len: usize,
+    /// Island-local index of body a.
+    pub a: usize,
+    /// Island-local index of body b, if it is not the static world.
+    pub b: Option<usize>,
+}
+
+impl ConstraintNode {
+    pub fn new(a: usize, b: Option<usize>) -> ConstraintNode {
+        ConstraintNode {
+            rows: [Row::equality(0.0); 6],
+            len: 0,
+            a,
+            b,
+        }
+    }
+
+    /// Append a row (silently ignored beyond six; callers never produce more).
+    pub fn push(&mut self, row: Row) {
+        if self.len < 6 {
+            self.rows[self.len] = row;
+            self.len += 1;
+        }
+    }
+}

@@ -1,0 +1,886 @@
+//! The world: data sets (bodies, geoms, joints) and the one `step` that advances them.
+//!
+//! `step(h)` does, in this order (ODE's `dWorldStep` as rcssserver3d calls it):
+//! 1. validate the state (non-finite -> error, the world is poisoned);
+//! 2. collision detection: geom poses, broad phase, filtering, contact manifolds;
+//! 3. auto-disable of bodies that have been idle (ODE's defaults);
+//! 4. islands of bodies connected by joints and contacts; disabled islands are not stepped;
+//! 5. per island: external forces (gravity, drag, user forces, explicit gyroscopic torque), constraint
+//!    rows (joints, contacts), the boxed LCP, velocity update `v += h M^-1 (f_ext + J^T lambda)`, then
+//!    position and quaternion update with the new velocities;
+//! 6. contact force feedback, clearing of force accumulators, a final finiteness check.
+
+use crate::body::Body;
+use crate::collision::{self, Contact, ContactFeedback, RawContact};
+use crate::joint::{Fixed, Hinge, Joint, JointKind, plane_space};
+use crate::solver::{ConstraintNode, IslandBody, Row, RowState, SolverStats, solve_island};
+use crate::{
+    BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId, PhysicsError, Quat,
+    SurfaceParams, Vec3, WorldParams,
+};
+use nalgebra::Vector6;
+
+type V6 = Vector6<f64>;
+
+#[derive(Debug, Clone)]
+struct Geom {
+    desc: GeomDesc,
+    pose: Iso3,
+}
+
+/// What a constraint node stands for, to route its forces back.
+#[derive(Debug, Clone, Copy)]
+enum NodeOrigin {
+    Joint(usize),
+    /// Contact index, and whether the node's body a is the contact's geom a's body.
+    Contact(usize, bool),
+}
+
+/// Key of a contact row set for warm starting: (geom a, geom b, index within the pair).
+type ContactKey = (u32, u32, u32);
+
+/// A simulated world. `Clone` takes a full snapshot; stepping is bit-deterministic.
+#[derive(Debug, Clone)]
+pub struct World {
+    params: WorldParams,
+    bodies: Vec<Body>,
+    geoms: Vec<Geom>,
+    joints: Vec<Joint>,
+    /// Per body: the bodies joined to it by a joint (sorted), which it never collides with.
+    connected: Vec<Vec<u32>>,
+    contacts: Vec<Contact>,
+    contact_keys: Vec<ContactKey>,
+    contact_surfaces: Vec<SurfaceParams>,
+    joint_states: Vec<[RowState; 6]>,
+    contact_states: Vec<(ContactKey, [RowState; 6])>,
+    poisoned: bool,
+    time: f64,
+    stats: SolverStats,
+    scratch: Scratch,
+}
+
+/// Buffers reused from step to step.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    ws: crate::solver::Workspace,
+    raw: Vec<RawContact>,
+    parent: Vec<usize>,
+    island_of: Vec<usize>,
+    local: Vec<usize>,
+}
+
+fn find(parent: &mut [usize], mut x: usize) -> usize {
+    while parent[x] != x {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    x
+}
+
+fn union(parent: &mut [usize], a: usize, b: usize) {
+    let ra = find(parent, a);
+    let rb = find(parent, b);
+    // The smaller index becomes the root, so island order never depends on insertion order.
+    if ra < rb {
+        parent[rb] = ra;
+    } else if rb < ra {
+        parent[ra] = rb;
+    }
+}
+
+impl World {
+    /// An empty world.
+    pub fn new(params: WorldParams) -> World {
+        World {
+            params,
+            bodies: Vec::new(),
+            geoms: Vec::new(),
+            joints: Vec::new(),
+            connected: Vec::new(),
+            contacts: Vec::new(),
+            contact_keys: Vec::new(),
+            contact_surfaces: Vec::new(),
+            joint_states: Vec::new(),
+            contact_states: Vec::new(),
+            poisoned: false,
+            time: 0.0,
+            stats: SolverStats::default(),
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// The world's parameters.
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+
+    /// Simulated time (sum of the step sizes so far).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Solver counters of the last step.
+    pub fn stats(&self) -> SolverStats {
+        self.stats
+    }
+
+    /// Number of bodies.
+    pub fn body_count(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Number of geoms.
+    pub fn geom_count(&self) -> usize {
+        self.geoms.len()
+    }
+
+    /// Number of joints.
+    pub fn joint_count(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// True once a non-finite state was detected; the world then refuses to step.
+    pub fn is_poisoned(&self) -> bool {
+        self.poisoned
+    }
+
+    /// Add a rigid body (awake, at rest).
+    pub fn add_body(&mut self, desc: BodyDesc) -> BodyId {
+        self.bodies.push(Body::from_desc(&desc));
+        self.connected.push(Vec::new());
+        BodyId((self.bodies.len() - 1) as u32)
+    }
+
+    /// Add a collision geom. A geom whose body id is unknown becomes static.
+    pub fn add_geom(&mut self, mut desc: GeomDesc) -> GeomId {
+        if desc.body.is_some_and(|b| b.index() >= self.bodies.len()) {
+            desc.body = None;
+        }
+        self.geoms.push(Geom {
+            desc,
+            pose: desc.offset,
+        });
+        self.update_geom_pose(self.geoms.len() - 1);
+        GeomId((self.geoms.len() - 1) as u32)
+    }
+
+    fn body(&self, b: BodyId) -> Option<&Body> {
+        self.bodies.get(b.index())
+    }
+
+    fn static_body() -> Body {
+        Body::from_desc(&BodyDesc::new(
+            Iso3::identity(),
+            crate::MassProps::sphere(1.0, 1.0),
+        ))
+    }
+
+    fn connect(&mut self, a: usize, b: Option<usize>) {
+        if let Some(b) = b {
+            for (x, y) in [(a, b), (b, a)] {
+                let list = &mut self.connected[x];
+                if let Err(p) = list.binary_search(&(y as u32)) {
+                    list.insert(p, y as u32);
+                }
+            }
+        }
+    }
+
+    /// Add a hinge joint. Anchor and axis are taken in world coordinates at the current poses. A hinge
+    /// naming an unknown body is kept but never acts.
+    pub fn add_hinge(&mut self, desc: HingeDesc) -> JointId {
+        let fallback = Self::static_body();
+        let a = self.body(desc.body_a).unwrap_or(&fallback);
+        let b = desc.body_b.and_then(|b| self.body(b));
+        let hinge = Hinge::new(desc, a, b);
+        let body_b = desc.body_b.map(|b| b.index());
+        self.push_joint(
+            desc.body_a.index(),
+            body_b,
+            JointKind::Hinge(Box::new(hinge)),
+        )
+    }
+
+    /// Add a fixed joint holding body a at its current pose relative to body b (or the world).
+    pub fn add_fixed(&mut self, body_a: BodyId, body_b: Option<BodyId>) -> JointId {
+        let fallback = Self::static_body();
+        let a = self.body(body_a).unwrap_or(&fallback);
+        let b = body_b.and_then(|b| self.body(b));
+        let fixed = Fixed::new(a, b);
+        self.push_joint(
+            body_a.index(),
+            body_b.map(|b| b.index()),
+            JointKind::Fixed(fixed),
+        )
+    }
+
+    fn push_joint(&mut self, a: usize, b: Option<usize>, kind: JointKind) -> JointId {
+        let valid = a < self.bodies.len() && b.is_none_or(|b| b < self.bodies.len() && b != a);
+        let (a, b) = if valid { (a, b) } else { (usize::MAX, None) };
+        if valid {
+            self.connect(a, b);
+        }
+        self.joints.push(Joint {
+            body_a: a,
+            body_b: b,
+            kind,
+        });
+        self.joint_states.push([RowState::Free; 6]);
+        JointId((self.joints.len() - 1) as u32)
+    }
+
+    fn hinge(&self, j: JointId) -> Option<(&Hinge, &Body, Option<&Body>)> {
+        let joint = self.joints.get(j.index())?;
+        let JointKind::Hinge(h) = &joint.kind else {
+            return None;
+        };
+        let a = self.bodies.get(joint.body_a)?;
+        let b = joint.body_b.and_then(|b| self.bodies.get(b));
+        Some((h, a, b))
+    }
+
+    /// Set a hinge's motor target velocity (rad/s; ODE's `dParamVel`). A non-zero target wakes the
+    /// joint's bodies (an auto-disabled robot starts moving when commanded). Unknown or fixed joints are
+    /// ignored.
+    pub fn set_hinge_velocity(&mut self, j: JointId, target_rad_per_s: f64) {
+        let Some(joint) = self.joints.get_mut(j.index()) else {
+            return;
+        };
+        if let JointKind::Hinge(h) = &mut joint.kind {
+            h.velocity = target_rad_per_s;
+            if target_rad_per_s != 0.0 {
+                let (a, b) = (joint.body_a, joint.body_b);
+                for body in [Some(a), b].into_iter().flatten() {
+                    if let Some(body) = self.bodies.get_mut(body) {
+                        wake(body);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The commanded motor velocity of a hinge (0 for unknown joints).
+    pub fn hinge_velocity(&self, j: JointId) -> f64 {
+        self.hinge(j).map_or(0.0, |(h, _, _)| h.velocity)
+    }
+
+    /// The hinge angle in radians like `dJointGetHingeAngle` (0 for unknown joints).
+    pub fn hinge_angle(&self, j: JointId) -> f64 {
+        self.hinge(j).map_or(0.0, |(h, a, b)| h.angle(a, b))
+    }
+
+    /// The hinge angle rate in rad/s like `dJointGetHingeAngleRate` (0 for unknown joints).
+    pub fn hinge_rate(&self, j: JointId) -> f64 {
+        self.hinge(j).map_or(0.0, |(h, a, b)| h.rate(a, b))
+    }
+
+    /// The hinge's description as created (stops, motor limits).
+    pub fn hinge_desc(&self, j: JointId) -> Option<HingeDesc> {
+        self.hinge(j).map(|(h, _, _)| h.desc)
+    }
+
+    /// Change a hinge's stops (rad).
+    pub fn set_hinge_stops(&mut self, j: JointId, lo: f64, hi: f64) {
+        if let Some(Joint {
+            kind: JointKind::Hinge(h),
+            ..
+        }) = self.joints.get_mut(j.index())
+        {
+            h.desc.lo_stop = lo;
+            h.desc.hi_stop = hi;
+        }
+    }
+
+    /// The world axis of a hinge as its body a carries it.
+    pub fn hinge_axis(&self, j: JointId) -> Vec3 {
+        self.hinge(j).map_or(Vec3::z(), |(h, a, _)| h.world_axis(a))
+    }
+
+    /// Pose of a body's centre-of-mass frame (identity for unknown ids).
+    pub fn body_pose(&self, b: BodyId) -> Iso3 {
+        self.body(b).map_or(Iso3::identity(), Body::pose)
+    }
+
+    /// Move a body (teleport). Wakes it.
+    pub fn set_body_pose(&mut self, b: BodyId, pose: Iso3) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            body.pos = pose.translation.vector;
+            body.rot = pose.rotation;
+            wake(body);
+        }
+    }
+
+    /// Linear velocity of a body's centre of mass.
+    pub fn body_linvel(&self, b: BodyId) -> Vec3 {
+        self.body(b).map_or(Vec3::zeros(), |x| x.lin_vel)
+    }
+
+    /// Angular velocity of a body (world frame).
+    pub fn body_angvel(&self, b: BodyId) -> Vec3 {
+        self.body(b).map_or(Vec3::zeros(), |x| x.ang_vel)
+    }
+
+    /// Set a body's linear and angular velocity. Wakes it.
+    pub fn set_body_velocity(&mut self, b: BodyId, lin: Vec3, ang: Vec3) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            body.lin_vel = lin;
+            body.ang_vel = ang;
+            wake(body);
+        }
+    }
+
+    /// Mass of a body (0 for unknown ids).
+    pub fn body_mass(&self, b: BodyId) -> f64 {
+        self.body(b).map_or(0.0, |x| x.mass)
+    }
+
+    /// Add a force at the centre of mass for the next step (cleared after it).
+    pub fn add_force(&mut self, b: BodyId, f: Vec3) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            body.force += f;
+        }
+    }
+
+    /// Add a torque (world frame) for the next step.
+    pub fn add_torque(&mut self, b: BodyId, t: Vec3) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            body.torque += t;
+        }
+    }
+
+    /// Add a force applied at a world point for the next step.
+    pub fn add_force_at_point(&mut self, b: BodyId, f: Vec3, point: crate::Point3) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            body.force += f;
+            body.torque += (point.coords - body.pos).cross(&f);
+        }
+    }
+
+    /// Whether a body is awake (not auto-disabled).
+    pub fn body_enabled(&self, b: BodyId) -> bool {
+        self.body(b).is_some_and(|x| x.enabled)
+    }
+
+    /// Wake a body up.
+    pub fn enable_body(&mut self, b: BodyId) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            wake(body);
+        }
+    }
+
+    /// World pose of a geom as of the last step (or creation).
+    pub fn geom_pose(&self, g: GeomId) -> Iso3 {
+        self.geoms
+            .get(g.index())
+            .map_or(Iso3::identity(), |x| x.pose)
+    }
+
+    /// The body a geom is attached to.
+    pub fn geom_body(&self, g: GeomId) -> Option<BodyId> {
+        self.geoms.get(g.index()).and_then(|x| x.desc.body)
+    }
+
+    /// All contacts of the last step with their forces.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// The contacts of the last step that involve geom `g`, with the force applied on `g`.
+    pub fn geom_contacts(&self, g: GeomId) -> impl Iterator<Item = ContactFeedback> + '_ {
+        self.contacts.iter().filter_map(move |c| {
+            if c.geom_a == g {
+                Some(ContactFeedback {
+                    point: c.point,
+                    force: c.force_on_a,
+                })
+            } else if c.geom_b == g {
+                Some(ContactFeedback {
+                    point: c.point,
+                    force: -c.force_on_a,
+                })
+            } else {
+                None
+            }
+        })
+    }
+
+    fn update_geom_pose(&mut self, gi: usize) {
+        let g = &mut self.geoms[gi];
+        g.pose = match g.desc.body.and_then(|b| self.bodies.get(b.index())) {
+            Some(body) => body.pose() * g.desc.offset,
+            None => g.desc.offset,
+        };
+    }
+
+    fn poison(&mut self, what: String) -> PhysicsError {
+        self.poisoned = true;
+        PhysicsError::NonFinite(what)
+    }
+
+    fn validate(&mut self) -> Result<(), PhysicsError> {
+        for (i, b) in self.bodies.iter().enumerate() {
+            if !(b.mass > 0.0 && b.mass.is_finite()) || !b.inertia.iter().all(|x| x.is_finite()) {
+                self.poisoned = true;
+                return Err(PhysicsError::InvalidBody(format!(
+                    "body {i} has mass {} (must be positive and finite)",
+                    b.mass
+                )));
+            }
+            if !b.is_finite() {
+                return Err(self.poison(format!("body {i} state before the step")));
+            }
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            if let JointKind::Hinge(h) = &j.kind {
+                if !h.velocity.is_finite() {
+                    return Err(self.poison(format!("joint {i} motor velocity")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Advance the world by `h` seconds (rcssserver3d: 0.02). On a non-finite state the world is
+    /// poisoned and every later call returns an error.
+    pub fn step(&mut self, h: f64) -> Result<(), PhysicsError> {
+        if self.poisoned {
+            return Err(PhysicsError::Poisoned);
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(PhysicsError::InvalidStep(h));
+        }
+        self.validate()?;
+        self.collide();
+        self.auto_disable(h);
+        self.stats = SolverStats::default();
+        self.step_islands(h)?;
+        for b in self.bodies.iter_mut() {
+            b.force = Vec3::zeros();
+            b.torque = Vec3::zeros();
+        }
+        for gi in 0..self.geoms.len() {
+            self.update_geom_pose(gi);
+        }
+        self.time += h;
+        for (i, b) in self.bodies.iter().enumerate() {
+            if !b.is_finite() {
+                let what = format!("body {i} after the step");
+                return Err(self.poison(what));
+            }
+        }
+        Ok(())
+    }
+
+    fn may_collide(&self, ga: &Geom, gb: &Geom) -> bool {
+        let (da, db) = (&ga.desc, &gb.desc);
+        if da.body.is_none() && db.body.is_none() {
+            return false;
+        }
+        if da.body.is_some() && da.body == db.body {
+            return false;
+        }
+        if da.group != crate::CollisionGroup::NONE && da.group == db.group {
+            return false;
+        }
+        if da.category_bits & db.collide_bits == 0 || db.category_bits & da.collide_bits == 0 {
+            return false;
+        }
+        if let (Some(a), Some(b)) = (da.body, db.body) {
+            if self.connected[a.index()]
+                .binary_search(&(b.index() as u32))
+                .is_ok()
+            {
+                return false;
+            }
+            // Two sleeping bodies need no contact (ODE skips pairs of disabled bodies).
+            if !self.bodies[a.index()].enabled && !self.bodies[b.index()].enabled {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn collide(&mut self) {
+        for gi in 0..self.geoms.len() {
+            self.update_geom_pose(gi);
+        }
+        self.contacts.clear();
+        self.contact_keys.clear();
+        self.contact_surfaces.clear();
+        let boxes: Vec<Option<(Vec3, Vec3)>> = self
+            .geoms
+            .iter()
+            .map(|g| collision::aabb(&g.desc.shape, &g.pose))
+            .collect();
+        let max = self.params.max_contacts_per_pair.min(16);
+        let mut raw = std::mem::take(&mut self.scratch.raw);
+        for i in 0..self.geoms.len() {
+            for j in i + 1..self.geoms.len() {
+                let (ga, gb) = (&self.geoms[i], &self.geoms[j]);
+                if let (Some((amin, amax)), Some((bmin, bmax))) = (&boxes[i], &boxes[j]) {
+                    if (0..3).any(|k| amin[k] > bmax[k] || bmin[k] > amax[k]) {
+                        continue;
+                    }
+                }
+                if !self.may_collide(ga, gb) {
+                    continue;
+                }
+                raw.clear();
+                collision::collide(
+                    &ga.desc.shape,
+                    &ga.pose,
+                    &gb.desc.shape,
+                    &gb.pose,
+                    max,
+                    &mut raw,
+                );
+                let surface = SurfaceParams::mix(&ga.desc.surface, &gb.desc.surface);
+                for (k, c) in raw.iter().enumerate() {
+                    self.contacts.push(Contact {
+                        geom_a: GeomId(i as u32),
+                        geom_b: GeomId(j as u32),
+                        point: c.point.into(),
+                        normal: c.normal,
+                        depth: c.depth.max(0.0),
+                        force_on_a: Vec3::zeros(),
+                    });
+                    self.contact_keys.push((i as u32, j as u32, k as u32));
+                    self.contact_surfaces.push(surface);
+                }
+            }
+        }
+        self.scratch.raw = raw;
+    }
+
+    fn auto_disable(&mut self, h: f64) {
+        let Some(ad) = self.params.auto_disable else {
+            return;
+        };
+        let lin2 = ad.linear_threshold * ad.linear_threshold;
+        let ang2 = ad.angular_threshold * ad.angular_threshold;
+        for b in self.bodies.iter_mut() {
+            if !b.enabled {
+                continue;
+            }
+            let idle = b.lin_vel.norm_squared() <= lin2 && b.ang_vel.norm_squared() <= ang2;
+            if idle {
+                b.idle_steps += 1;
+                b.idle_time += h;
+            } else {
+                b.idle_steps = 0;
+                b.idle_time = 0.0;
+            }
+            if b.idle_steps >= ad.idle_steps && b.idle_time >= ad.idle_time {
+                b.enabled = false;
+                b.lin_vel = Vec3::zeros();
+                b.ang_vel = Vec3::zeros();
+            }
+        }
+    }
+
+    fn contact_bodies(&self, ci: usize) -> (Option<usize>, Option<usize>) {
+        let c = &self.contacts[ci];
+        let ba = self.geoms[c.geom_a.index()].desc.body.map(|b| b.index());
+        let bb = self.geoms[c.geom_b.index()].desc.body.map(|b| b.index());
+        (ba, bb)
+    }
+
+    fn step_islands(&mut self, h: f64) -> Result<(), PhysicsError> {
+        let nb = self.bodies.len();
+        let mut parent = std::mem::take(&mut self.scratch.parent);
+        parent.clear();
+        parent.extend(0..nb);
+        for j in &self.joints {
+            if j.body_a == usize::MAX {
+                continue;
+            }
+            if let Some(b) = j.body_b {
+                union(&mut parent, j.body_a, b);
+            }
+        }
+        for ci in 0..self.contacts.len() {
+            if let (Some(a), Some(b)) = self.contact_bodies(ci) {
+                union(&mut parent, a, b);
+            }
+        }
+        // Island members in body order; islands in order of their smallest body.
+        let mut island_of = std::mem::take(&mut self.scratch.island_of);
+        island_of.clear();
+        island_of.extend((0..nb).map(|i| find(&mut parent, i)));
+        let mut members: Vec<Vec<usize>> = Vec::new();
+        let mut root_slot = vec![usize::MAX; nb];
+        for (i, &r) in island_of.iter().enumerate() {
+            if root_slot[r] == usize::MAX {
+                root_slot[r] = members.len();
+                members.push(Vec::new());
+            }
+            members[root_slot[r]].push(i);
+        }
+        let mut island_joints: Vec<Vec<usize>> = vec![Vec::new(); members.len()];
+        for (ji, j) in self.joints.iter().enumerate() {
+            if j.body_a != usize::MAX {
+                island_joints[root_slot[island_of[j.body_a]]].push(ji);
+            }
+        }
+        let mut island_contacts: Vec<Vec<usize>> = vec![Vec::new(); members.len()];
+        for ci in 0..self.contacts.len() {
+            let (a, b) = self.contact_bodies(ci);
+            if let Some(body) = a.or(b) {
+                island_contacts[root_slot[island_of[body]]].push(ci);
+            }
+        }
+        let mut new_contact_states: Vec<(ContactKey, [RowState; 6])> =
+            Vec::with_capacity(self.contacts.len());
+        let mut local = std::mem::take(&mut self.scratch.local);
+        local.clear();
+        local.resize(nb, usize::MAX);
+        let mut result = Ok(());
+        for (isl, bodies) in members.iter().enumerate() {
+            if !bodies.iter().any(|&b| self.bodies[b].enabled) {
+                continue;
+            }
+            for &b in bodies {
+                if !self.bodies[b].enabled {
+                    wake(&mut self.bodies[b]);
+                }
+            }
+            for (k, &b) in bodies.iter().enumerate() {
+                local[b] = k;
+            }
+            if let Err(e) = self.step_island(
+                h,
+                bodies,
+                &island_joints[isl],
+                &island_contacts[isl],
+                &local,
+                &mut new_contact_states,
+            ) {
+                result = Err(e);
+                break;
+            }
+        }
+        new_contact_states.sort_unstable_by_key(|x| x.0);
+        self.contact_states = new_contact_states;
+        self.scratch.parent = parent;
+        self.scratch.island_of = island_of;
+        self.scratch.local = local;
+        result
+    }
+
+    fn step_island(
+        &mut self,
+        h: f64,
+        bodies: &[usize],
+        joints: &[usize],
+        contacts: &[usize],
+        local: &[usize],
+        new_contact_states: &mut Vec<(ContactKey, [RowState; 6])>,
+    ) -> Result<(), PhysicsError> {
+        let fps = 1.0 / h;
+        let erp = self.params.erp;
+        let cfm = self.params.cfm;
+        let mut nodes: Vec<ConstraintNode> = Vec::with_capacity(joints.len() + contacts.len());
+        let mut origins: Vec<NodeOrigin> = Vec::with_capacity(nodes.capacity());
+        let mut extra_torque = vec![Vec3::zeros(); bodies.len()];
+        for &ji in joints {
+            let joint = &self.joints[ji];
+            let a = &self.bodies[joint.body_a];
+            let b = joint.body_b.map(|b| &self.bodies[b]);
+            let mut node = ConstraintNode::new(local[joint.body_a], joint.body_b.map(|b| local[b]));
+            match &joint.kind {
+                JointKind::Hinge(hinge) => {
+                    if let Some(t) = hinge.rows(a, b, fps, erp, cfm, &mut node) {
+                        extra_torque[local[joint.body_a]] += t;
+                        if let Some(bb) = joint.body_b {
+                            extra_torque[local[bb]] -= t;
+                        }
+                    }
+                }
+                JointKind::Fixed(fixed) => fixed.rows(a, b, fps, erp, cfm, &mut node),
+            }
+            nodes.push(node);
+            origins.push(NodeOrigin::Joint(ji));
+        }
+        for &ci in contacts {
+            let (ba, bb) = self.contact_bodies(ci);
+            let c = &self.contacts[ci];
+            // Body a of the node must be dynamic; flip the normal if geom a is static.
+            let (na, nbody, normal, a_is_geom_a) = match (ba, bb) {
+                (Some(a), b) => (a, b, c.normal, true),
+                (None, Some(b)) => (b, None, -c.normal, false),
+                (None, None) => continue,
+            };
+            let surface = &self.contact_surfaces[ci];
+            let mut node = ConstraintNode::new(local[na], nbody.map(|b| local[b]));
+            self.contact_rows(c, surface, na, nbody, &normal, fps, &mut node);
+            nodes.push(node);
+            origins.push(NodeOrigin::Contact(ci, a_is_geom_a));
+        }
+        // External forces: user forces, gravity, drag, gyroscopic torque, motor-at-stop torques.
+        let gravity = self.params.gravity;
+        let gyro = self.params.gyroscopic;
+        let island_bodies: Vec<IslandBody> = bodies
+            .iter()
+            .enumerate()
+            .map(|(k, &bi)| {
+                let b = &self.bodies[bi];
+                let r = b.rot.to_rotation_matrix();
+                let inertia = r * b.inertia * r.transpose();
+                let inv_inertia = r * b.inv_inertia * r.transpose();
+                let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
+                let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque[k];
+                if gyro {
+                    t -= b.ang_vel.cross(&(inertia * b.ang_vel));
+                }
+                IslandBody {
+                    mass: b.mass,
+                    inertia,
+                    inv_inertia,
+                    vel: V6::new(
+                        b.lin_vel.x,
+                        b.lin_vel.y,
+                        b.lin_vel.z,
+                        b.ang_vel.x,
+                        b.ang_vel.y,
+                        b.ang_vel.z,
+                    ),
+                    force: V6::new(f.x, f.y, f.z, t.x, t.y, t.z),
+                }
+            })
+            .collect();
+        let mut lambda = vec![[0.0; 6]; nodes.len()];
+        let mut constraint_force = vec![V6::zeros(); bodies.len()];
+        if !nodes.is_empty() {
+            let mut states: Vec<[RowState; 6]> = origins
+                .iter()
+                .map(|o| match *o {
+                    NodeOrigin::Joint(ji) => self.joint_states[ji],
+                    NodeOrigin::Contact(ci, _) => {
+                        let key = self.contact_keys[ci];
+                        self.contact_states
+                            .binary_search_by_key(&key, |x| x.0)
+                            .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
+                    }
+                })
+                .collect();
+            let outcome = solve_island(
+                &island_bodies,
+                &nodes,
+                h,
+                &mut states,
+                &mut lambda,
+                &mut self.scratch.ws,
+            )
+            .ok_or_else(|| {
+                self.poisoned = true;
+                PhysicsError::NonFinite("singular constraint system".into())
+            })?;
+            self.stats.islands += 1;
+            self.stats.rows += nodes.iter().map(|n| n.len).sum::<usize>();
+            self.stats.factorizations += outcome.factorizations;
+            self.stats.capped += usize::from(outcome.capped);
+            for (k, node) in nodes.iter().enumerate() {
+                let mut fa = V6::zeros();
+                let mut fb = V6::zeros();
+                for r in 0..node.len {
+                    let lam = lambda[k][r];
+                    let row = &node.rows[r];
+                    fa += V6::from_column_slice(&row.ja) * lam;
+                    fb += V6::from_column_slice(&row.jb) * lam;
+                }
+                constraint_force[node.a] += fa;
+                if let Some(b) = node.b {
+                    constraint_force[b] += fb;
+                }
+                match origins[k] {
+                    NodeOrigin::Joint(ji) => self.joint_states[ji] = states[k],
+                    NodeOrigin::Contact(ci, a_is_geom_a) => {
+                        let lin = Vec3::new(fa[0], fa[1], fa[2]);
+                        self.contacts[ci].force_on_a = if a_is_geom_a { lin } else { -lin };
+                        new_contact_states.push((self.contact_keys[ci], states[k]));
+                    }
+                }
+            }
+        }
+        // Semi-implicit Euler: velocities first, then positions with the new velocities.
+        for (k, &bi) in bodies.iter().enumerate() {
+            let ib = &island_bodies[k];
+            let acc = ib.inv_mass_times(&(ib.force + constraint_force[k]));
+            let b = &mut self.bodies[bi];
+            b.lin_vel += Vec3::new(acc[0], acc[1], acc[2]) * h;
+            b.ang_vel += Vec3::new(acc[3], acc[4], acc[5]) * h;
+            integrate_pose(b, h);
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn contact_rows(
+        &self,
+        c: &Contact,
+        surface: &SurfaceParams,
+        a: usize,
+        b: Option<usize>,
+        normal: &Vec3,
+        fps: f64,
+        node: &mut ConstraintNode,
+    ) {
+        let ba = &self.bodies[a];
+        let bb = b.map(|b| &self.bodies[b]);
+        let p = c.point.coords;
+        let ra = p - ba.pos;
+        let rb = bb.map(|x| p - x.pos);
+        let make = |dir: &Vec3, cfm: f64| -> Row {
+            let mut row = Row::equality(cfm);
+            row.set_a(dir, &ra.cross(dir));
+            if let Some(rb) = &rb {
+                row.set_b(&-dir, &-rb.cross(dir));
+            }
+            row
+        };
+        let world_cfm = self.params.cfm;
+        let erp = surface.soft_erp.unwrap_or(self.params.erp);
+        let mut n_row = make(normal, surface.soft_cfm.unwrap_or(world_cfm));
+        n_row.lo = 0.0;
+        n_row.hi = f64::INFINITY;
+        let depth = (c.depth - self.params.contact_surface_layer).max(0.0);
+        n_row.c = fps * erp * depth;
+        if let Some((bounce, bounce_vel)) = surface.bounce {
+            // Approach speed along the normal at the start of the step.
+            let mut outgoing = normal.dot(&(ba.lin_vel + ba.ang_vel.cross(&ra)));
+            if let (Some(bb), Some(rb)) = (bb, &rb) {
+                outgoing -= normal.dot(&(bb.lin_vel + bb.ang_vel.cross(rb)));
+            }
+            if bounce_vel >= 0.0 && -outgoing > bounce_vel {
+                n_row.c = n_row.c.max(-bounce * outgoing);
+            }
+        }
+        node.push(n_row);
+        let (t1, t2) = plane_space(normal);
+        let slip = surface.slip.unwrap_or(world_cfm);
+        let mu = surface.mu.max(0.0);
+        for t in [t1, t2] {
+            let mut row = make(&t, slip);
+            row.lo = -mu;
+            row.hi = mu;
+            node.push(row);
+        }
+    }
+}
+
+fn wake(body: &mut Body) {
+    body.enabled = true;
+    body.idle_steps = 0;
+    body.idle_time = 0.0;
+}
+
+/// Position and orientation update with the (new) velocities, like ODE's `dxStepBody` without finite
+/// rotation mode: `q += h/2 [0, w] q`, then normalise.
+fn integrate_pose(b: &mut Body, h: f64) {
+    b.pos += b.lin_vel * h;
+    let w = b.ang_vel;
+    let q = b.rot.into_inner();
+    let wq = nalgebra::Quaternion::new(0.0, w.x, w.y, w.z) * q;
+    let next = q + wq * (0.5 * h);
+    b.rot = Quat::new_normalize(next);
+}
