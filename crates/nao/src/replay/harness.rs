@@ -1,0 +1,225 @@
+//! Re-running a transcript's robot in our physics with the original's timing.
+//!
+//! Timing of rcssserver3d in sync mode, as the transcripts show it: a command sent in reply to server message k
+//! is realised before the physics step of cycle k+2, whose state message k+2 reports. `beam` is realised the
+//! same way: the robot stands upright at the beam pose (torso centre at z = 0.4, all velocities zero) and falls
+//! onto its feet. Within a cycle the accelerometer is updated first, then beam and hinge effectors act (the
+//! order of the nodes in `nao_hetero.rsg`), then the world steps; so ACC lags one step.
+//!
+//! The original also places the robot once before the beam: `init` (the reply before the beam) puts it upright
+//! at z = 0.4 at rest one cycle earlier, *before* that cycle's accelerometer update. The transcripts show both
+//! placements (ACC 29.42 at the first, and robots with long legs touching the ground a cycle before the beam).
+//! The replay starts there, at the beam pose, so that the first accelerometer readings after the beam match.
+
+use super::field::{Ball, add_ground};
+use super::transcript::Transcript;
+use crate::model::{ModelError, robot_model};
+use crate::robot::{BEAM_HEIGHT, FrpValue, Robot};
+use physics::{CollisionGroup, Iso3, PhysicsError, Vec3, World, WorldParams};
+use std::collections::BTreeMap;
+
+/// Length of one simulation cycle (s).
+pub const CYCLE: f64 = 0.02;
+
+/// Cycles between the server message a command replies to and the first message that shows its effect.
+pub const COMMAND_LATENCY: u32 = 2;
+
+/// What can stop a replay.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The transcript asks for a robot type we do not have.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The transcript has no beam, so there is no defined start.
+    #[error("the transcript has no beam command")]
+    NoBeam,
+    /// The physics refused to step.
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
+}
+
+/// Where and how the robot is beamed: torso centre x, y (m) and the world yaw of the robot frame (rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamPose {
+    /// Torso centre x (m).
+    pub x: f64,
+    /// Torso centre y (m).
+    pub y: f64,
+    /// World yaw of the robot frame (rad); 0 faces world +y.
+    pub yaw: f64,
+}
+
+impl BeamPose {
+    /// The pose a left-team `(beam X Y ANGLE)` asks for without beam noise: the original adds -90 degrees to
+    /// the angle (which counts from the attack direction +x) to get the robot frame's yaw.
+    pub fn from_left_team_beam(x: f64, y: f64, angle_deg: f64) -> BeamPose {
+        BeamPose {
+            x,
+            y,
+            yaw: (angle_deg - 90.0).to_radians(),
+        }
+    }
+}
+
+/// A trainer `ball` command: put the ball at `position` with `velocity` before the step of cycle `message`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallPlacement {
+    /// The message whose step first runs with the ball placed.
+    pub message: u32,
+    /// Ball centre (m).
+    pub position: Vec3,
+    /// Linear velocity (m/s).
+    pub velocity: Vec3,
+}
+
+/// Choices that the transcript alone does not fix.
+#[derive(Debug, Clone, Default)]
+pub struct ReplayOptions {
+    /// The actual beam pose (the original adds beam noise); `None` uses the transcript's beam without noise.
+    pub beam_pose: Option<BeamPose>,
+    /// Add a ball, placed as given (it rests far away until then).
+    pub ball: Option<BallPlacement>,
+    /// World parameters; `None` uses the rcssserver3d defaults.
+    pub world: Option<WorldParams>,
+}
+
+/// Our values for one server message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimPercept {
+    /// Message number k.
+    pub index: u32,
+    /// Joint angles in degrees, in model (perceptor) order.
+    pub joints: Vec<f64>,
+    /// `GYR`, deg/s, torso frame.
+    pub gyr: Vec3,
+    /// `ACC`, m/s², torso frame.
+    pub acc: Vec3,
+    /// FRPs in model order; `None` where the foot had no contact.
+    pub frps: Vec<Option<FrpValue>>,
+    /// Torso pose after the step.
+    pub torso: Iso3,
+    /// Ball centre after the step, if there is a ball.
+    pub ball: Option<Vec3>,
+}
+
+/// A running replay: the world, the robot and the schedule of commands still to come.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    /// The physics world (ground, robot, optional ball).
+    pub world: World,
+    /// The replayed robot.
+    pub robot: Robot,
+    /// The ball, if the options asked for one.
+    pub ball: Option<Ball>,
+    ball_placement: Option<BallPlacement>,
+    gravity: Vec3,
+    /// Hinge commands keyed by the message whose step first uses them.
+    schedule: BTreeMap<u32, Vec<(String, f64)>>,
+    /// The message whose cycle realises the beam, and the pose.
+    beam: (u32, BeamPose),
+    next_message: u32,
+}
+
+impl Replay {
+    /// Sets up the world at the placement before the beam of `transcript` (see the module notes): the next
+    /// [`Replay::step`] produces the message before the first one that shows the beam.
+    pub fn new(transcript: &Transcript, options: &ReplayOptions) -> Result<Replay, ReplayError> {
+        let model = robot_model(transcript.robot_type())?;
+        let (beam_reply, [bx, by, angle]) = transcript.beam().ok_or(ReplayError::NoBeam)?;
+        let pose = options
+            .beam_pose
+            .unwrap_or_else(|| BeamPose::from_left_team_beam(bx, by, angle));
+        let params = options.world.clone().unwrap_or_default();
+        let gravity = params.gravity;
+        let mut world = World::new(params);
+        add_ground(&mut world);
+        let torso = Iso3::from_parts(
+            Vec3::new(pose.x, pose.y, BEAM_HEIGHT).into(),
+            crate::robot::upright(pose.yaw),
+        );
+        let robot = Robot::build(&mut world, model, torso, CollisionGroup(1));
+        // Until its placement the ball waits at rest far from the robot.
+        let ball = options
+            .ball
+            .map(|_| Ball::add(&mut world, Vec3::new(20.0, 20.0, super::field::BALL_RADIUS)));
+        let mut schedule: BTreeMap<u32, Vec<(String, f64)>> = BTreeMap::new();
+        for command in &transcript.commands {
+            if !command.joint_velocities.is_empty() {
+                schedule
+                    .entry(command.reply_to + COMMAND_LATENCY)
+                    .or_default()
+                    .extend(command.joint_velocities.iter().cloned());
+            }
+        }
+        Ok(Replay {
+            world,
+            robot,
+            ball,
+            ball_placement: options.ball,
+            gravity,
+            schedule,
+            beam: (beam_reply + COMMAND_LATENCY, pose),
+            next_message: beam_reply + COMMAND_LATENCY - 1,
+        })
+    }
+
+    /// The number of the message the next [`Replay::step`] produces.
+    pub fn next_message(&self) -> u32 {
+        self.next_message
+    }
+
+    /// Runs one cycle: accelerometer update, due commands, ball placement, physics step; returns our values
+    /// for that message.
+    pub fn step(&mut self) -> Result<SimPercept, ReplayError> {
+        let index = self.next_message;
+        self.robot
+            .update_accelerometer(&self.world, CYCLE, self.gravity);
+        let (beam_message, pose) = self.beam;
+        if index == beam_message {
+            self.robot.move_upright(
+                &mut self.world,
+                Vec3::new(pose.x, pose.y, BEAM_HEIGHT),
+                pose.yaw,
+            );
+        }
+        if let Some(commands) = self.schedule.get(&index) {
+            for (effector, velocity) in commands {
+                self.robot
+                    .command_effector(&mut self.world, effector, *velocity);
+            }
+        }
+        if let (Some(ball), Some(placement)) = (self.ball, self.ball_placement)
+            && placement.message == index
+        {
+            ball.place(&mut self.world, placement.position, placement.velocity);
+        }
+        self.world.step(CYCLE)?;
+        self.robot.update_force_sensors(&self.world);
+        self.next_message += 1;
+        Ok(self.percept(index))
+    }
+
+    /// Runs until message `last` (inclusive) and returns our values for every message produced.
+    pub fn run_until(&mut self, last: u32) -> Result<Vec<SimPercept>, ReplayError> {
+        let mut out = Vec::new();
+        while self.next_message <= last {
+            out.push(self.step()?);
+        }
+        Ok(out)
+    }
+
+    fn percept(&self, index: u32) -> SimPercept {
+        let world = &self.world;
+        SimPercept {
+            index,
+            joints: self.robot.joint_angles_deg(world),
+            gyr: self.robot.gyro_deg(world),
+            acc: self.robot.accelerometer(),
+            frps: (0..self.robot.model().frps().len())
+                .map(|i| self.robot.frp(i))
+                .collect(),
+            torso: self.robot.torso_pose(world),
+            ball: self.ball.map(|b| b.position(world)),
+        }
+    }
+}

@@ -1,0 +1,318 @@
+//! A NAO placed in a `physics::World`: the builder and the [`Robot`] view of its state.
+//!
+//! The robot's moving state lives in the world (bodies, joints); [`Robot`] holds the handles, the commanded
+//! motor velocities and the accelerometer's memory. It is cheap to clone together with the world.
+
+use crate::model::{Collider, RobotModel, Shape};
+use physics::{
+    BodyDesc, BodyId, CollisionGroup, GeomDesc, GeomId, HingeDesc, Iso3, JointId, MassProps,
+    Point3, Quat, SurfaceParams, Vec3, World,
+};
+
+/// The torso centre height at which `beam` puts a robot (rcssserver3d's `AgentRadius`).
+pub const BEAM_HEIGHT: f64 = 0.4;
+
+/// A force resistance perceptor value: force centre and total force, both in the foot frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrpValue {
+    /// Force-weighted centre of the contact points (m, foot frame).
+    pub centre: Vec3,
+    /// Sum of the contact forces acting on the foot (N, foot frame).
+    pub force: Vec3,
+}
+
+/// One robot in a world: body, geom and joint handles in model order, plus the effector and sensor state.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    model: &'static RobotModel,
+    group: CollisionGroup,
+    bodies: Vec<BodyId>,
+    geoms: Vec<Option<GeomId>>,
+    joints: Vec<JointId>,
+    /// The velocity each motor currently holds (rad/s); it persists until a command changes it.
+    motor_velocity: Vec<f64>,
+    /// Torso velocity at the previous accelerometer update (world frame).
+    previous_torso_velocity: Vec3,
+    /// The last accelerometer reading (torso frame, m/s²).
+    acceleration: Vec3,
+    /// The last FRP values in model order (see [`Robot::update_force_sensors`]).
+    frp_values: Vec<Option<FrpValue>>,
+}
+
+/// The world rotation of a torso standing upright and facing along `yaw` (the robot frame's y axis is its
+/// forward direction, so yaw 0 faces world +y as in the original's construction pose).
+pub fn upright(yaw: f64) -> Quat {
+    Quat::from_axis_angle(&Vec3::z_axis(), yaw)
+}
+
+fn mass_props(shape: &Shape, mass: f64) -> MassProps {
+    match *shape {
+        Shape::Box([x, y, z]) => MassProps::r#box(mass, Vec3::new(x, y, z) * 0.5),
+        Shape::Sphere { radius } => MassProps::sphere(mass, radius),
+        Shape::Capsule { radius, length } => MassProps::capsule(mass, radius, length * 0.5),
+    }
+}
+
+fn collision_shape(shape: &Shape) -> physics::Shape {
+    match *shape {
+        Shape::Box([x, y, z]) => physics::Shape::Box {
+            half_extents: Vec3::new(x, y, z) * 0.5,
+        },
+        Shape::Sphere { radius } => physics::Shape::Sphere { radius },
+        Shape::Capsule { radius, length } => physics::Shape::Capsule {
+            radius,
+            half_length: length * 0.5,
+        },
+    }
+}
+
+fn vec3(v: [f64; 3]) -> Vec3 {
+    Vec3::new(v[0], v[1], v[2])
+}
+
+impl Robot {
+    /// Builds `model` in `world` with all joint angles zero and the torso at `torso_pose` (robot frame: x right,
+    /// y forward, z up). All its geoms share `group`, so the robot's parts never collide with each other; pick
+    /// a distinct non-zero group per robot.
+    pub fn build(
+        world: &mut World,
+        model: &'static RobotModel,
+        torso_pose: Iso3,
+        group: CollisionGroup,
+    ) -> Robot {
+        let drag = model.drag();
+        let surface = SurfaceParams {
+            soft_erp: Some(model.surface().soft_erp),
+            soft_cfm: Some(model.surface().soft_cfm),
+            slip: Some(model.surface().slip),
+            ..SurfaceParams::default()
+        };
+        let mut bodies = Vec::with_capacity(model.bodies().len());
+        let mut geoms = Vec::with_capacity(model.bodies().len());
+        for part in model.bodies() {
+            let pose = torso_pose
+                * Iso3::translation(part.position[0], part.position[1], part.position[2]);
+            let mut desc = BodyDesc::new(pose, mass_props(&part.shape, part.mass));
+            desc.linear_drag = drag.linear;
+            desc.angular_drag = drag.angular;
+            desc.group = group;
+            let body = world.add_body(desc);
+            let geom = (part.collider != Collider::None).then(|| {
+                let mut g = GeomDesc::attached(body, collision_shape(&part.shape));
+                g.surface = surface;
+                g.group = group;
+                world.add_geom(g)
+            });
+            bodies.push(body);
+            geoms.push(geom);
+        }
+        let hinge = model.hinge();
+        let joints = model
+            .joints()
+            .iter()
+            .map(|j| {
+                let anchor = torso_pose * Point3::from(vec3(j.anchor));
+                let axis = torso_pose.rotation * vec3(j.unit_axis());
+                let mut desc =
+                    HingeDesc::new(bodies[j.child], Some(bodies[j.parent]), anchor, axis);
+                desc.lo_stop = j.min_rad();
+                desc.hi_stop = j.max_rad();
+                desc.stop_erp = hinge.stop_erp;
+                desc.stop_cfm = hinge.stop_cfm;
+                desc.cfm = hinge.cfm;
+                desc.fudge_factor = hinge.fudge_factor;
+                desc.max_force = hinge.max_force;
+                desc.stop_bounce = hinge.stop_bounce;
+                world.add_hinge(desc)
+            })
+            .collect();
+        Robot {
+            model,
+            group,
+            bodies,
+            geoms,
+            joints,
+            motor_velocity: vec![0.0; model.joints().len()],
+            previous_torso_velocity: Vec3::zeros(),
+            acceleration: Vec3::zeros(),
+            frp_values: vec![None; model.frps().len()],
+        }
+    }
+
+    /// The robot's model.
+    pub fn model(&self) -> &'static RobotModel {
+        self.model
+    }
+
+    /// The collision group all of the robot's geoms share.
+    pub fn group(&self) -> CollisionGroup {
+        self.group
+    }
+
+    /// Body handles in model order (index 0 is the torso).
+    pub fn bodies(&self) -> &[BodyId] {
+        &self.bodies
+    }
+
+    /// Collider handles in model order (`None` for parts without a collider).
+    pub fn geoms(&self) -> &[Option<GeomId>] {
+        &self.geoms
+    }
+
+    /// Joint handles in model (perceptor) order.
+    pub fn joints(&self) -> &[JointId] {
+        &self.joints
+    }
+
+    /// The torso body.
+    pub fn torso(&self) -> BodyId {
+        self.bodies[0]
+    }
+
+    /// The torso pose in the world (its frame is the robot frame: x right, y forward, z up).
+    pub fn torso_pose(&self, world: &World) -> Iso3 {
+        world.body_pose(self.torso())
+    }
+
+    /// Angle of joint `index` in degrees, as `HJ` reports it (ODE's hinge angle of child relative to parent).
+    pub fn joint_angle_deg(&self, world: &World, index: usize) -> f64 {
+        world.hinge_angle(self.joints[index]).to_degrees()
+    }
+
+    /// All joint angles in degrees, in perceptor order.
+    pub fn joint_angles_deg(&self, world: &World) -> Vec<f64> {
+        (0..self.joints.len())
+            .map(|i| self.joint_angle_deg(world, i))
+            .collect()
+    }
+
+    /// The velocity motor `index` currently holds (rad/s).
+    pub fn motor_velocity(&self, index: usize) -> f64 {
+        self.motor_velocity[index]
+    }
+
+    /// Applies a hinge effector command as rcssserver3d's HingeEffector does: the velocity (rad/s) is clamped
+    /// to the joint's max speed and applied only while the joint is strictly inside its stops; at or beyond a
+    /// stop the command is ignored and the previous velocity stays. A non-finite value counts as 0. Returns
+    /// whether the command took effect.
+    pub fn command_joint_velocity(
+        &mut self,
+        world: &mut World,
+        index: usize,
+        velocity: f64,
+    ) -> bool {
+        let Some(joint) = self.model.joints().get(index) else {
+            return false;
+        };
+        let velocity = if velocity.is_finite() { velocity } else { 0.0 };
+        let velocity = velocity.clamp(-joint.max_speed, joint.max_speed);
+        let angle = world.hinge_angle(self.joints[index]);
+        if !(angle > joint.min_rad() && angle < joint.max_rad()) {
+            return false;
+        }
+        self.motor_velocity[index] = velocity;
+        world.set_hinge_velocity(self.joints[index], velocity);
+        true
+    }
+
+    /// [`Self::command_joint_velocity`] by effector name (`he1`, `rle3`, ...); unknown names are ignored.
+    pub fn command_effector(&mut self, world: &mut World, effector: &str, velocity: f64) -> bool {
+        match self.model.joint_by_effector(effector) {
+            Some(index) => self.command_joint_velocity(world, index, velocity),
+            None => false,
+        }
+    }
+
+    /// Updates the accelerometer from the torso velocity: `(v - v_prev)/dt - g`, rotated into the torso frame.
+    /// Call it once per cycle before the physics step, as the original does in its PrePhysicsUpdate (so the
+    /// reading lags the state by one step).
+    pub fn update_accelerometer(&mut self, world: &World, dt: f64, gravity: Vec3) {
+        let velocity = world.body_linvel(self.torso());
+        let world_acc = (velocity - self.previous_torso_velocity) / dt - gravity;
+        self.acceleration = self.torso_pose(world).rotation.inverse() * world_acc;
+        self.previous_torso_velocity = velocity;
+    }
+
+    /// The last accelerometer reading (`ACC`, m/s², torso frame).
+    pub fn accelerometer(&self) -> Vec3 {
+        self.acceleration
+    }
+
+    /// The torso angular velocity in the torso frame in deg/s (`GYR`).
+    pub fn gyro_deg(&self, world: &World) -> Vec3 {
+        let omega = self.torso_pose(world).rotation.inverse() * world.body_angvel(self.torso());
+        omega.map(f64::to_degrees)
+    }
+
+    /// Reads the force resistance perceptors from the contacts of the last step. Call it once after each step.
+    ///
+    /// A foot whose body the world has auto-disabled keeps touching the ground but is not stepped, so its
+    /// contact forces are not recomputed; the original then reports the last forces it computed (ODE leaves the
+    /// joint feedback untouched), and so do we.
+    pub fn update_force_sensors(&mut self, world: &World) {
+        for index in 0..self.frp_values.len() {
+            let body = self.bodies[self.model.frps()[index].body];
+            let fresh = self.frp_from_contacts(world, index);
+            self.frp_values[index] = match (fresh, self.frp_values[index]) {
+                (Some(_), Some(stale)) if !world.body_enabled(body) => Some(stale),
+                (fresh, _) => fresh,
+            };
+        }
+    }
+
+    /// Force resistance perceptor `index` (model order: rf, lf, then rf1, lf1 on type 4) as of the last
+    /// [`Robot::update_force_sensors`]: the force-weighted centre and the sum of the contact forces on that
+    /// foot, in the foot frame; `None` when the foot touches nothing (the original then sends no `FRP`).
+    pub fn frp(&self, index: usize) -> Option<FrpValue> {
+        self.frp_values.get(index).copied().flatten()
+    }
+
+    fn frp_from_contacts(&self, world: &World, index: usize) -> Option<FrpValue> {
+        let body = self.model.frps().get(index)?.body;
+        let geom = self.geoms[body]?;
+        let mut force = Vec3::zeros();
+        let mut weighted = Vec3::zeros();
+        let mut weight = 0.0;
+        let mut plain = Vec3::zeros();
+        let mut count = 0usize;
+        for contact in world.geom_contacts(geom) {
+            force += contact.force;
+            let magnitude = contact.force.norm();
+            weighted += contact.point.coords * magnitude;
+            weight += magnitude;
+            plain += contact.point.coords;
+            count += 1;
+        }
+        if count == 0 {
+            return None;
+        }
+        let centre = if weight > 0.0 {
+            weighted / weight
+        } else {
+            plain / count as f64
+        };
+        let foot = world.body_pose(self.bodies[body]);
+        Some(FrpValue {
+            centre: foot.inverse_transform_point(&Point3::from(centre)).coords,
+            force: foot.rotation.inverse() * force,
+        })
+    }
+
+    /// Total mass of the robot's bodies in the world (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// Moves the whole robot rigidly so that the torso stands upright at `position` facing `yaw` (world yaw of
+    /// the robot frame), keeping all joint angles and zeroing every velocity, as `beam` and the trainer's agent
+    /// move do in the original (`SoccerBase::MoveAndRotateAgent`).
+    pub fn move_upright(&self, world: &mut World, position: Vec3, yaw: f64) {
+        let target = Iso3::from_parts(position.into(), upright(yaw));
+        let relative = target * self.torso_pose(world).inverse();
+        for &body in &self.bodies {
+            let pose = relative * world.body_pose(body);
+            world.set_body_pose(body, pose);
+            world.set_body_velocity(body, Vec3::zeros(), Vec3::zeros());
+        }
+    }
+}
