@@ -2,7 +2,7 @@
 //! speed loss and the stopping distance of a roll from 2 and 5 m/s, and the bounce peaks of a drop from
 //! 1 m. `cargo run --release -p physics --example ball_figures`
 
-use physics::{na, BodyDesc, GeomDesc, MassProps, Shape, SurfaceParams, Vec3, World, WorldParams};
+use physics::{BodyDesc, GeomDesc, MassProps, Shape, SurfaceParams, Vec3, World, WorldParams, na};
 
 const R: f64 = 0.042;
 
@@ -81,7 +81,11 @@ fn drop() {
         }
     }
     let z = world.body_pose(ball).translation.z;
-    let show: Vec<String> = peaks.iter().take(5).map(|p| format!("{:.4}", p + R)).collect();
+    let show: Vec<String> = peaks
+        .iter()
+        .take(5)
+        .map(|p| format!("{:.4}", p + R))
+        .collect();
     println!(
         "drop 1 m: bounce peaks (centre z) {} (original 0.387 0.188 0.0995 0.0645), at rest t={:.2} s (original 1.84), sinks {:.2} mm (original 5.3)",
         show.join(" "),

@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use physics::{na, BodyDesc, GeomDesc, MassProps, Shape, SurfaceParams, Vec3, World, WorldParams};
+use physics::{BodyDesc, GeomDesc, MassProps, Shape, SurfaceParams, Vec3, World, WorldParams, na};
 
 #[test]
 fn free_fall_follows_the_semi_implicit_closed_form() {
@@ -74,7 +74,10 @@ fn box_rests_on_the_plane_with_its_weight_and_erp_cfm_penetration() {
     assert_eq!(contacts.len(), 4, "four corners touch");
     let total: Vec3 = contacts.iter().map(|c| c.force).sum();
     let weight = m * 9.81;
-    assert!((total.z - weight).abs() < 1e-6 * weight, "normal force {total}");
+    assert!(
+        (total.z - weight).abs() < 1e-6 * weight,
+        "normal force {total}"
+    );
     assert!(total.x.abs() < 1e-9 && total.y.abs() < 1e-9);
     // At rest J v = 0 = erp (depth - layer) / h - cfm lambda, per corner with lambda = m g / 4.
     let (erp, cfm, layer, h) = (0.4, 1e-4, 0.001, 0.02);
@@ -107,10 +110,17 @@ fn rolling_ball_loses_speed_to_rolling_then_decays_with_drag() {
     // (the original loses 28%: mean speed 1.436 m/s over the first 0.04 s).
     let x = world.body_pose(ball).translation.x;
     let mean = x / 0.04;
-    assert!((mean - 1.436).abs() < 0.03, "mean speed over 0.04 s: {mean}");
+    assert!(
+        (mean - 1.436).abs() < 0.03,
+        "mean speed over 0.04 s: {mean}"
+    );
     let v = world.body_linvel(ball).x;
     let w = world.body_angvel(ball).y;
-    assert!((w * BALL_RADIUS - v).abs() < 0.02 * v, "rolling: v {v} w r {}", w * BALL_RADIUS);
+    assert!(
+        (w * BALL_RADIUS - v).abs() < 0.02 * v,
+        "rolling: v {v} w r {}",
+        w * BALL_RADIUS
+    );
     // Then v = v0' exp(-k t), k from drag on a rolling sphere: (c + c_ang / r^2) / (7/5 m).
     let v_a = world.body_linvel(ball).x;
     for _ in 0..50 {
@@ -119,8 +129,14 @@ fn rolling_ball_loses_speed_to_rolling_then_decays_with_drag() {
     let v_b = world.body_linvel(ball).x;
     let k = (v_a / v_b).ln() / 1.0;
     let k_expected = (0.01 + 0.00005 / (BALL_RADIUS * BALL_RADIUS)) / (1.4 * BALL_MASS);
-    assert!((k - k_expected).abs() < 0.02 * k_expected, "decay {k} vs {k_expected}");
-    assert!((k - 1.062).abs() < 0.03, "the original's decay is 1.062/s, we get {k}");
+    assert!(
+        (k - k_expected).abs() < 0.02 * k_expected,
+        "decay {k} vs {k_expected}"
+    );
+    assert!(
+        (k - 1.062).abs() < 0.03,
+        "the original's decay is 1.062/s, we get {k}"
+    );
 }
 
 #[test]
@@ -153,7 +169,18 @@ fn ball_dropped_from_one_metre_bounces_like_the_original() {
     }
     assert!(peaks.len() >= 3, "peaks {peaks:?}");
     // Original: 0.387, 0.188, 0.0995 (restitution well under the configured 0.8 from the soft CFM).
-    assert!((peaks[0] - 0.387).abs() < 0.1 * 0.387, "first peak {}", peaks[0]);
-    assert!((peaks[1] - 0.188).abs() < 0.15 * 0.188, "second peak {}", peaks[1]);
-    assert!(peaks[0] < 0.8 * 0.8 * 1.0, "softer than the configured restitution");
+    assert!(
+        (peaks[0] - 0.387).abs() < 0.1 * 0.387,
+        "first peak {}",
+        peaks[0]
+    );
+    assert!(
+        (peaks[1] - 0.188).abs() < 0.15 * 0.188,
+        "second peak {}",
+        peaks[1]
+    );
+    assert!(
+        peaks[0] < 0.8 * 0.8 * 1.0,
+        "softer than the configured restitution"
+    );
 }

@@ -52,6 +52,34 @@ pub(crate) struct Workspace {
     cfm_h: Vec<V6>,
     rhs: Vec<V6>,
     edges: Vec<(usize, usize)>,
+    /// Recently used structures keyed by node count and edge list (a robot standing on the same
+    /// contacts reuses its elimination order from step to step).
+    cache: Vec<(usize, Vec<(usize, usize)>, Structure)>,
+    cache_next: usize,
+}
+
+const CACHE_SIZE: usize = 24;
+
+impl Workspace {
+    /// Load the structure for `n` nodes and the current edges into `self.structure`.
+    fn load_structure(&mut self, n: usize) {
+        if let Some(hit) = self
+            .cache
+            .iter()
+            .position(|(cn, ce, _)| *cn == n && *ce == self.edges)
+        {
+            self.structure.clone_from(&self.cache[hit].2);
+            return;
+        }
+        self.structure.build(n, &self.edges);
+        let entry = (n, self.edges.clone(), self.structure.clone());
+        if self.cache.len() < CACHE_SIZE {
+            self.cache.push(entry);
+        } else {
+            self.cache[self.cache_next] = entry;
+            self.cache_next = (self.cache_next + 1) % CACHE_SIZE;
+        }
+    }
 }
 
 /// The outcome of one island solve.
@@ -135,7 +163,7 @@ pub(crate) fn solve_island(
             ws.edges.push((nb + ci, bi));
         }
     }
-    ws.structure.build(n, &ws.edges);
+    ws.load_structure(n);
     // Feasible start: clamped rows at their bound, free rows at zero.
     for (ci, node) in nodes.iter().enumerate() {
         for r in 0..6 {

@@ -123,27 +123,131 @@ impl Structure {
     }
 }
 
-/// Numeric values: pivot blocks (then their inverses) and off-diagonal blocks (then the factors
-/// `X = D_k^-1 H_ki`).
+/// Numeric values. Before `factorize`: pivot blocks `D_k` and off-diagonal blocks `H_ki`. After: the
+/// Cholesky factors `L_k` with `D_k = sign_k L_k L_k^T`, and `Y_ki = L_k^-1 H_ki`, so that the Schur
+/// update of the later pair (i, j) is `H_ij -= sign_k Y_ki^T Y_kj`.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Factor {
     pub diag: Vec<M6>,
     pub blocks: Vec<M6>,
     /// +1 for positive definite pivots (bodies), -1 for negative definite ones (constraints).
     pub sign: Vec<f64>,
-    scratch: Vec<M6>,
 }
 
-/// The inverse of a definite 6x6 block (`sign` tells which), or `None` if it is not definite even after
-/// a tiny regularisation.
-fn definite_inverse(d: &M6, sign: f64) -> Option<M6> {
+/// Lower Cholesky factor of a symmetric positive definite 6x6 matrix, with the *reciprocals* of its
+/// diagonal stored on the diagonal (so that the triangular solves multiply instead of divide).
+fn cholesky6(m: &M6) -> Option<M6> {
+    let a = m.as_slice();
+    let mut l = M6::zeros();
+    let o = l.as_mut_slice();
+    for j in 0..6 {
+        let mut d = a[j * 6 + j];
+        for k in 0..j {
+            d -= o[k * 6 + j] * o[k * 6 + j];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return None;
+        }
+        let inv = 1.0 / d.sqrt();
+        o[j * 6 + j] = inv;
+        for i in j + 1..6 {
+            let mut v = a[j * 6 + i];
+            for k in 0..j {
+                v -= o[k * 6 + i] * o[k * 6 + j];
+            }
+            o[j * 6 + i] = v * inv;
+        }
+    }
+    Some(l)
+}
+
+/// The Cholesky factor of `sign * d`, regularised by a tiny diagonal shift if needed.
+fn definite_factor(d: &M6, sign: f64) -> Option<M6> {
     let m = d * sign;
-    if let Some(c) = m.cholesky() {
-        return Some(c.inverse() * sign);
+    if let Some(l) = cholesky6(&m) {
+        return Some(l);
     }
     let reg = 1e-12 * (1.0 + m.trace().abs());
-    let m2 = m + M6::identity() * reg;
-    m2.cholesky().map(|c| c.inverse() * sign)
+    cholesky6(&(m + M6::identity() * reg))
+}
+
+/// True if all off-diagonal entries are zero.
+fn is_diagonal(m: &M6) -> bool {
+    let a = m.as_slice();
+    (0..6).all(|j| (0..6).all(|i| i == j || a[j * 6 + i] == 0.0))
+}
+
+/// `h := L^-1 h` for every column.
+fn lower_solve_cols(l: &M6, h: &mut M6) {
+    let l = l.as_slice();
+    let h = h.as_mut_slice();
+    for c in 0..6 {
+        for i in 0..6 {
+            let mut v = h[c * 6 + i];
+            for k in 0..i {
+                v -= l[k * 6 + i] * h[c * 6 + k];
+            }
+            h[c * 6 + i] = v * l[i * 6 + i];
+        }
+    }
+}
+
+/// `v := L^-1 v`.
+fn lower_solve(l: &M6, v: &mut V6) {
+    let l = l.as_slice();
+    for i in 0..6 {
+        let mut x = v[i];
+        for k in 0..i {
+            x -= l[k * 6 + i] * v[k];
+        }
+        v[i] = x * l[i * 6 + i];
+    }
+}
+
+/// `v := L^-T v`.
+fn upper_solve(l: &M6, v: &mut V6) {
+    let l = l.as_slice();
+    for i in (0..6).rev() {
+        let mut x = v[i];
+        for k in i + 1..6 {
+            x -= l[i * 6 + k] * v[k];
+        }
+        v[i] = x * l[i * 6 + i];
+    }
+}
+
+/// `out -= sign * a^T b`.
+fn sub_at_b(out: &mut M6, a: &M6, b: &M6, sign: f64) {
+    let a = a.as_slice();
+    let b = b.as_slice();
+    let o = out.as_mut_slice();
+    for j in 0..6 {
+        for i in 0..6 {
+            let mut s = 0.0;
+            for k in 0..6 {
+                s += a[i * 6 + k] * b[j * 6 + k];
+            }
+            o[j * 6 + i] -= sign * s;
+        }
+    }
+}
+
+/// `out -= sign * y^T y` (symmetric; computes one half).
+fn sub_at_a(out: &mut M6, y: &M6, sign: f64) {
+    let y = y.as_slice();
+    let o = out.as_mut_slice();
+    for j in 0..6 {
+        for i in j..6 {
+            let mut s = 0.0;
+            for k in 0..6 {
+                s += y[i * 6 + k] * y[j * 6 + k];
+            }
+            o[j * 6 + i] -= sign * s;
+            if i != j {
+                o[i * 6 + j] -= sign * s;
+            }
+        }
+    }
 }
 
 impl Factor {
@@ -160,26 +264,49 @@ impl Factor {
     /// Factorise in place. Returns false if a pivot is not definite.
     pub fn factorize(&mut self, s: &Structure) -> bool {
         for &k in &s.order {
-            let Some(dinv) = definite_inverse(&self.diag[k], self.sign[k]) else {
-                return false;
-            };
-            self.diag[k] = dinv;
+            let sign = self.sign[k];
             let (s0, len) = s.span[k];
-            self.scratch.clear();
-            for x in 0..len {
-                let xk = dinv * self.blocks[s0 + x];
-                self.scratch.push(xk);
+            if is_diagonal(&self.diag[k]) {
+                // Diagonal pivot (a contact or clamped rows eliminated first): scale rows.
+                let mut l = M6::zeros();
+                for r in 0..6 {
+                    let d = self.diag[k][(r, r)] * sign;
+                    if !(d > 0.0) || !d.is_finite() {
+                        return false;
+                    }
+                    l[(r, r)] = 1.0 / d.sqrt();
+                }
+                self.diag[k] = l;
+                for x in 0..len {
+                    let block = &mut self.blocks[s0 + x];
+                    for r in 0..6 {
+                        let f = l[(r, r)];
+                        for c in 0..6 {
+                            block[(r, c)] *= f;
+                        }
+                    }
+                }
+            } else {
+                let Some(l) = definite_factor(&self.diag[k], sign) else {
+                    return false;
+                };
+                self.diag[k] = l;
+                for x in 0..len {
+                    lower_solve_cols(&l, &mut self.blocks[s0 + x]);
+                }
             }
             let (u0, ulen) = s.update_span[k];
             for &(left, right, target) in &s.updates[u0..u0 + ulen] {
-                let upd = self.blocks[left].transpose() * self.scratch[right - s0];
                 match target {
-                    Target::Diag(i) => self.diag[i] -= upd,
-                    Target::Block(slot) => self.blocks[slot] -= upd,
+                    Target::Diag(i) => {
+                        let y = self.blocks[left];
+                        sub_at_a(&mut self.diag[i], &y, sign);
+                    }
+                    Target::Block(slot) => {
+                        let (a, b) = (self.blocks[left], self.blocks[right]);
+                        sub_at_b(&mut self.blocks[slot], &a, &b, sign);
+                    }
                 }
-            }
-            for x in 0..len {
-                self.blocks[s0 + x] = self.scratch[x];
             }
         }
         true
@@ -189,21 +316,24 @@ impl Factor {
     pub fn solve(&self, s: &Structure, r: &mut [V6]) {
         for &k in &s.order {
             let (s0, len) = s.span[k];
-            let rk = r[k];
+            let mut u = r[k];
+            lower_solve(&self.diag[k], &mut u);
+            let sign = self.sign[k];
             for x in 0..len {
                 let i = s.slot_node[s0 + x];
-                r[i] -= self.blocks[s0 + x].transpose() * rk;
+                r[i] -= self.blocks[s0 + x].tr_mul(&u) * sign;
             }
-            r[k] = self.diag[k] * rk;
+            r[k] = u;
         }
         for &k in s.order.iter().rev() {
             let (s0, len) = s.span[k];
-            let mut xk = r[k];
+            let mut t = r[k];
             for x in 0..len {
                 let i = s.slot_node[s0 + x];
-                xk -= self.blocks[s0 + x] * r[i];
+                t -= self.blocks[s0 + x] * r[i];
             }
-            r[k] = xk;
+            upper_solve(&self.diag[k], &mut t);
+            r[k] = t * self.sign[k];
         }
     }
 }

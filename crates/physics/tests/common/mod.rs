@@ -2,8 +2,8 @@
 #![allow(dead_code)]
 
 use physics::{
-    na, BodyDesc, BodyId, GeomDesc, GeomId, MassProps, Shape, SurfaceParams, Vec3, World,
-    WorldParams,
+    BodyDesc, BodyId, GeomDesc, GeomId, MassProps, Shape, SurfaceParams, Vec3, World, WorldParams,
+    na,
 };
 
 /// rcssserver3d's ball radius and mass (naosoccersim.rb).
@@ -38,9 +38,14 @@ pub fn add_ball(world: &mut World, pos: Vec3) -> (BodyId, GeomId) {
     desc.linear_drag = 0.01;
     desc.angular_drag = 0.00005;
     let body = world.add_body(desc);
-    let mut g = GeomDesc::attached(body, Shape::Sphere {
-        radius: BALL_RADIUS,
-    });
+    let mut g = GeomDesc::attached(
+        body,
+        Shape::Sphere {
+            radius: BALL_RADIUS,
+        },
+    );
     g.surface = SurfaceParams::rcss_ball();
     (body, world.add_geom(g))
 }
+
+pub mod nao_like;

@@ -1,0 +1,91 @@
+//! Engine speed on NAO-like robots (22 bodies, 21 hinges, feet on the ground) plus a ball.
+//! `cargo run --release -p physics --example chain_bench -- [robots] [steps] [chirp]`
+//! prints `chain_bench robots=N steps=M chirp=B us_per_robot_step=X ...` where X is CPU time of the
+//! stepping thread per robot and step (wall time printed beside it).
+
+#[path = "../tests/common/nao_like.rs"]
+mod nao_like;
+
+use physics::{BodyDesc, GeomDesc, MassProps, Shape, SurfaceParams, Vec3, World, WorldParams, na};
+use std::time::Instant;
+
+/// CPU time of this thread in seconds (Linux `/proc/thread-self/schedstat`), robust against other
+/// processes sharing the cores; `None` elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let robots: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2000);
+    let chirp = args.get(3).is_some_and(|s| s == "chirp");
+    let mut world = World::new(WorldParams {
+        auto_disable: None,
+        ..WorldParams::default()
+    });
+    let mut ground = GeomDesc::static_geom(Shape::Plane {
+        normal: Vec3::z(),
+        d: 0.0,
+    });
+    ground.surface = SurfaceParams::rcss_ground();
+    world.add_geom(ground);
+    let mut bots = Vec::new();
+    for i in 0..robots {
+        let x = (i % 4) as f64 * 2.0 - 3.0;
+        let y = (i / 4) as f64 * 2.0 - 2.0;
+        bots.push(nao_like::build(
+            &mut world,
+            Vec3::new(x, y, nao_like::STANDING_TORSO_Z + 0.002),
+            i as u32 + 1,
+        ));
+    }
+    let mut ball = BodyDesc::new(
+        na::Isometry3::translation(0.0, 0.0, 0.042),
+        MassProps::sphere(0.026, 0.042),
+    );
+    ball.linear_drag = 0.01;
+    ball.angular_drag = 0.00005;
+    let ball = world.add_body(ball);
+    let mut g = GeomDesc::attached(ball, Shape::Sphere { radius: 0.042 });
+    g.surface = SurfaceParams::rcss_ball();
+    world.add_geom(g);
+    // Warm up (landing) outside the timing.
+    for _ in 0..25 {
+        world.step(0.02).expect("finite");
+    }
+    let mut factorizations = 0usize;
+    let mut islands = 0usize;
+    let start = Instant::now();
+    let cpu_start = cpu_seconds();
+    for s in 0..steps {
+        if chirp {
+            let t = s as f64 * 0.02;
+            for (r, bot) in bots.iter().enumerate() {
+                for (k, &j) in bot.joints.iter().enumerate() {
+                    let f = 0.2 + 0.05 * k as f64;
+                    let v =
+                        0.8 * (2.0 * std::f64::consts::PI * f * t * (1.0 + 0.1 * r as f64)).sin();
+                    world.set_hinge_velocity(j, v);
+                }
+            }
+        }
+        world.step(0.02).expect("finite");
+        factorizations += world.stats().factorizations;
+        islands += world.stats().islands;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let cpu = match (cpu_start, cpu_seconds()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall,
+    };
+    let us = cpu * 1e6 / (steps * robots) as f64;
+    let us_wall = wall * 1e6 / (steps * robots) as f64;
+    let torso_z = world.body_pose(bots[0].bodies[0]).translation.z;
+    println!(
+        "chain_bench robots={robots} steps={steps} chirp={chirp} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} torso0_z={torso_z:.4}",
+        factorizations as f64 / islands.max(1) as f64
+    );
+}
