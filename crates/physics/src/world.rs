@@ -780,14 +780,9 @@ impl World {
             self.stats.factorizations += outcome.factorizations;
             self.stats.capped += usize::from(outcome.capped);
             for (k, node) in nodes.iter().enumerate() {
-                let mut fa = V6::zeros();
-                let mut fb = V6::zeros();
-                for r in 0..node.len {
-                    let lam = lambda[k][r];
-                    let row = &node.rows[r];
-                    fa += V6::from_column_slice(&row.ja) * lam;
-                    fb += V6::from_column_slice(&row.jb) * lam;
-                }
+                let lam = V6::from_column_slice(&lambda[k]);
+                let fa = node.ja.tr_mul(&lam);
+                let fb = node.jb.tr_mul(&lam);
                 constraint_force[node.a] += fa;
                 if let Some(b) = node.b {
                     constraint_force[b] += fb;

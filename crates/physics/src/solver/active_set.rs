@@ -44,13 +44,11 @@ pub(crate) enum RowState {
 /// Reusable buffers of the island solver.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Workspace {
-    structure: Structure,
     factor: Factor,
-    ja: Vec<M6>,
-    jb: Vec<M6>,
     b: Vec<V6>,
     cfm_h: Vec<V6>,
     rhs: Vec<V6>,
+    trial: Vec<[f64; 6]>,
     edges: Vec<(usize, usize)>,
     /// Recently used structures keyed by node count and edge list (a robot standing on the same
     /// contacts reuses its elimination order from step to step).
@@ -61,23 +59,26 @@ pub(crate) struct Workspace {
 const CACHE_SIZE: usize = 24;
 
 impl Workspace {
-    /// Load the structure for `n` nodes and the current edges into `self.structure`.
-    fn load_structure(&mut self, n: usize) {
+    /// The cache index of the structure for `n` nodes and the current edges (built if new).
+    fn load_structure(&mut self, n: usize) -> usize {
         if let Some(hit) = self
             .cache
             .iter()
             .position(|(cn, ce, _)| *cn == n && *ce == self.edges)
         {
-            self.structure.clone_from(&self.cache[hit].2);
-            return;
+            return hit;
         }
-        self.structure.build(n, &self.edges);
-        let entry = (n, self.edges.clone(), self.structure.clone());
+        let mut structure = Structure::default();
+        structure.build(n, &self.edges);
+        let entry = (n, self.edges.clone(), structure);
         if self.cache.len() < CACHE_SIZE {
             self.cache.push(entry);
+            self.cache.len() - 1
         } else {
-            self.cache[self.cache_next] = entry;
+            let slot = self.cache_next;
+            self.cache[slot] = entry;
             self.cache_next = (self.cache_next + 1) % CACHE_SIZE;
+            slot
         }
     }
 }
@@ -92,8 +93,8 @@ pub(crate) struct Outcome {
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
     match state {
         RowState::Free => 0.0,
-        RowState::Lo => node.rows[r].lo,
-        RowState::Hi => node.rows[r].hi,
+        RowState::Lo => node.lo[r],
+        RowState::Hi => node.hi[r],
     }
 }
 
@@ -112,50 +113,36 @@ pub(crate) fn solve_island(
     let nc = nodes.len();
     let n = nb + nc;
     let inv_h = 1.0 / h;
-    // Jacobian blocks (rows x body dims), rhs b, CFM/h.
-    ws.ja.clear();
-    ws.jb.clear();
     ws.b.clear();
     ws.cfm_h.clear();
     ws.edges.clear();
+    // Unconstrained accelerations v/h + M^-1 f of every body.
+    ws.rhs.clear();
+    ws.rhs.extend(
+        bodies
+            .iter()
+            .map(|b| b.vel * inv_h + b.inv_mass_times(&b.force)),
+    );
     let mut bmax: f64 = 0.0;
     for (ci, node) in nodes.iter().enumerate() {
-        let mut ja = M6::zeros();
-        let mut jb = M6::zeros();
-        let mut b = V6::zeros();
+        // b = c/h - J (v/h + M^-1 f).
+        let mut b = V6::from_column_slice(&node.c) * inv_h - node.ja * ws.rhs[node.a];
+        if let Some(bi) = node.b {
+            b -= node.jb * ws.rhs[bi];
+        }
         let mut cfm = V6::from_element(1.0);
-        let body_a = &bodies[node.a];
-        let acc_a = body_a.vel * inv_h + body_a.inv_mass_times(&body_a.force);
-        let acc_b = node.b.map(|bi| {
-            let body = &bodies[bi];
-            body.vel * inv_h + body.inv_mass_times(&body.force)
-        });
         for r in 0..node.len {
-            let row = &node.rows[r];
-            let mut bval = row.c * inv_h;
-            for j in 0..6 {
-                ja[(r, j)] = row.ja[j];
-                bval -= row.ja[j] * acc_a[j];
-            }
-            if let Some(acc_b) = &acc_b {
-                for j in 0..6 {
-                    jb[(r, j)] = row.jb[j];
-                    bval -= row.jb[j] * acc_b[j];
-                }
-            }
-            b[r] = bval;
-            cfm[r] = row.cfm * inv_h;
-            bmax = bmax.max(bval.abs());
+            cfm[r] = node.cfm[r] * inv_h;
+            bmax = bmax.max(b[r].abs());
             // A guessed bound that is infinite (or a row now unbounded there) starts free.
             if !bound_of(node, r, states[ci][r]).is_finite() {
                 states[ci][r] = RowState::Free;
             }
         }
         for r in node.len..6 {
+            b[r] = 0.0;
             states[ci][r] = RowState::Free;
         }
-        ws.ja.push(ja);
-        ws.jb.push(jb);
         ws.b.push(b);
         ws.cfm_h.push(cfm);
         ws.edges.push((nb + ci, node.a));
@@ -163,7 +150,7 @@ pub(crate) fn solve_island(
             ws.edges.push((nb + ci, bi));
         }
     }
-    ws.load_structure(n);
+    let structure_index = ws.load_structure(n);
     // Feasible start: clamped rows at their bound, free rows at zero.
     for (ci, node) in nodes.iter().enumerate() {
         for r in 0..6 {
@@ -177,7 +164,8 @@ pub(crate) fn solve_island(
     let tol_w = 1e-10 * (1.0 + bmax);
     let max_iter = 4 * 6 * nc + 20;
     let mut factorizations = 0;
-    let mut trial: Vec<[f64; 6]> = vec![[0.0; 6]; nc];
+    ws.trial.clear();
+    ws.trial.resize(nc, [0.0; 6]);
     loop {
         if factorizations >= max_iter {
             return Some(Outcome {
@@ -186,7 +174,7 @@ pub(crate) fn solve_island(
             });
         }
         factorizations += 1;
-        if !assemble_and_solve(bodies, nodes, states, ws, nb) {
+        if !assemble_and_solve(bodies, nodes, states, ws, nb, structure_index) {
             return None;
         }
         // Newton point of the free rows.
@@ -195,13 +183,12 @@ pub(crate) fn solve_island(
         for (ci, node) in nodes.iter().enumerate() {
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
-                    trial[ci][r] = lambda[ci][r];
+                    ws.trial[ci][r] = lambda[ci][r];
                     continue;
                 }
-                // The solve's constraint unknowns carry the sign of H = [[M, -J^T], [-J, -C]].
                 let target = ws.rhs[nb + ci][r];
-                trial[ci][r] = target;
-                let (lo, hi) = (node.rows[r].lo, node.rows[r].hi);
+                ws.trial[ci][r] = target;
+                let (lo, hi) = (node.lo[r], node.hi[r]);
                 let cur = lambda[ci][r];
                 let slack = 1e-12 * (1.0 + cur.abs());
                 if target < lo - slack {
@@ -224,8 +211,8 @@ pub(crate) fn solve_island(
             for (ci, node) in nodes.iter().enumerate() {
                 for r in 0..node.len {
                     if states[ci][r] == RowState::Free {
-                        let v = lambda[ci][r] + alpha * (trial[ci][r] - lambda[ci][r]);
-                        lambda[ci][r] = v.clamp(node.rows[r].lo, node.rows[r].hi);
+                        let v = lambda[ci][r] + alpha * (ws.trial[ci][r] - lambda[ci][r]);
+                        lambda[ci][r] = v.clamp(node.lo[r], node.hi[r]);
                     }
                 }
             }
@@ -234,33 +221,39 @@ pub(crate) fn solve_island(
             continue;
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
+        let mut any_clamped = false;
         for (ci, node) in nodes.iter().enumerate() {
             for r in 0..node.len {
                 if states[ci][r] == RowState::Free {
-                    lambda[ci][r] = trial[ci][r].clamp(node.rows[r].lo, node.rows[r].hi);
+                    lambda[ci][r] = ws.trial[ci][r].clamp(node.lo[r], node.hi[r]);
+                } else {
+                    any_clamped = true;
                 }
             }
+        }
+        if !any_clamped {
+            return Some(Outcome {
+                factorizations,
+                capped: false,
+            });
         }
         let mut worst = tol_w;
         let mut release: Option<(usize, usize)> = None;
         for (ci, node) in nodes.iter().enumerate() {
+            if (0..node.len).all(|r| states[ci][r] == RowState::Free) {
+                continue;
+            }
+            // w = J x + C/h lambda - b on this node's rows.
+            let mut jx = node.ja * ws.rhs[node.a];
+            if let Some(bi) = node.b {
+                jx += node.jb * ws.rhs[bi];
+            }
             for r in 0..node.len {
                 let state = states[ci][r];
                 if state == RowState::Free {
                     continue;
                 }
-                let xa = ws.rhs[node.a];
-                let mut jx = 0.0;
-                for j in 0..6 {
-                    jx += ws.ja[ci][(r, j)] * xa[j];
-                }
-                if let Some(bi) = node.b {
-                    let xb = ws.rhs[bi];
-                    for j in 0..6 {
-                        jx += ws.jb[ci][(r, j)] * xb[j];
-                    }
-                }
-                let w = jx + ws.cfm_h[ci][r] * lambda[ci][r] - ws.b[ci][r];
+                let w = jx[r] + ws.cfm_h[ci][r] * lambda[ci][r] - ws.b[ci][r];
                 let violation = match state {
                     RowState::Lo => -w,
                     RowState::Hi => w,
@@ -284,85 +277,87 @@ pub(crate) fn solve_island(
     }
 }
 
-/// Build the augmented system for the current clamped set, factorise and solve it. On return `ws.rhs`
-/// holds, per body, `x = M^-1 J^T lambda` (all rows) and, per constraint node, the free rows' forces.
+/// Build the augmented system `[[M, -J^T], [-J, -C/h]]` for the current clamped set, factorise and
+/// solve it. On return `ws.rhs` holds, per body, `x = M^-1 J^T lambda` (all rows) and, per constraint
+/// node, the free rows' forces.
 fn assemble_and_solve(
     bodies: &[IslandBody],
     nodes: &[ConstraintNode],
     states: &[[RowState; 6]],
     ws: &mut Workspace,
     nb: usize,
+    structure_index: usize,
 ) -> bool {
+    let structure = &ws.cache[structure_index].2;
     let n = nb + nodes.len();
-    let slots = ws.structure.slot_node.len();
+    let slots = structure.slot_node.len();
     ws.factor.reset(n, slots);
     ws.rhs.clear();
     ws.rhs.resize(n, V6::zeros());
     for (k, body) in bodies.iter().enumerate() {
-        let mut d = M6::zeros();
+        let d = &mut ws.factor.diag[k];
         d[(0, 0)] = body.mass;
         d[(1, 1)] = body.mass;
         d[(2, 2)] = body.mass;
         d.fixed_view_mut::<3, 3>(3, 3).copy_from(&body.inertia);
-        ws.factor.diag[k] = d;
         ws.factor.sign[k] = 1.0;
     }
     for (ci, node) in nodes.iter().enumerate() {
         let k = nb + ci;
-        let mut d = M6::zeros();
-        let mut ja = ws.ja[ci];
-        let mut jb = ws.jb[ci];
+        let st = &states[ci];
+        let clamped = (0..node.len).any(|r| st[r] != RowState::Free);
+        let d = &mut ws.factor.diag[k];
         let mut r_c = V6::zeros();
-        let mut f_a = V6::zeros();
-        let mut f_b = V6::zeros();
         for r in 0..6 {
-            let state = if r < node.len {
-                states[ci][r]
-            } else {
-                RowState::Free
-            };
-            if r < node.len && state == RowState::Free {
+            if r < node.len && st[r] == RowState::Free {
                 d[(r, r)] = -ws.cfm_h[ci][r];
                 r_c[r] = -ws.b[ci][r];
             } else {
                 d[(r, r)] = -1.0;
-                if r < node.len {
-                    // Clamped: its known force goes to the bodies' right-hand side.
-                    let lam = bound_of(node, r, state);
-                    for j in 0..6 {
-                        f_a[j] += ja[(r, j)] * lam;
-                        f_b[j] += jb[(r, j)] * lam;
-                    }
-                }
-                for j in 0..6 {
-                    ja[(r, j)] = 0.0;
-                    jb[(r, j)] = 0.0;
-                }
             }
         }
-        ws.factor.diag[k] = d;
         ws.factor.sign[k] = -1.0;
         ws.rhs[k] = r_c;
-        ws.rhs[node.a] += f_a;
-        place_block(ws, k, node.a, &ja);
-        if let Some(bi) = node.b {
-            ws.rhs[bi] += f_b;
-            place_block(ws, k, bi, &jb);
+        if clamped {
+            // Clamped rows leave the system; their known forces go to the bodies' right-hand side.
+            let mut ja = node.ja;
+            let mut jb = node.jb;
+            let mut lam = V6::zeros();
+            for r in 0..node.len {
+                if st[r] != RowState::Free {
+                    lam[r] = bound_of(node, r, st[r]);
+                    for j in 0..6 {
+                        ja[(r, j)] = 0.0;
+                        jb[(r, j)] = 0.0;
+                    }
+                }
+            }
+            ws.rhs[node.a] += node.ja.tr_mul(&lam);
+            place_block(structure, &mut ws.factor, k, node.a, &ja);
+            if let Some(bi) = node.b {
+                ws.rhs[bi] += node.jb.tr_mul(&lam);
+                place_block(structure, &mut ws.factor, k, bi, &jb);
+            }
+        } else {
+            place_block(structure, &mut ws.factor, k, node.a, &node.ja);
+            if let Some(bi) = node.b {
+                place_block(structure, &mut ws.factor, k, bi, &node.jb);
+            }
         }
     }
-    if !ws.factor.factorize(&ws.structure) {
+    if !ws.factor.factorize(structure) {
         return false;
     }
-    ws.factor.solve(&ws.structure, &mut ws.rhs);
+    ws.factor.solve(structure, &mut ws.rhs);
     true
 }
 
 /// Put the coupling `-J` between constraint node `k` and body `body` into its slot, in the orientation
 /// the elimination order asks for.
-fn place_block(ws: &mut Workspace, k: usize, body: usize, j: &M6) {
-    if let Some(slot) = ws.structure.slot(k, body) {
-        ws.factor.blocks[slot] -= j;
-    } else if let Some(slot) = ws.structure.slot(body, k) {
-        ws.factor.blocks[slot] -= j.transpose();
+fn place_block(structure: &Structure, factor: &mut Factor, k: usize, body: usize, j: &M6) {
+    if let Some(slot) = structure.slot(k, body) {
+        factor.blocks[slot] = -j;
+    } else if let Some(slot) = structure.slot(body, k) {
+        factor.blocks[slot] = -j.transpose();
     }
 }

@@ -134,117 +134,135 @@ pub(crate) struct Factor {
     pub sign: Vec<f64>,
 }
 
-/// Lower Cholesky factor of a symmetric positive definite 6x6 matrix, with the *reciprocals* of its
-/// diagonal stored on the diagonal (so that the triangular solves multiply instead of divide).
-fn cholesky6(m: &M6) -> Option<M6> {
-    let a = m.as_slice();
-    let mut l = M6::zeros();
-    let o = l.as_mut_slice();
+/// Column-major 6x6 array view of a block (`a[col][row]`).
+type Cols = [[f64; 6]; 6];
+
+/// In-place lower Cholesky factor of `sign * m` (a symmetric definite 6x6 block), with the
+/// *reciprocals* of the factor's diagonal stored on the diagonal (so that the triangular solves
+/// multiply instead of divide). Returns false if the block is not definite.
+fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
+    let a: &mut Cols = &mut m.data.0;
+    if sign < 0.0 {
+        for col in a.iter_mut() {
+            for v in col.iter_mut() {
+                *v = -*v;
+            }
+        }
+    }
     for j in 0..6 {
-        let mut d = a[j * 6 + j];
+        let mut d = a[j][j];
         for k in 0..j {
-            d -= o[k * 6 + j] * o[k * 6 + j];
+            d -= a[k][j] * a[k][j];
         }
         if !(d > 0.0) || !d.is_finite() {
-            return None;
+            return false;
         }
         let inv = 1.0 / d.sqrt();
-        o[j * 6 + j] = inv;
+        a[j][j] = inv;
         for i in j + 1..6 {
-            let mut v = a[j * 6 + i];
+            let mut v = a[j][i];
             for k in 0..j {
-                v -= o[k * 6 + i] * o[k * 6 + j];
+                v -= a[k][i] * a[k][j];
             }
-            o[j * 6 + i] = v * inv;
+            a[j][i] = v * inv;
         }
     }
-    Some(l)
+    // Clear the upper triangle (it held the matrix) so the factor is a clean lower triangle.
+    for j in 1..6 {
+        for i in 0..j {
+            a[j][i] = 0.0;
+        }
+    }
+    true
 }
 
-/// The Cholesky factor of `sign * d`, regularised by a tiny diagonal shift if needed.
-fn definite_factor(d: &M6, sign: f64) -> Option<M6> {
-    let m = d * sign;
-    if let Some(l) = cholesky6(&m) {
-        return Some(l);
+/// The factor of `sign * d` into `d`, regularised by a tiny diagonal shift if needed.
+fn definite_factor(d: &mut M6, sign: f64) -> bool {
+    let saved = *d;
+    if cholesky_in_place(d, sign) {
+        return true;
     }
-    let reg = 1e-12 * (1.0 + m.trace().abs());
-    cholesky6(&(m + M6::identity() * reg))
+    let reg = 1e-12 * (1.0 + saved.trace().abs());
+    *d = saved + M6::identity() * (reg * sign);
+    cholesky_in_place(d, sign)
 }
 
 /// True if all off-diagonal entries are zero.
 fn is_diagonal(m: &M6) -> bool {
-    let a = m.as_slice();
-    (0..6).all(|j| (0..6).all(|i| i == j || a[j * 6 + i] == 0.0))
+    let a: &Cols = &m.data.0;
+    (0..6).all(|j| (0..6).all(|i| i == j || a[j][i] == 0.0))
 }
 
 /// `h := L^-1 h` for every column.
 fn lower_solve_cols(l: &M6, h: &mut M6) {
-    let l = l.as_slice();
-    let h = h.as_mut_slice();
-    for c in 0..6 {
+    let l: &Cols = &l.data.0;
+    let h: &mut Cols = &mut h.data.0;
+    for col in h.iter_mut() {
         for i in 0..6 {
-            let mut v = h[c * 6 + i];
+            let mut v = col[i];
             for k in 0..i {
-                v -= l[k * 6 + i] * h[c * 6 + k];
+                v -= l[k][i] * col[k];
             }
-            h[c * 6 + i] = v * l[i * 6 + i];
+            col[i] = v * l[i][i];
         }
     }
 }
 
 /// `v := L^-1 v`.
 fn lower_solve(l: &M6, v: &mut V6) {
-    let l = l.as_slice();
+    let l: &Cols = &l.data.0;
+    let v: &mut [f64; 6] = &mut v.data.0[0];
     for i in 0..6 {
         let mut x = v[i];
         for k in 0..i {
-            x -= l[k * 6 + i] * v[k];
+            x -= l[k][i] * v[k];
         }
-        v[i] = x * l[i * 6 + i];
+        v[i] = x * l[i][i];
     }
 }
 
 /// `v := L^-T v`.
 fn upper_solve(l: &M6, v: &mut V6) {
-    let l = l.as_slice();
+    let l: &Cols = &l.data.0;
+    let v: &mut [f64; 6] = &mut v.data.0[0];
     for i in (0..6).rev() {
         let mut x = v[i];
         for k in i + 1..6 {
-            x -= l[i * 6 + k] * v[k];
+            x -= l[i][k] * v[k];
         }
-        v[i] = x * l[i * 6 + i];
+        v[i] = x * l[i][i];
     }
 }
 
 /// `out -= sign * a^T b`.
 fn sub_at_b(out: &mut M6, a: &M6, b: &M6, sign: f64) {
-    let a = a.as_slice();
-    let b = b.as_slice();
-    let o = out.as_mut_slice();
+    let a: &Cols = &a.data.0;
+    let b: &Cols = &b.data.0;
+    let o: &mut Cols = &mut out.data.0;
     for j in 0..6 {
         for i in 0..6 {
             let mut s = 0.0;
             for k in 0..6 {
-                s += a[i * 6 + k] * b[j * 6 + k];
+                s += a[i][k] * b[j][k];
             }
-            o[j * 6 + i] -= sign * s;
+            o[j][i] -= sign * s;
         }
     }
 }
 
 /// `out -= sign * y^T y` (symmetric; computes one half).
 fn sub_at_a(out: &mut M6, y: &M6, sign: f64) {
-    let y = y.as_slice();
-    let o = out.as_mut_slice();
+    let y: &Cols = &y.data.0;
+    let o: &mut Cols = &mut out.data.0;
     for j in 0..6 {
         for i in j..6 {
             let mut s = 0.0;
             for k in 0..6 {
-                s += y[i * 6 + k] * y[j * 6 + k];
+                s += y[i][k] * y[j][k];
             }
-            o[j * 6 + i] -= sign * s;
+            o[j][i] -= sign * s;
             if i != j {
-                o[i * 6 + j] -= sign * s;
+                o[i][j] -= sign * s;
             }
         }
     }
@@ -268,40 +286,36 @@ impl Factor {
             let (s0, len) = s.span[k];
             if is_diagonal(&self.diag[k]) {
                 // Diagonal pivot (a contact or clamped rows eliminated first): scale rows.
-                let mut l = M6::zeros();
-                for r in 0..6 {
-                    let d = self.diag[k][(r, r)] * sign;
-                    if !(d > 0.0) || !d.is_finite() {
+                let d = &mut self.diag[k];
+                let mut f = [0.0; 6];
+                for (r, fr) in f.iter_mut().enumerate() {
+                    let v = d[(r, r)] * sign;
+                    if !(v > 0.0) || !v.is_finite() {
                         return false;
                     }
-                    l[(r, r)] = 1.0 / d.sqrt();
+                    *fr = 1.0 / v.sqrt();
+                    d[(r, r)] = *fr;
                 }
-                self.diag[k] = l;
-                for x in 0..len {
-                    let block = &mut self.blocks[s0 + x];
-                    for r in 0..6 {
-                        let f = l[(r, r)];
-                        for c in 0..6 {
-                            block[(r, c)] *= f;
+                for block in &mut self.blocks[s0..s0 + len] {
+                    for col in block.data.0.iter_mut() {
+                        for (v, fr) in col.iter_mut().zip(f.iter()) {
+                            *v *= fr;
                         }
                     }
                 }
             } else {
-                let Some(l) = definite_factor(&self.diag[k], sign) else {
+                if !definite_factor(&mut self.diag[k], sign) {
                     return false;
-                };
-                self.diag[k] = l;
-                for x in 0..len {
-                    lower_solve_cols(&l, &mut self.blocks[s0 + x]);
+                }
+                let l = &self.diag[k];
+                for block in &mut self.blocks[s0..s0 + len] {
+                    lower_solve_cols(l, block);
                 }
             }
             let (u0, ulen) = s.update_span[k];
             for &(left, right, target) in &s.updates[u0..u0 + ulen] {
                 match target {
-                    Target::Diag(i) => {
-                        let y = self.blocks[left];
-                        sub_at_a(&mut self.diag[i], &y, sign);
-                    }
+                    Target::Diag(i) => sub_at_a(&mut self.diag[i], &self.blocks[left], sign),
                     Target::Block(slot) => {
                         let (a, b) = (self.blocks[left], self.blocks[right]);
                         sub_at_b(&mut self.blocks[slot], &a, &b, sign);

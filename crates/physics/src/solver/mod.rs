@@ -63,10 +63,23 @@ impl Row {
     }
 }
 
-/// Up to six rows acting on the same one or two bodies (a joint, or one contact point).
+/// Up to six rows acting on the same one or two bodies (a joint, or one contact point), stored as the
+/// solver uses them: Jacobian blocks with one row per constraint row (unused rows zero).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ConstraintNode {
-    pub rows: [Row; 6],
+    /// Jacobian on body a (row r = constraint row r; columns linear then angular).
+    pub ja: nalgebra::Matrix6<f64>,
+    /// Jacobian on body b (zero if b is the static world).
+    pub jb: nalgebra::Matrix6<f64>,
+    /// Target velocities.
+    pub c: [f64; 6],
+    /// Constraint force mixing of each row.
+    pub cfm: [f64; 6],
+    /// Lower force bounds.
+    pub lo: [f64; 6],
+    /// Upper force bounds.
+    pub hi: [f64; 6],
+    /// Number of rows in use.
     pub len: usize,
     /// Island-local index of body a.
     pub a: usize,
@@ -77,7 +90,12 @@ pub(crate) struct ConstraintNode {
 impl ConstraintNode {
     pub fn new(a: usize, b: Option<usize>) -> ConstraintNode {
         ConstraintNode {
-            rows: [Row::equality(0.0); 6],
+            ja: nalgebra::Matrix6::zeros(),
+            jb: nalgebra::Matrix6::zeros(),
+            c: [0.0; 6],
+            cfm: [1.0; 6],
+            lo: [0.0; 6],
+            hi: [0.0; 6],
             len: 0,
             a,
             b,
@@ -86,9 +104,18 @@ impl ConstraintNode {
 
     /// Append a row (silently ignored beyond six; callers never produce more).
     pub fn push(&mut self, row: Row) {
-        if self.len < 6 {
-            self.rows[self.len] = row;
-            self.len += 1;
+        let r = self.len;
+        if r >= 6 {
+            return;
         }
+        for j in 0..6 {
+            self.ja[(r, j)] = row.ja[j];
+            self.jb[(r, j)] = row.jb[j];
+        }
+        self.c[r] = row.c;
+        self.cfm[r] = row.cfm;
+        self.lo[r] = row.lo;
+        self.hi[r] = row.hi;
+        self.len += 1;
     }
 }
