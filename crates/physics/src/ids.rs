@@ -17,12 +17,22 @@ impl BodyId {
     pub fn index(self) -> usize {
         self.0 as usize
     }
+
+    /// The id of the body created `index`-th (ids out of range are tolerated by every accessor).
+    pub fn from_index(index: usize) -> BodyId {
+        BodyId(index as u32)
+    }
 }
 
 impl GeomId {
     /// The index of this geom in creation order.
     pub fn index(self) -> usize {
         self.0 as usize
+    }
+
+    /// The id of the geom created `index`-th.
+    pub fn from_index(index: usize) -> GeomId {
+        GeomId(index as u32)
     }
 }
 

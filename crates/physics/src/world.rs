@@ -419,7 +419,7 @@ impl World {
 
     fn validate(&mut self) -> Result<(), PhysicsError> {
         for (i, b) in self.bodies.iter().enumerate() {
-            if !(b.mass > 0.0 && b.mass.is_finite()) || !b.inertia.iter().all(|x| x.is_finite()) {
+            if !(b.mass > 0.0 && b.mass.is_finite() && b.inertia.iter().all(|x| x.is_finite())) {
                 self.poisoned = true;
                 return Err(PhysicsError::InvalidBody(format!(
                     "body {i} has mass {} (must be positive and finite)",
@@ -431,10 +431,10 @@ impl World {
             }
         }
         for (i, j) in self.joints.iter().enumerate() {
-            if let JointKind::Hinge(h) = &j.kind {
-                if !h.velocity.is_finite() {
-                    return Err(self.poison(format!("joint {i} motor velocity")));
-                }
+            if let JointKind::Hinge(h) = &j.kind
+                && !h.velocity.is_finite()
+            {
+                return Err(self.poison(format!("joint {i} motor velocity")));
             }
         }
         Ok(())
@@ -517,10 +517,10 @@ impl World {
         for i in 0..self.geoms.len() {
             for j in i + 1..self.geoms.len() {
                 let (ga, gb) = (&self.geoms[i], &self.geoms[j]);
-                if let (Some((amin, amax)), Some((bmin, bmax))) = (&boxes[i], &boxes[j]) {
-                    if (0..3).any(|k| amin[k] > bmax[k] || bmin[k] > amax[k]) {
-                        continue;
-                    }
+                if let (Some((amin, amax)), Some((bmin, bmax))) = (&boxes[i], &boxes[j])
+                    && (0..3).any(|k| amin[k] > bmax[k] || bmin[k] > amax[k])
+                {
+                    continue;
                 }
                 if !self.may_collide(ga, gb) {
                     continue;

@@ -13,7 +13,7 @@ pub(crate) fn shape_plane(
     plane_pose: &Iso3,
 ) -> Vec<RawContact> {
     let len = normal.norm();
-    if !(len > 0.0) {
+    if len.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return Vec::new();
     }
     // The plane in world coordinates.
@@ -284,10 +284,10 @@ pub(crate) fn capsule_box(
         out.push(c);
     }
     for t in [0.0, 1.0] {
-        if (t - t_best).abs() > 0.1 {
-            if let Some(c) = sphere_box(&at(t), radius, bpose, e) {
-                out.push(c);
-            }
+        if (t - t_best).abs() > 0.1
+            && let Some(c) = sphere_box(&at(t), radius, bpose, e)
+        {
+            out.push(c);
         }
     }
     out

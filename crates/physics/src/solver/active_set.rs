@@ -52,11 +52,14 @@ pub(crate) struct Workspace {
     edges: Vec<(usize, usize)>,
     /// Recently used structures keyed by node count and edge list (a robot standing on the same
     /// contacts reuses its elimination order from step to step).
-    cache: Vec<(usize, Vec<(usize, usize)>, Structure)>,
+    cache: Vec<CachedStructure>,
     cache_next: usize,
 }
 
 const CACHE_SIZE: usize = 24;
+
+/// A structure with its key: node count and edge list.
+type CachedStructure = (usize, Vec<(usize, usize)>, Structure);
 
 impl Workspace {
     /// The cache index of the structure for `n` nodes and the current edges (built if new).

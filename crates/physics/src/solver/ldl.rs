@@ -5,6 +5,9 @@
 //! leaves first and produces no fill-in; on a graph with cycles (a ball touching both feet) it records
 //! the fill it creates.
 
+// Index loops mirror the textbook formulas of the dense kernels and unroll over constant bounds.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix6, Vector6};
 
 pub(crate) type M6 = Matrix6<f64>;
@@ -154,7 +157,7 @@ fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
         for k in 0..j {
             d -= a[k][j] * a[k][j];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if !positive_finite(d) {
             return false;
         }
         let inv = 1.0 / d.sqrt();
@@ -185,6 +188,11 @@ fn definite_factor(d: &mut M6, sign: f64) -> bool {
     let reg = 1e-12 * (1.0 + saved.trace().abs());
     *d = saved + M6::identity() * (reg * sign);
     cholesky_in_place(d, sign)
+}
+
+/// True for a positive finite number (false for NaN).
+fn positive_finite(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
 }
 
 /// True if all off-diagonal entries are zero.
@@ -290,7 +298,7 @@ impl Factor {
                 let mut f = [0.0; 6];
                 for (r, fr) in f.iter_mut().enumerate() {
                     let v = d[(r, r)] * sign;
-                    if !(v > 0.0) || !v.is_finite() {
+                    if !positive_finite(v) {
                         return false;
                     }
                     *fr = 1.0 / v.sqrt();

@@ -2,6 +2,8 @@
 //! type 0 (numbers from nao_model.md), built directly with the physics API. The official robot models
 //! live in the `nao` crate; this copy only exercises the engine with the same structure.
 #![allow(dead_code)]
+// The hip yaw axis is (-0.7071, 0, 0.7071) in the model tables; we keep the table's number.
+#![allow(clippy::approx_constant)]
 
 use physics::{
     BodyDesc, BodyId, CollisionGroup, GeomDesc, GeomId, HingeDesc, JointId, MassProps, Shape,
@@ -140,7 +142,10 @@ const BODIES: [(&str, Part, f64, [f64; 3]); 22] = [
 pub const RFOOT: usize = 16;
 
 /// (child, parent, anchor rel. torso, axis, min deg, max deg).
-const JOINTS: [(usize, usize, [f64; 3], [f64; 3], f64, f64); 21] = [
+type JointRow = (usize, usize, [f64; 3], [f64; 3], f64, f64);
+
+/// The joints of the table but the left ankle roll (added in `build`).
+const JOINTS: [JointRow; 21] = [
     (1, 0, [0.0, 0.0, 0.09], [0.0, 0.0, 1.0], -120.0, 120.0),
     (2, 1, [0.0, 0.0, 0.15], [1.0, 0.0, 0.0], -45.0, 45.0),
     (3, 0, [0.098, 0.0, 0.075], [1.0, 0.0, 0.0], -120.0, 120.0),
