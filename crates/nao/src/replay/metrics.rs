@@ -18,6 +18,11 @@ pub struct Fidelity {
     pub gyr_rms: f64,
     /// Largest relative FRP force error |f_ours - f_ref| / |f_ref| where both report the foot.
     pub frp_force_max_rel: f64,
+    /// The same, only where the original's force is at least [`LOADED_FOOT`] (small forces at touch-down
+    /// make relative errors meaningless).
+    pub frp_force_max_rel_loaded: f64,
+    /// RMS of the FRP force error vector's length where both report the foot (N).
+    pub frp_force_rms: f64,
     /// FRP readings present on one side only.
     pub frp_presence_mismatches: usize,
 }
@@ -30,6 +35,9 @@ impl Fidelity {
         })
     }
 }
+
+/// A foot force (N) above which a relative FRP error is meaningful (about a quarter of the robot's weight).
+pub const LOADED_FOOT: f64 = 10.0;
 
 fn vec3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])
@@ -58,6 +66,8 @@ pub fn compare(
     let mut joint_n = vec![0usize; n_joints];
     let (mut acc_sq, mut gyr_sq, mut sensor_n) = (0.0, 0.0, 0usize);
     let mut frp_max: f64 = 0.0;
+    let mut frp_max_loaded: f64 = 0.0;
+    let (mut frp_sq, mut frp_n) = (0.0, 0usize);
     let mut mismatches = 0;
     let mut messages = 0;
     for sim in ours.iter().filter(|p| p.index >= first && p.index <= last) {
@@ -83,8 +93,14 @@ pub fn compare(
             match (sim.frps[f], reference.frp(&frp.name)) {
                 (Some(ours), Some(theirs)) => {
                     let expected = vec3(theirs.force);
+                    let error = (ours.force - expected).norm();
+                    frp_sq += error * error;
+                    frp_n += 1;
                     if expected.norm() > 0.0 {
-                        frp_max = frp_max.max((ours.force - expected).norm() / expected.norm());
+                        frp_max = frp_max.max(error / expected.norm());
+                    }
+                    if expected.norm() >= LOADED_FOOT {
+                        frp_max_loaded = frp_max_loaded.max(error / expected.norm());
                     }
                 }
                 (None, None) => {}
@@ -103,6 +119,8 @@ pub fn compare(
         acc_rms: rms(acc_sq, sensor_n),
         gyr_rms: rms(gyr_sq, sensor_n),
         frp_force_max_rel: frp_max,
+        frp_force_max_rel_loaded: frp_max_loaded,
+        frp_force_rms: rms(frp_sq, frp_n),
         frp_presence_mismatches: mismatches,
     }
 }

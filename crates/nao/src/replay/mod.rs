@@ -7,6 +7,7 @@
 pub mod field;
 pub mod harness;
 pub mod metrics;
+pub mod scenarios;
 pub mod sexpr;
 pub mod transcript;
 

@@ -1,0 +1,70 @@
+//! Fidelity against the original server's recordings, one test per scenario of the physics issue, with the
+//! issue's tolerances (see `nao::replay::scenarios`).
+//!
+//! The recordings live in `../shared/conformance/rcssserver3d-0.7.3/`, outside the project: without them each
+//! test prints a SKIP line and passes, unless `CI=true`, where it fails.
+
+use nao::replay::scenarios::{Scenario, default_recordings_dir, run};
+
+fn check(scenario: Scenario) {
+    let dir = default_recordings_dir();
+    if !dir.is_dir() {
+        assert!(std::env::var("CI").as_deref() != Ok("true"), "{} is required when CI=true", dir.display());
+        println!("SKIP {}: {} not found", scenario.name(), dir.display());
+        return;
+    }
+    let report = run(scenario, &dir).unwrap_or_else(|e| panic!("{}: {e}", scenario.name()));
+    for c in &report.checks {
+        println!(
+            "{} | {} | measured {:.4} | limit {} | {}",
+            scenario.name(),
+            c.what,
+            c.measured,
+            c.limit,
+            if c.pass { "PASS" } else { "FAIL" }
+        );
+    }
+    assert!(!report.checks.is_empty());
+    let failed: Vec<_> = report.checks.iter().filter(|c| !c.pass).collect();
+    assert!(failed.is_empty(), "{}: failed checks {failed:#?}", scenario.name());
+}
+
+#[test]
+fn a_type4_idle() {
+    check(Scenario::IdleType4);
+}
+
+#[test]
+fn b_type0_idle() {
+    check(Scenario::IdleType0);
+}
+
+#[test]
+fn c_type4_joints() {
+    check(Scenario::JointsType4);
+}
+
+#[test]
+fn a3_type1_joints_agent() {
+    check(Scenario::JointsType1);
+}
+
+#[test]
+fn a2_fall_type0_agent() {
+    check(Scenario::FallType0);
+}
+
+#[test]
+fn a1_ball_roll() {
+    check(Scenario::BallRoll);
+}
+
+#[test]
+fn a1_ball_drop() {
+    check(Scenario::BallDrop);
+}
+
+#[test]
+fn a4_kick3_seed42() {
+    check(Scenario::Kick);
+}
