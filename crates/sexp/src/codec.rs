@@ -132,7 +132,10 @@ mod tests {
         let cap = buf.capacity();
         assert!(matches!(
             codec.decode(&mut buf),
-            Err(FrameError::FrameTooLarge { len: 0x7fff_ffff, .. })
+            Err(FrameError::FrameTooLarge {
+                len: 0x7fff_ffff,
+                ..
+            })
         ));
         assert_eq!(buf.capacity(), cap);
     }

@@ -247,7 +247,10 @@ mod tests {
     fn several_frames_in_one_read() {
         let data = framed(&[b"(syn)", b"(he1 0.25)"]);
         let mut r = FrameReader::new(&data[..]);
-        assert_eq!(read_all(&mut r).unwrap(), vec![b"(syn)".to_vec(), b"(he1 0.25)".to_vec()]);
+        assert_eq!(
+            read_all(&mut r).unwrap(),
+            vec![b"(syn)".to_vec(), b"(he1 0.25)".to_vec()]
+        );
     }
 
     #[test]
@@ -296,7 +299,10 @@ mod tests {
             other => panic!("expected Truncated, got {other:?}"),
         }
         let mut r = FrameReader::new(&[0u8, 0][..]);
-        assert!(matches!(r.read_frame(), Err(FrameError::Truncated { have: 2, need: 4 })));
+        assert!(matches!(
+            r.read_frame(),
+            Err(FrameError::Truncated { have: 2, need: 4 })
+        ));
     }
 
     #[test]

@@ -8,6 +8,8 @@
 //! - a list that is still open at the end of the input is dropped, the lists before it are kept;
 //! - a `)` at the top level ends the message there;
 //! - bare atoms between top-level lists are skipped (their byte ranges are reported).
+//!
+//! Atoms are runs of bytes other than white space (every byte up to 0x20) and parentheses.
 
 use std::ops::Range;
 
@@ -15,6 +17,9 @@ use crate::error::{ParseError, ParseErrorKind};
 
 /// Index of "no node" in the arena's links.
 const NONE: u32 = u32::MAX;
+
+/// The `first_child` of an atom (a list with no children has `NONE`); keeps a node at 16 bytes.
+const ATOM: u32 = u32::MAX - 1;
 
 /// Byte classes for the scanner: white space, parentheses, or atom bytes.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -25,17 +30,15 @@ enum Class {
     Atom,
 }
 
-/// One lookup per byte: the scanner's hot loop never branches on ranges.
+/// One lookup per byte. White space is every byte up to 0x20 (space and all ASCII control
+/// characters, NUL included: the original appends a NUL to every payload).
 static CLASS: [Class; 256] = {
     let mut table = [Class::Atom; 256];
-    table[b' ' as usize] = Class::Space;
-    table[b'\t' as usize] = Class::Space;
-    table[b'\n' as usize] = Class::Space;
-    table[b'\r' as usize] = Class::Space;
-    table[0x0b] = Class::Space;
-    table[0x0c] = Class::Space;
-    // The original appends a NUL to every payload; treat stray NULs as white space too.
-    table[0] = Class::Space;
+    let mut byte = 0;
+    while byte <= 0x20 {
+        table[byte] = Class::Space;
+        byte += 1;
+    }
     table[b'(' as usize] = Class::Open;
     table[b')' as usize] = Class::Close;
     table
@@ -51,12 +54,10 @@ pub struct Node {
     start: u32,
     /// Offset one past the last byte (past the `)` of a list).
     end: u32,
-    /// First child of a list, or `NONE`.
+    /// First child of a list, `NONE` for an empty list, `ATOM` for an atom.
     first_child: u32,
     /// Next sibling, or `NONE`.
     next: u32,
-    /// True for lists, false for atoms.
-    is_list: bool,
 }
 
 /// A parsed message: the input bytes and the node arena that points into them.
@@ -133,7 +134,7 @@ impl<'a> Document<'a> {
 
     fn element(&self, index: u32) -> Element<'_, 'a> {
         let node = self.node(index);
-        if node.is_list {
+        if node.first_child != ATOM {
             Element::List(List { doc: self, index })
         } else {
             Element::Atom(Atom {
@@ -214,7 +215,7 @@ impl<'d, 'a> List<'d, 'a> {
     pub fn child(&self, name: &str) -> Option<List<'d, 'a>> {
         self.children()
             .filter_map(|e| e.as_list())
-            .find(|l| l.name() == Some(name))
+            .find(|l| l.head().is_some_and(|h| h.as_bytes() == name.as_bytes()))
     }
 
     /// The single atom value of a child list `(name value)`, e.g. `(n hj1)` -> `hj1`.
@@ -306,8 +307,10 @@ impl<'a> Atom<'a> {
     }
 
     /// The atom as an `f32` (`-0.00`, `1e-3`, `12` all parse), or `None`.
+    ///
+    /// Correctly rounded, like `str::parse`; the short decimals of percepts take a fast path.
     pub fn as_f32(&self) -> Option<f32> {
-        self.as_str()?.parse().ok()
+        short_decimal_f32(self.bytes).or_else(|| self.as_str()?.parse().ok())
     }
 
     /// The atom as an `f64`, or `None`.
@@ -332,17 +335,210 @@ impl std::fmt::Debug for Atom<'_> {
     }
 }
 
-/// An open list on the builder's stack.
-struct Open {
-    index: u32,
-    last_child: u32,
+/// Offset of the first byte at or after `pos` that is not an atom byte (or `src.len()`).
+///
+/// Eight bytes at a time: atoms are short, so most end inside the first word and the loop exit is
+/// no longer a per-byte branch. A word's lowest flagged byte is exact: the bit tricks can only
+/// misflag bytes above a real hit.
+#[inline(always)]
+fn atom_end(src: &[u8], mut pos: usize) -> usize {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGHS: u64 = 0x8080_8080_8080_8080;
+    while let Some(chunk) = src.get(pos..pos + 8) {
+        let word = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
+        let below_33 = word.wrapping_sub(ONES * 0x21) & !word & HIGHS;
+        let open = word ^ (ONES * b'(' as u64);
+        let close = word ^ (ONES * b')' as u64);
+        let parens = (open.wrapping_sub(ONES) & !open | close.wrapping_sub(ONES) & !close) & HIGHS;
+        let flagged = below_33 | parens;
+        if flagged == 0 {
+            pos += 8;
+            continue;
+        }
+        return pos + (flagged.trailing_zeros() / 8) as usize;
+    }
+    while pos < src.len() && CLASS[src[pos] as usize] == Class::Atom {
+        pos += 1;
+    }
+    pos
 }
 
-/// The iterative scanner: an explicit stack, so deep nesting cannot overflow the call stack.
+/// One event of the pull reader [`Tokens`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Token<'a> {
+    /// `(` followed by its head atom (`None` for `((...` or `()`).
+    Open(Option<Atom<'a>>),
+    /// An atom inside a list (a head atom comes with its [`Token::Open`]).
+    Atom(Atom<'a>),
+    /// `)`.
+    Close,
+}
+
+/// A pull reader: the message as a stream of [`Token`]s, with no tree and no allocation.
+///
+/// The fastest way to decode a well-formed message into typed values (the agent's percept
+/// decoder uses it). Tokens come as they are read, so unlike [`parse`] an unfinished list is not
+/// taken back: the stream ends with [`Tokens::error`] set, and the consumer drops what it began.
+/// Bare top-level atoms are skipped, a stray top-level `)` ends the stream with an error.
+#[derive(Clone, Debug)]
+pub struct Tokens<'a> {
+    src: &'a [u8],
+    pos: usize,
+    depth: usize,
+    error: Option<ParseError>,
+}
+
+impl<'a> Tokens<'a> {
+    /// A pull reader over `src`.
+    pub fn new(src: &'a [u8]) -> Self {
+        Tokens {
+            src,
+            pos: 0,
+            depth: 0,
+            error: None,
+        }
+    }
+
+    /// The fault that ended the stream, once it has ended.
+    pub fn error(&self) -> Option<ParseError> {
+        self.error
+    }
+
+    /// Nesting depth after the last token (0 between top-level lists).
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    fn atom_at(&mut self, start: usize) -> Atom<'a> {
+        self.pos = atom_end(self.src, start);
+        Atom {
+            bytes: &self.src[start..self.pos],
+            offset: start,
+        }
+    }
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = Token<'a>;
+
+    fn next(&mut self) -> Option<Token<'a>> {
+        let src = self.src;
+        while self.pos < src.len() {
+            let byte = src[self.pos];
+            if byte == b'(' {
+                self.depth += 1;
+                self.pos += 1;
+                let start = self.pos;
+                let head = self.atom_at(start);
+                return Some(Token::Open((!head.bytes.is_empty()).then_some(head)));
+            } else if byte == b')' {
+                if self.depth == 0 {
+                    self.error = Some(ParseError {
+                        kind: ParseErrorKind::UnexpectedClose,
+                        offset: self.pos,
+                    });
+                    self.pos = src.len();
+                    return None;
+                }
+                self.depth -= 1;
+                self.pos += 1;
+                return Some(Token::Close);
+            } else if CLASS[byte as usize] == Class::Space {
+                self.pos += 1;
+            } else {
+                let atom = self.atom_at(self.pos);
+                if self.depth > 0 {
+                    return Some(Token::Atom(atom));
+                }
+            }
+        }
+        if self.depth > 0 && self.error.is_none() {
+            self.error = Some(ParseError {
+                kind: ParseErrorKind::UnclosedList,
+                offset: src.len(),
+            });
+        }
+        None
+    }
+}
+
+/// Powers of ten that are exact in `f32` (5^10 < 2^24).
+const POW10_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+/// Parses `-?digits[.digits]` with at most 7 digits in all, or returns `None`.
+///
+/// With fewer than 2^24 as the digit value and an exact power of ten, one IEEE `f32` division
+/// is correctly rounded: the same result as `str::parse`, several times faster.
+fn short_decimal_f32(bytes: &[u8]) -> Option<f32> {
+    let (negative, digits) = match bytes.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, bytes),
+    };
+    // The percept shape, `d.dd` to `ddddd.dd`: no per-digit search for the point.
+    if let [int @ .., b'.', tens, ones] = digits
+        && !int.is_empty()
+        && int.len() <= 5
+    {
+        let digit = |b: u8| b.wrapping_sub(b'0') as u32;
+        let (t, o) = (digit(*tens), digit(*ones));
+        let mut mantissa = 0u32;
+        let mut valid = t < 10 && o < 10;
+        for &b in int {
+            let d = digit(b);
+            valid &= d < 10;
+            mantissa = mantissa * 10 + d;
+        }
+        if valid {
+            let magnitude = (mantissa * 100 + t * 10 + o) as f32 / 100.0;
+            return Some(if negative { -magnitude } else { magnitude });
+        }
+        return general_short_decimal(negative, digits);
+    }
+    general_short_decimal(negative, digits)
+}
+
+/// The general case of [`short_decimal_f32`]: any position of the point.
+fn general_short_decimal(negative: bool, digits: &[u8]) -> Option<f32> {
+    if digits.is_empty() || digits.len() > 8 {
+        return None;
+    }
+    let mut mantissa: u32 = 0;
+    let mut count = 0usize;
+    let mut decimals: Option<usize> = None;
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + (b - b'0') as u32;
+                count += 1;
+                if let Some(d) = decimals.as_mut() {
+                    *d += 1;
+                }
+            }
+            b'.' if decimals.is_none() => decimals = Some(0),
+            _ => return None,
+        }
+    }
+    if count == 0 || count > 7 {
+        return None;
+    }
+    let magnitude = mantissa as f32 / POW10_F32[decimals.unwrap_or(0)];
+    Some(if negative { -magnitude } else { magnitude })
+}
+
+/// The iterative scanner. No stack of its own: while a list is open, its node's `next` field holds
+/// the index of its parent (its real `next` is set only after it closes, when a sibling follows).
+/// When a list closes it is, by construction, the last child of its parent, so the parent's last
+/// child needs no storage either. Deep nesting cannot overflow anything, and nothing but the
+/// reused arena is allocated.
 struct Builder<'a> {
     src: &'a [u8],
     nodes: Vec<Node>,
-    stack: Vec<Open>,
+    /// The innermost open list, or `NONE` at the top level.
+    current: u32,
+    /// The last child of `current` so far, or `NONE`.
+    last_child: u32,
+    /// The outermost open list (dropped if the input ends inside it), or `NONE`.
+    outermost: u32,
     first_top: u32,
     last_top: u32,
     skipped_atoms: Vec<Range<usize>>,
@@ -351,10 +547,14 @@ struct Builder<'a> {
 impl<'a> Builder<'a> {
     fn new(src: &'a [u8], mut nodes: Vec<Node>) -> Self {
         nodes.clear();
+        // A percept has about one node per 3 bytes; one reservation avoids regrowth.
+        nodes.reserve(src.len() / 3 + 8);
         Builder {
             src,
             nodes,
-            stack: Vec::new(),
+            current: NONE,
+            last_child: NONE,
+            outermost: NONE,
             first_top: NONE,
             last_top: NONE,
             skipped_atoms: Vec::new(),
@@ -363,56 +563,53 @@ impl<'a> Builder<'a> {
 
     fn run(mut self) -> Parsed<'a> {
         // Offsets are stored as u32; a message beyond 4 GiB is cut there (frames are far smaller).
-        let len = self.src.len().min(u32::MAX as usize - 1);
+        let len = self.src.len().min(u32::MAX as usize - 2);
         let src = &self.src[..len];
         let mut error = None;
         let mut pos = 0usize;
+        // Branches are ordered and split by context (the head atom right after `(` has its own
+        // loop) because mispredicted token dispatch, not the bytes, is the cost of this loop.
         while pos < len {
-            match CLASS[src[pos] as usize] {
-                Class::Space => pos += 1,
-                Class::Open => {
-                    self.open(pos);
-                    pos += 1;
+            let byte = src[pos];
+            if byte == b'(' {
+                self.open(pos);
+                pos += 1;
+                let start = pos;
+                pos = atom_end(src, pos);
+                if pos > start {
+                    self.push_child(start as u32, pos as u32, ATOM);
                 }
-                Class::Close => {
-                    if self.stack.is_empty() {
-                        error = Some(ParseError {
-                            kind: ParseErrorKind::UnexpectedClose,
-                            offset: pos,
-                        });
-                        break;
-                    }
-                    self.close(pos + 1);
-                    pos += 1;
+            } else if byte == b')' {
+                if self.current == NONE {
+                    error = Some(ParseError {
+                        kind: ParseErrorKind::UnexpectedClose,
+                        offset: pos,
+                    });
+                    break;
                 }
-                Class::Atom => {
-                    let start = pos;
-                    while pos < len && CLASS[src[pos] as usize] == Class::Atom {
-                        pos += 1;
-                    }
-                    if self.stack.is_empty() {
-                        self.skipped_atoms.push(start..pos);
-                    } else {
-                        self.push(start, pos, false);
-                    }
+                pos += 1;
+                self.close(pos);
+            } else if CLASS[byte as usize] == Class::Space {
+                pos += 1;
+            } else {
+                let start = pos;
+                pos = atom_end(src, pos + 1);
+                if self.current == NONE {
+                    self.skipped_atoms.push(start..pos);
+                } else {
+                    self.push_child(start as u32, pos as u32, ATOM);
                 }
             }
         }
-        if error.is_none()
-            && let Some(outermost) = self.stack.first()
-        {
-            let offset = self.nodes[outermost.index as usize].start as usize;
-            error = Some(ParseError {
-                kind: ParseErrorKind::UnclosedList,
-                offset,
-            });
-        }
-        if let Some(outermost) = self.stack.first() {
+        if self.outermost != NONE {
+            if error.is_none() {
+                error = Some(ParseError {
+                    kind: ParseErrorKind::UnclosedList,
+                    offset: self.nodes[self.outermost as usize].start as usize,
+                });
+            }
             // Drop the unfinished top-level list and everything inside it.
-            self.nodes.truncate(outermost.index as usize);
-            if self.last_top != NONE {
-                self.nodes[self.last_top as usize].next = NONE;
-            }
+            self.nodes.truncate(self.outermost as usize);
         }
         Parsed {
             doc: Document {
@@ -425,48 +622,66 @@ impl<'a> Builder<'a> {
         }
     }
 
-    /// Appends a node as the next child of the innermost open list and returns its index.
-    fn push(&mut self, start: usize, end: usize, is_list: bool) -> u32 {
+    /// Appends a node after the last child of the innermost open list and returns its index.
+    #[inline(always)]
+    fn push_child(&mut self, start: u32, end: u32, first_child: u32) -> u32 {
         let index = self.nodes.len() as u32;
         self.nodes.push(Node {
-            start: start as u32,
-            end: end as u32,
-            first_child: NONE,
+            start,
+            end,
+            first_child,
             next: NONE,
-            is_list,
         });
-        if let Some(parent) = self.stack.last_mut() {
-            if parent.last_child == NONE {
-                self.nodes[parent.index as usize].first_child = index;
-            } else {
-                self.nodes[parent.last_child as usize].next = index;
-            }
-            parent.last_child = index;
+        if self.last_child != NONE {
+            self.nodes[self.last_child as usize].next = index;
+        } else if self.current != NONE {
+            self.nodes[self.current as usize].first_child = index;
         }
+        self.last_child = index;
         index
     }
 
+    #[inline(always)]
     fn open(&mut self, pos: usize) {
-        let index = self.push(pos, pos, true);
-        self.stack.push(Open {
-            index,
-            last_child: NONE,
-        });
+        let index = if self.current == NONE {
+            // Top-level lists are linked only once complete (an unclosed one is dropped).
+            self.nodes.push(Node {
+                start: pos as u32,
+                end: pos as u32,
+                first_child: NONE,
+                next: NONE,
+            });
+            let index = self.nodes.len() as u32 - 1;
+            self.outermost = index;
+            index
+        } else {
+            let index = self.push_child(pos as u32, pos as u32, NONE);
+            self.nodes[index as usize].next = self.current; // parent, until the list closes
+            index
+        };
+        self.current = index;
+        self.last_child = NONE;
     }
 
+    #[inline(always)]
     fn close(&mut self, end: usize) {
-        let Some(done) = self.stack.pop() else {
-            return;
-        };
-        self.nodes[done.index as usize].end = end as u32;
-        if self.stack.is_empty() {
+        let index = self.current;
+        let node = &mut self.nodes[index as usize];
+        let parent = node.next;
+        node.next = NONE;
+        node.end = end as u32;
+        self.current = parent;
+        self.last_child = index;
+        if parent == NONE {
             // A top-level list is complete: link it into the document's list of lists.
             if self.last_top == NONE {
-                self.first_top = done.index;
+                self.first_top = index;
             } else {
-                self.nodes[self.last_top as usize].next = done.index;
+                self.nodes[self.last_top as usize].next = index;
             }
-            self.last_top = done.index;
+            self.last_top = index;
+            self.outermost = NONE;
+            self.last_child = NONE;
         }
     }
 }
@@ -492,9 +707,96 @@ mod tests {
         assert_eq!(lists[0].name(), Some("time"));
         let now = lists[0].child("now").unwrap();
         assert_eq!(now.atom_arg(0).unwrap().as_f32(), Some(12.34));
-        assert_eq!(lists[1].value_of("pm").unwrap().as_str(), Some("BeforeKickOff"));
+        assert_eq!(
+            lists[1].value_of("pm").unwrap().as_str(),
+            Some("BeforeKickOff")
+        );
         assert_eq!(lists[1].value_of("t").unwrap().as_f32(), Some(0.0));
         assert_eq!(lists[1].args().count(), 4);
+    }
+
+    #[test]
+    fn the_fast_float_path_agrees_with_str_parse() {
+        let mut texts: Vec<String> = Vec::new();
+        for i in (0..10_000_000u32).step_by(997) {
+            texts.push(format!("{}.{:02}", i / 100, i % 100));
+            texts.push(format!("-{}.{:03}", i / 1000, i % 1000));
+            texts.push(format!("{i}"));
+        }
+        texts.extend(
+            [
+                "0.", ".5", "-.5", "1234567", "12345678", "1.5e3", "-", ".", "1.2.3",
+            ]
+            .map(String::from),
+        );
+        for text in &texts {
+            let atom = Atom {
+                bytes: text.as_bytes(),
+                offset: 0,
+            };
+            let expected = text.parse::<f32>().ok();
+            let got = atom.as_f32();
+            assert_eq!(got.map(f32::to_bits), expected.map(f32::to_bits), "{text}");
+        }
+    }
+
+    #[test]
+    fn the_word_scanner_agrees_with_the_byte_table() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..20_000 {
+            let mut bytes = [0u8; 24];
+            for b in bytes.iter_mut() {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                // Mostly atom bytes, with some structure and control bytes mixed in.
+                *b = match state % 16 {
+                    0 => b'(',
+                    1 => b')',
+                    2 => b' ',
+                    3 => (state >> 8) as u8 % 0x21,
+                    _ => (state >> 8) as u8,
+                };
+            }
+            for start in 0..bytes.len() {
+                let mut expected = start;
+                while expected < bytes.len() && CLASS[bytes[expected] as usize] == Class::Atom {
+                    expected += 1;
+                }
+                assert_eq!(atom_end(&bytes, start), expected, "{bytes:?} from {start}");
+            }
+        }
+    }
+
+    #[test]
+    fn tokens_follow_the_tree() {
+        let src = b"junk (HJ (n hj1) (ax -0.00))(() x)";
+        let got: Vec<String> = Tokens::new(src)
+            .map(|t| match t {
+                Token::Open(Some(h)) => format!("({}", h.as_str().unwrap()),
+                Token::Open(None) => "(".into(),
+                Token::Atom(a) => a.as_str().unwrap().into(),
+                Token::Close => ")".into(),
+            })
+            .collect();
+        assert_eq!(
+            got,
+            [
+                "(HJ", "(n", "hj1", ")", "(ax", "-0.00", ")", ")", "(", "(", ")", "x", ")"
+            ]
+        );
+        let mut unclosed = Tokens::new(b"(a (b");
+        assert_eq!(unclosed.by_ref().count(), 2);
+        assert_eq!(
+            unclosed.error().map(|e| e.kind),
+            Some(ParseErrorKind::UnclosedList)
+        );
+        let mut stray = Tokens::new(b"(a))(b)");
+        assert_eq!(stray.by_ref().count(), 2);
+        assert_eq!(
+            stray.error().map(|e| (e.kind, e.offset)),
+            Some((ParseErrorKind::UnexpectedClose, 3))
+        );
     }
 
     #[test]

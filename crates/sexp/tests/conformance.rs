@@ -78,7 +78,10 @@ fn every_recorded_payload_parses_with_the_same_structure() {
     let Some(names) = transcript_names() else {
         return;
     };
-    assert!(names.len() >= 19, "expected the full set of transcripts, got {names:?}");
+    assert!(
+        names.len() >= 19,
+        "expected the full set of transcripts, got {names:?}"
+    );
     let mut checked = 0usize;
     for name in &names {
         let lines = transcript(name).expect("shared is present");
@@ -176,7 +179,11 @@ fn each_malformed_input_of_e_malformed_is_read_as_the_original_reads_it() {
         .iter()
         .filter(|l| l.dir == Direction::ClientToServer && l.note.is_some())
         .collect();
-    assert_eq!(malformed.len(), 12, "the scenario's set of malformed sends changed");
+    assert_eq!(
+        malformed.len(),
+        12,
+        "the scenario's set of malformed sends changed"
+    );
     for line in malformed {
         let note = line.note.as_deref().unwrap_or_default();
         let payload = &line.payload[..];
@@ -192,11 +199,17 @@ fn each_malformed_input_of_e_malformed_is_read_as_the_original_reads_it() {
             }
             n if n.starts_with("unbalanced: missing close") => {
                 assert_eq!(names_of(payload), some(&["syn"]));
-                assert_eq!(parsed.error.map(|e| e.kind), Some(ParseErrorKind::UnclosedList));
+                assert_eq!(
+                    parsed.error.map(|e| e.kind),
+                    Some(ParseErrorKind::UnclosedList)
+                );
             }
             n if n.starts_with("unbalanced: extra close") => {
                 assert_eq!(names_of(payload), some(&["syn"]));
-                assert_eq!(parsed.error.map(|e| e.kind), Some(ParseErrorKind::UnexpectedClose));
+                assert_eq!(
+                    parsed.error.map(|e| e.kind),
+                    Some(ParseErrorKind::UnexpectedClose)
+                );
             }
             n if n.starts_with("zero-length message") => {
                 let (frames, error) = frames(payload);
@@ -232,7 +245,10 @@ fn each_malformed_input_of_e_malformed_is_read_as_the_original_reads_it() {
             n if n.starts_with("huge length") || n.starts_with("length 0xffffffff") => {
                 let (frames, error) = frames(payload);
                 assert!(frames.is_empty());
-                assert!(matches!(error, Some(FrameError::FrameTooLarge { .. })), "{note}");
+                assert!(
+                    matches!(error, Some(FrameError::FrameTooLarge { .. })),
+                    "{note}"
+                );
             }
             other => panic!("no expectation for malformed case {other:?}"),
         }
