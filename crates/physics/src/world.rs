@@ -67,6 +67,19 @@ struct Scratch {
     parent: Vec<usize>,
     island_of: Vec<usize>,
     local: Vec<usize>,
+    island: IslandScratch,
+}
+
+/// Buffers of one island's step, reused across islands and steps.
+#[derive(Debug, Clone, Default)]
+struct IslandScratch {
+    nodes: Vec<ConstraintNode>,
+    origins: Vec<NodeOrigin>,
+    extra_torque: Vec<Vec3>,
+    bodies: Vec<IslandBody>,
+    lambda: Vec<[f64; 6]>,
+    constraint_force: Vec<V6>,
+    states: Vec<[RowState; 6]>,
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -676,12 +689,47 @@ impl World {
         local: &[usize],
         new_contact_states: &mut Vec<(ContactKey, [RowState; 6])>,
     ) -> Result<(), PhysicsError> {
+        let mut scratch = std::mem::take(&mut self.scratch.island);
+        let result = self.step_island_with(
+            h,
+            bodies,
+            joints,
+            contacts,
+            local,
+            new_contact_states,
+            &mut scratch,
+        );
+        self.scratch.island = scratch;
+        result
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step_island_with(
+        &mut self,
+        h: f64,
+        bodies: &[usize],
+        joints: &[usize],
+        contacts: &[usize],
+        local: &[usize],
+        new_contact_states: &mut Vec<(ContactKey, [RowState; 6])>,
+        scratch: &mut IslandScratch,
+    ) -> Result<(), PhysicsError> {
         let fps = 1.0 / h;
         let erp = self.params.erp;
         let cfm = self.params.cfm;
-        let mut nodes: Vec<ConstraintNode> = Vec::with_capacity(joints.len() + contacts.len());
-        let mut origins: Vec<NodeOrigin> = Vec::with_capacity(nodes.capacity());
-        let mut extra_torque = vec![Vec3::zeros(); bodies.len()];
+        let IslandScratch {
+            nodes,
+            origins,
+            extra_torque,
+            bodies: island_bodies,
+            lambda,
+            constraint_force,
+            states,
+        } = scratch;
+        nodes.clear();
+        origins.clear();
+        extra_torque.clear();
+        extra_torque.resize(bodies.len(), Vec3::zeros());
         for &ji in joints {
             let joint = &self.joints[ji];
             let a = &self.bodies[joint.body_a];
@@ -719,56 +767,53 @@ impl World {
         // External forces: user forces, gravity, drag, gyroscopic torque, motor-at-stop torques.
         let gravity = self.params.gravity;
         let gyro = self.params.gyroscopic;
-        let island_bodies: Vec<IslandBody> = bodies
-            .iter()
-            .enumerate()
-            .map(|(k, &bi)| {
-                let b = &self.bodies[bi];
-                let r = b.rot.to_rotation_matrix();
-                let inertia = r * b.inertia * r.transpose();
-                let inv_inertia = r * b.inv_inertia * r.transpose();
-                let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
-                let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque[k];
-                if gyro {
-                    t -= b.ang_vel.cross(&(inertia * b.ang_vel));
-                }
-                IslandBody {
-                    mass: b.mass,
-                    inertia,
-                    inv_inertia,
-                    vel: V6::new(
-                        b.lin_vel.x,
-                        b.lin_vel.y,
-                        b.lin_vel.z,
-                        b.ang_vel.x,
-                        b.ang_vel.y,
-                        b.ang_vel.z,
-                    ),
-                    force: V6::new(f.x, f.y, f.z, t.x, t.y, t.z),
-                }
-            })
-            .collect();
-        let mut lambda = vec![[0.0; 6]; nodes.len()];
-        let mut constraint_force = vec![V6::zeros(); bodies.len()];
+        island_bodies.clear();
+        island_bodies.extend(bodies.iter().enumerate().map(|(k, &bi)| {
+            let b = &self.bodies[bi];
+            let r = b.rot.to_rotation_matrix();
+            let inertia = r * b.inertia * r.transpose();
+            let inv_inertia = r * b.inv_inertia * r.transpose();
+            let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
+            let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque[k];
+            if gyro {
+                t -= b.ang_vel.cross(&(inertia * b.ang_vel));
+            }
+            IslandBody {
+                mass: b.mass,
+                inertia,
+                inv_inertia,
+                vel: V6::new(
+                    b.lin_vel.x,
+                    b.lin_vel.y,
+                    b.lin_vel.z,
+                    b.ang_vel.x,
+                    b.ang_vel.y,
+                    b.ang_vel.z,
+                ),
+                force: V6::new(f.x, f.y, f.z, t.x, t.y, t.z),
+            }
+        }));
+        lambda.clear();
+        lambda.resize(nodes.len(), [0.0; 6]);
+        constraint_force.clear();
+        constraint_force.resize(bodies.len(), V6::zeros());
         if !nodes.is_empty() {
-            let mut states: Vec<[RowState; 6]> = origins
-                .iter()
-                .map(|o| match *o {
-                    NodeOrigin::Joint(ji) => self.joint_states[ji],
-                    NodeOrigin::Contact(ci, _) => {
-                        let key = self.contact_keys[ci];
-                        self.contact_states
-                            .binary_search_by_key(&key, |x| x.0)
-                            .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
-                    }
-                })
-                .collect();
+            states.clear();
+            states.extend(origins.iter().map(|o| match *o {
+                NodeOrigin::Joint(ji) => self.joint_states[ji],
+                NodeOrigin::Contact(ci, _) => {
+                    let key = self.contact_keys[ci];
+                    self.contact_states
+                        .binary_search_by_key(&key, |x| x.0)
+                        .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
+                }
+            }));
             let outcome = solve_island(
-                &island_bodies,
-                &nodes,
+                island_bodies,
+                nodes,
                 h,
-                &mut states,
-                &mut lambda,
+                states,
+                lambda,
                 &mut self.scratch.ws,
             )
             .ok_or_else(|| {

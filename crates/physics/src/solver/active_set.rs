@@ -320,6 +320,7 @@ fn assemble_and_solve(
             }
         }
         ws.factor.sign[k] = -1.0;
+        ws.factor.dim[k] = node.len;
         ws.rhs[k] = r_c;
         if clamped {
             // Clamped rows leave the system; their known forces go to the bodies' right-hand side.
@@ -355,12 +356,24 @@ fn assemble_and_solve(
     true
 }
 
-/// Put the coupling `-J` between constraint node `k` and body `body` into its slot, in the orientation
-/// the elimination order asks for.
+/// Put the coupling between constraint node `k` and body `body` into its slot. The slot stores the
+/// transpose of `H_ki`: `-J^T` if the constraint is eliminated first, `-J` if the body is (plain loops:
+/// the generic matrix expressions cost several times more).
 fn place_block(structure: &Structure, factor: &mut Factor, k: usize, body: usize, j: &M6) {
+    let src = &j.data.0;
     if let Some(slot) = structure.slot(k, body) {
-        factor.blocks[slot] = -j;
+        let dst = &mut factor.blocks[slot].data.0;
+        for c in 0..6 {
+            for r in 0..6 {
+                dst[c][r] = -src[r][c];
+            }
+        }
     } else if let Some(slot) = structure.slot(body, k) {
-        factor.blocks[slot] = -j.transpose();
+        let dst = &mut factor.blocks[slot].data.0;
+        for c in 0..6 {
+            for r in 0..6 {
+                dst[c][r] = -src[c][r];
+            }
+        }
     }
 }

@@ -126,19 +126,29 @@ impl Structure {
     }
 }
 
-/// Numeric values. Before `factorize`: pivot blocks `D_k` and off-diagonal blocks `H_ki`. After: the
-/// Cholesky factors `L_k` with `D_k = sign_k L_k L_k^T`, and `Y_ki = L_k^-1 H_ki`, so that the Schur
-/// update of the later pair (i, j) is `H_ij -= sign_k Y_ki^T Y_kj`.
+/// Numeric values. Before `factorize`: pivot blocks `D_k`, and for each slot (k, i) the *transpose*
+/// `G = H_ki^T` of the off-diagonal block (so that each constraint row is a contiguous column). After:
+/// the Cholesky factors `L_k` with `D_k = sign_k L_k L_k^T` (reciprocal diagonal), and per slot
+/// `G = Y_ki^T` with `Y_ki = L_k^-1 H_ki`, so that the Schur update of the later pair (i, j) is
+/// `H_ij -= sign_k Y_ki^T Y_kj`.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Factor {
     pub diag: Vec<M6>,
     pub blocks: Vec<M6>,
     /// +1 for positive definite pivots (bodies), -1 for negative definite ones (constraints).
     pub sign: Vec<f64>,
+    /// Rows in use per node (6 for bodies, the row count for constraint nodes; the remaining rows are
+    /// decoupled padding whose blocks stay zero, so the kernels skip them).
+    pub dim: Vec<usize>,
 }
 
 /// Column-major 6x6 array view of a block (`a[col][row]`).
 type Cols = [[f64; 6]; 6];
+
+/// True for a positive finite number (false for NaN).
+fn positive_finite(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
+}
 
 /// In-place lower Cholesky factor of `sign * m` (a symmetric definite 6x6 block), with the
 /// *reciprocals* of the factor's diagonal stored on the diagonal (so that the triangular solves
@@ -152,22 +162,23 @@ fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
             }
         }
     }
+    // Right-looking, column by column: scale column j, then update the trailing columns.
     for j in 0..6 {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[k][j] * a[k][j];
-        }
+        let d = a[j][j];
         if !positive_finite(d) {
             return false;
         }
         let inv = 1.0 / d.sqrt();
         a[j][j] = inv;
         for i in j + 1..6 {
-            let mut v = a[j][i];
-            for k in 0..j {
-                v -= a[k][i] * a[k][j];
+            a[j][i] *= inv;
+        }
+        let col = a[j];
+        for c in j + 1..6 {
+            let f = col[c];
+            for i in c..6 {
+                a[c][i] -= f * col[i];
             }
-            a[j][i] = v * inv;
         }
     }
     // Clear the upper triangle (it held the matrix) so the factor is a clean lower triangle.
@@ -190,29 +201,31 @@ fn definite_factor(d: &mut M6, sign: f64) -> bool {
     cholesky_in_place(d, sign)
 }
 
-/// True for a positive finite number (false for NaN).
-fn positive_finite(x: f64) -> bool {
-    x > 0.0 && x.is_finite()
-}
-
 /// True if all off-diagonal entries are zero.
 fn is_diagonal(m: &M6) -> bool {
     let a: &Cols = &m.data.0;
     (0..6).all(|j| (0..6).all(|i| i == j || a[j][i] == 0.0))
 }
 
-/// `h := L^-1 h` for every column.
-fn lower_solve_cols(l: &M6, h: &mut M6) {
+/// `G := G L^-T`, i.e. `Y := L^-1 H` on the transposed storage: column i of G is row i of H. Only
+/// the first `rows` rows are non-zero.
+fn lower_solve_rows(l: &M6, g: &mut M6, rows: usize) {
     let l: &Cols = &l.data.0;
-    let h: &mut Cols = &mut h.data.0;
-    for col in h.iter_mut() {
-        for i in 0..6 {
-            let mut v = col[i];
-            for k in 0..i {
-                v -= l[k][i] * col[k];
+    let g: &mut Cols = &mut g.data.0;
+    for i in 0..rows {
+        let mut row = g[i];
+        for k in 0..i {
+            let f = l[k][i];
+            let gk = g[k];
+            for c in 0..6 {
+                row[c] -= f * gk[c];
             }
-            col[i] = v * l[i][i];
         }
+        let inv = l[i][i];
+        for v in row.iter_mut() {
+            *v *= inv;
+        }
+        g[i] = row;
     }
 }
 
@@ -242,36 +255,23 @@ fn upper_solve(l: &M6, v: &mut V6) {
     }
 }
 
-/// `out -= sign * a^T b`.
-fn sub_at_b(out: &mut M6, a: &M6, b: &M6, sign: f64) {
-    let a: &Cols = &a.data.0;
-    let b: &Cols = &b.data.0;
+/// `out -= sign * Ya^T Yb` given the transposed storages `ga = Ya^T`, `gb = Yb^T` whose first `rows`
+/// columns (the rows of `Ya`, `Yb`) are non-zero: column j of out gets `sum_r yb_r[j] ya_r`.
+fn sub_outer(out: &mut M6, ga: &M6, gb: &M6, sign: f64, rows: usize) {
+    let ga: &Cols = &ga.data.0;
+    let gb: &Cols = &gb.data.0;
     let o: &mut Cols = &mut out.data.0;
     for j in 0..6 {
-        for i in 0..6 {
-            let mut s = 0.0;
-            for k in 0..6 {
-                s += a[i][k] * b[j][k];
+        let mut acc = [0.0f64; 6];
+        for r in 0..rows {
+            let f = gb[r][j];
+            let a = &ga[r];
+            for i in 0..6 {
+                acc[i] += f * a[i];
             }
-            o[j][i] -= sign * s;
         }
-    }
-}
-
-/// `out -= sign * y^T y` (symmetric; computes one half).
-fn sub_at_a(out: &mut M6, y: &M6, sign: f64) {
-    let y: &Cols = &y.data.0;
-    let o: &mut Cols = &mut out.data.0;
-    for j in 0..6 {
-        for i in j..6 {
-            let mut s = 0.0;
-            for k in 0..6 {
-                s += y[i][k] * y[j][k];
-            }
-            o[j][i] -= sign * s;
-            if i != j {
-                o[i][j] -= sign * s;
-            }
+        for i in 0..6 {
+            o[j][i] -= sign * acc[i];
         }
     }
 }
@@ -285,12 +285,15 @@ impl Factor {
         self.blocks.resize(slots, M6::zeros());
         self.sign.clear();
         self.sign.resize(n, 1.0);
+        self.dim.clear();
+        self.dim.resize(n, 6);
     }
 
     /// Factorise in place. Returns false if a pivot is not definite.
     pub fn factorize(&mut self, s: &Structure) -> bool {
         for &k in &s.order {
             let sign = self.sign[k];
+            let rows = self.dim[k];
             let (s0, len) = s.span[k];
             if is_diagonal(&self.diag[k]) {
                 // Diagonal pivot (a contact or clamped rows eliminated first): scale rows.
@@ -305,8 +308,8 @@ impl Factor {
                     d[(r, r)] = *fr;
                 }
                 for block in &mut self.blocks[s0..s0 + len] {
-                    for col in block.data.0.iter_mut() {
-                        for (v, fr) in col.iter_mut().zip(f.iter()) {
+                    for (row, fr) in block.data.0.iter_mut().zip(f.iter()) {
+                        for v in row.iter_mut() {
                             *v *= fr;
                         }
                     }
@@ -317,16 +320,23 @@ impl Factor {
                 }
                 let l = &self.diag[k];
                 for block in &mut self.blocks[s0..s0 + len] {
-                    lower_solve_cols(l, block);
+                    lower_solve_rows(l, block, rows);
                 }
             }
             let (u0, ulen) = s.update_span[k];
             for &(left, right, target) in &s.updates[u0..u0 + ulen] {
                 match target {
-                    Target::Diag(i) => sub_at_a(&mut self.diag[i], &self.blocks[left], sign),
+                    Target::Diag(i) => sub_outer(
+                        &mut self.diag[i],
+                        &self.blocks[left],
+                        &self.blocks[left],
+                        sign,
+                        rows,
+                    ),
                     Target::Block(slot) => {
+                        // The stored block of slot (i, j) is the transpose: G_ij -= sign Y_kj^T Y_ki.
                         let (a, b) = (self.blocks[left], self.blocks[right]);
-                        sub_at_b(&mut self.blocks[slot], &a, &b, sign);
+                        sub_outer(&mut self.blocks[slot], &b, &a, sign, rows);
                     }
                 }
             }
@@ -343,7 +353,15 @@ impl Factor {
             let sign = self.sign[k];
             for x in 0..len {
                 let i = s.slot_node[s0 + x];
-                r[i] -= self.blocks[s0 + x].tr_mul(&u) * sign;
+                // r_i -= sign Y^T u = sign sum_q u_q (row q of Y).
+                let g = &self.blocks[s0 + x].data.0;
+                let ri = &mut r[i].data.0[0];
+                for q in 0..self.dim[k] {
+                    let f = sign * u[q];
+                    for c in 0..6 {
+                        ri[c] -= f * g[q][c];
+                    }
+                }
             }
             r[k] = u;
         }
@@ -352,7 +370,17 @@ impl Factor {
             let mut t = r[k];
             for x in 0..len {
                 let i = s.slot_node[s0 + x];
-                t -= self.blocks[s0 + x] * r[i];
+                // t -= Y x_i: t_q -= (row q of Y) . x_i.
+                let g = &self.blocks[s0 + x].data.0;
+                let xi = r[i].data.0[0];
+                let tt = &mut t.data.0[0];
+                for q in 0..self.dim[k] {
+                    let mut acc = 0.0;
+                    for c in 0..6 {
+                        acc += g[q][c] * xi[c];
+                    }
+                    tt[q] -= acc;
+                }
             }
             upper_solve(&self.diag[k], &mut t);
             r[k] = t * self.sign[k];
@@ -406,9 +434,9 @@ mod tests {
                 .view_mut((6 * v, 6 * u), (6, 6))
                 .copy_from(&b.transpose());
             if let Some(slot) = s.slot(u, v) {
-                f.blocks[slot] = b;
-            } else if let Some(slot) = s.slot(v, u) {
                 f.blocks[slot] = b.transpose();
+            } else if let Some(slot) = s.slot(v, u) {
+                f.blocks[slot] = b;
             } else {
                 panic!("edge without a slot");
             }
