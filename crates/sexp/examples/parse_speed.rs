@@ -2,7 +2,7 @@
 //!
 //! Prints the tree-only throughput over every server message, and for the message closest to
 //! 1.5 kB the time of the tree alone, of the tree plus a typed decode, and of the typed decode
-//! straight from the pull reader.
+//! straight from the pull reader and from the cursor.
 //!
 //! `cargo run --release -p sexp --example parse_speed [-- PATH_TO_TRANSCRIPT.txt]`
 
@@ -52,8 +52,10 @@ fn main() {
         .min_by_key(|m| m.len().abs_diff(1500))
         .expect("at least one message");
     let mut percept = percept_decoder::Percept::default();
+
     let (mut best_tree, mut best_pull) = (f64::INFINITY, f64::INFINITY);
     let mut best_parse = f64::INFINITY;
+    let mut best_cursor = f64::INFINITY;
     for _ in 0..REPS {
         let start = Instant::now();
         for _ in 0..10 {
@@ -76,14 +78,20 @@ fn main() {
             percept_decoder::decode_tokens(std::hint::black_box(sample), &mut percept);
         }
         best_pull = best_pull.min(start.elapsed().as_secs_f64() / 10.0);
+        let start = Instant::now();
+        for _ in 0..10 {
+            percept_decoder::decode_cursor(std::hint::black_box(sample), &mut percept);
+        }
+        best_cursor = best_cursor.min(start.elapsed().as_secs_f64() / 10.0);
     }
     println!(
-        "typed_decode bytes={} joints={} best_us_parse_only={:.2} best_us_tree={:.2} best_us_pull={:.2}",
+        "typed_decode bytes={} joints={} best_us_parse_only={:.2} best_us_tree={:.2} best_us_pull={:.2} best_us_cursor={:.2}",
         sample.len(),
         percept.joints.len(),
         best_parse * 1e6,
         best_tree * 1e6,
-        best_pull * 1e6
+        best_pull * 1e6,
+        best_cursor * 1e6
     );
     println!(
         "parse_speed messages={} bytes={} best_mb_per_s={:.0} (lists {})",

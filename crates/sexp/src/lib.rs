@@ -20,6 +20,6 @@ pub use codec::FrameCodec;
 pub use error::{FrameError, ParseError, ParseErrorKind};
 pub use framing::{DEFAULT_MAX_FRAME, FrameReader, FrameWriter, encode_frame};
 pub use reader::{
-    Atom, Children, Document, Element, List, Lists, Node, Parsed, Token, Tokens, parse,
+    Atom, Children, Cursor, Document, Element, List, Lists, Node, Parsed, Token, Tokens, parse,
 };
 pub use writer::Writer;

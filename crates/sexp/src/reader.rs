@@ -363,6 +363,178 @@ fn atom_end(src: &[u8], mut pos: usize) -> usize {
     pos
 }
 
+/// A cursor for decoders that know the layout they expect: each call reads one expected piece
+/// (`enter` a list, read an `atom`, `leave` the list) and says whether it was there.
+///
+/// This is the fastest way to read typed values: every call site expects one outcome, so the
+/// branches are predictable, and nothing is allocated. A decoder that finds something else can
+/// `leave` the list and go on; rcssserver3d's fault rules are kept as far as a cursor can (a
+/// stray top-level `)` ends the message; see [`Cursor::error`]).
+///
+/// ```
+/// let mut c = sexp::Cursor::new(b"(HJ (n hj1) (ax -1.50))(syn)");
+/// assert_eq!(c.enter().map(|h| h.as_bytes()), Some(&b"HJ"[..]));
+/// c.enter(); // (n
+/// assert_eq!(c.atom().and_then(|a| a.as_str()), Some("hj1"));
+/// c.leave();
+/// c.enter(); // (ax
+/// assert_eq!(c.f32(), Some(-1.5));
+/// c.leave();
+/// c.leave(); // HJ
+/// assert_eq!(c.enter().map(|h| h.as_bytes()), Some(&b"syn"[..]));
+/// ```
+#[derive(Clone, Debug)]
+pub struct Cursor<'a> {
+    src: &'a [u8],
+    pos: usize,
+    depth: usize,
+    error: Option<ParseError>,
+}
+
+impl<'a> Cursor<'a> {
+    /// A cursor at the start of `src`.
+    pub fn new(src: &'a [u8]) -> Self {
+        Cursor {
+            src,
+            pos: 0,
+            depth: 0,
+            error: None,
+        }
+    }
+
+    /// The fault found so far: a stray top-level `)` (the message ends there) or, once the end is
+    /// reached inside a list, the unclosed list.
+    pub fn error(&self) -> Option<ParseError> {
+        self.error
+    }
+
+    /// Nesting depth (0 between top-level lists).
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// Skips white space and, at the top level, bare atoms; returns the next byte.
+    #[inline(always)]
+    fn peek(&mut self) -> Option<u8> {
+        loop {
+            let byte = *self.src.get(self.pos)?;
+            if byte <= 0x20 {
+                self.pos += 1;
+            } else if self.depth == 0 && byte != b'(' {
+                if byte == b')' {
+                    self.fail(ParseErrorKind::UnexpectedClose, self.pos);
+                    return None;
+                }
+                self.pos = atom_end(self.src, self.pos + 1);
+            } else {
+                return Some(byte);
+            }
+        }
+    }
+
+    fn fail(&mut self, kind: ParseErrorKind, offset: usize) {
+        self.error.get_or_insert(ParseError { kind, offset });
+        self.pos = self.src.len();
+    }
+
+    /// Enters the next list if one comes next in the current list (or at the top level) and
+    /// returns its head atom (empty for `((` or `()`); otherwise reads nothing and returns `None`.
+    #[inline]
+    pub fn enter(&mut self) -> Option<Atom<'a>> {
+        if self.peek()? != b'(' {
+            return None;
+        }
+        self.depth += 1;
+        let start = self.pos + 1;
+        self.pos = atom_end(self.src, start);
+        Some(Atom {
+            bytes: &self.src[start..self.pos],
+            offset: start,
+        })
+    }
+
+    /// Reads the next atom of the current list, or `None` if a list or the list's end comes next.
+    #[inline]
+    pub fn atom(&mut self) -> Option<Atom<'a>> {
+        let byte = self.peek()?;
+        if byte == b'(' || byte == b')' {
+            return None;
+        }
+        let start = self.pos;
+        self.pos = atom_end(self.src, start + 1);
+        Some(Atom {
+            bytes: &self.src[start..self.pos],
+            offset: start,
+        })
+    }
+
+    /// Reads the next atom as an `f32` (`None` if there is none or it is not a number).
+    ///
+    /// The number is read while the atom is scanned (one pass over its bytes) when it has the
+    /// short decimal shape of percepts; anything else takes the general path.
+    #[inline]
+    pub fn f32(&mut self) -> Option<f32> {
+        let byte = self.peek()?;
+        if byte == b'(' || byte == b')' {
+            return None;
+        }
+        let start = self.pos;
+        let src = self.src;
+        let mut i = start + usize::from(byte == b'-');
+        let mut mantissa: u32 = 0;
+        let digits_start = i;
+        while let Some(d) = src.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as u32);
+            i += 1;
+        }
+        let int_digits = i - digits_start;
+        let mut decimals = 0;
+        if src.get(i) == Some(&b'.') {
+            i += 1;
+            while let Some(d) = src.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(d as u32);
+                i += 1;
+                decimals += 1;
+            }
+        }
+        let ends_here = src.get(i).is_none_or(|&b| CLASS[b as usize] != Class::Atom);
+        if ends_here && int_digits + decimals <= 7 && int_digits + decimals > 0 {
+            self.pos = i;
+            // Fewer than 2^24 and an exact power of ten: one correctly rounded division.
+            let magnitude = mantissa as f32 / POW10_F32[decimals];
+            return Some(if byte == b'-' { -magnitude } else { magnitude });
+        }
+        self.pos = atom_end(src, start + 1);
+        Atom {
+            bytes: &src[start..self.pos],
+            offset: start,
+        }
+        .as_f32()
+    }
+
+    /// Skips what is left of the current list, nested lists included, and its `)`. Returns
+    /// `false` if the input ended first (recorded as an unclosed list) or there is no open list.
+    pub fn leave(&mut self) -> bool {
+        if self.depth == 0 {
+            return false;
+        }
+        let target = self.depth - 1;
+        while let Some(&byte) = self.src.get(self.pos) {
+            self.pos += 1;
+            if byte == b'(' {
+                self.depth += 1;
+            } else if byte == b')' {
+                self.depth -= 1;
+                if self.depth == target {
+                    return true;
+                }
+            }
+        }
+        self.fail(ParseErrorKind::UnclosedList, self.src.len());
+        false
+    }
+}
+
 /// One event of the pull reader [`Tokens`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Token<'a> {
@@ -796,6 +968,51 @@ mod tests {
         assert_eq!(
             stray.error().map(|e| (e.kind, e.offset)),
             Some((ParseErrorKind::UnexpectedClose, 3))
+        );
+    }
+
+    #[test]
+    fn the_cursor_reads_expected_layouts_and_recovers() {
+        let mut c = Cursor::new(b"junk (GS (sl 0) (t 1.25) (pm PlayOn)) (x (y (z))) (a 1");
+        assert_eq!(c.enter().unwrap().as_bytes(), b"GS");
+        assert_eq!(c.atom(), None); // a list comes next, not an atom
+        assert_eq!(c.enter().unwrap().as_bytes(), b"sl");
+        assert_eq!(c.atom().unwrap().as_i32(), Some(0));
+        assert_eq!(c.atom(), None); // the list ends here
+        assert!(c.leave());
+        assert_eq!(c.enter().unwrap().as_bytes(), b"t");
+        assert_eq!(c.f32(), Some(1.25));
+        assert!(c.leave());
+        assert!(c.leave()); // the rest of GS, (pm PlayOn) included
+        assert_eq!(c.depth(), 0);
+        assert_eq!(c.enter().unwrap().as_bytes(), b"x");
+        assert!(c.leave()); // nested lists skipped
+        assert_eq!(c.enter().unwrap().as_bytes(), b"a");
+        assert!(!c.leave());
+        assert_eq!(
+            c.error().map(|e| e.kind),
+            Some(ParseErrorKind::UnclosedList)
+        );
+        assert_eq!(c.enter(), None);
+
+        let mut numbers = Cursor::new(b"(v 1.25 -0.00 12 1e3 abc 12345678 -7.5)");
+        numbers.enter();
+        let values: Vec<Option<u32>> = (0..7).map(|_| numbers.f32().map(f32::to_bits)).collect();
+        let expected: Vec<Option<u32>> = ["1.25", "-0.00", "12", "1e3", "abc", "12345678", "-7.5"]
+            .iter()
+            .map(|t| t.parse::<f32>().ok().map(f32::to_bits))
+            .collect();
+        assert_eq!(values, expected);
+        assert_eq!(numbers.f32(), None);
+        assert!(numbers.leave());
+
+        let mut stray = Cursor::new(b"(syn))(he1 1)");
+        assert!(stray.enter().is_some());
+        assert!(stray.leave());
+        assert_eq!(stray.enter(), None);
+        assert_eq!(
+            stray.error().map(|e| (e.kind, e.offset)),
+            Some((ParseErrorKind::UnexpectedClose, 5))
         );
     }
 

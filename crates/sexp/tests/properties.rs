@@ -2,7 +2,7 @@
 
 use bytes::BytesMut;
 use proptest::prelude::*;
-use sexp::{Element, FrameCodec, FrameReader, List, Writer, encode_frame, parse};
+use sexp::{Cursor, Element, FrameCodec, FrameReader, List, Tokens, Writer, encode_frame, parse};
 use tokio_util::codec::Decoder;
 
 /// A generated tree: an atom or a named list of children.
@@ -95,6 +95,23 @@ proptest! {
         if let Some(e) = parsed.error {
             prop_assert!(e.offset < bytes.len());
         }
+    }
+
+    #[test]
+    fn the_cursor_and_tokens_never_panic_and_always_advance(
+        bytes in prop::collection::vec(prop::sample::select(vec![b'(', b')', b' ', b'a', b'1', b'.', b'-']), 0..200),
+        moves in prop::collection::vec(0u8..4, 0..400),
+    ) {
+        let mut cursor = Cursor::new(&bytes);
+        for m in moves {
+            match m {
+                0 => { cursor.enter(); }
+                1 => { cursor.atom(); }
+                2 => { cursor.f32(); }
+                _ => { cursor.leave(); }
+            }
+        }
+        prop_assert!(Tokens::new(&bytes).count() <= bytes.len());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 #![allow(dead_code)]
 
-use sexp::{Atom, Document, List, Token, Tokens};
+use sexp::{Atom, Cursor, Document, List, Token, Tokens};
 
 /// Everything an agent reads from one percept, as typed values.
 #[derive(Default)]
@@ -256,5 +256,120 @@ pub fn decode_tokens<'a>(src: &'a [u8], p: &mut Percept<'a>) {
             }),
             _ => skip_list(t),
         }
+    }
+}
+
+/// Reads the values of the list just entered into `out` and leaves it.
+#[inline]
+fn cursor_floats(c: &mut Cursor<'_>, out: &mut [f32]) {
+    for slot in out.iter_mut() {
+        match c.f32() {
+            Some(v) => *slot = v,
+            None => break,
+        }
+    }
+    c.leave();
+}
+
+/// The name in `(n NAME)` or `(team NAME)`, leaving the list.
+#[inline]
+fn cursor_name<'a>(c: &mut Cursor<'a>) -> &'a str {
+    let name = c.atom().and_then(|a| a.as_str()).unwrap_or("");
+    c.leave();
+    name
+}
+
+/// The same typed decode with the cursor: each call expects the piece the server's layout puts
+/// there, so branches are predictable. Unknown children are left unread.
+pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
+    p.joints.clear();
+    p.feet.clear();
+    p.seen.clear();
+    p.lines.clear();
+    let mut c = Cursor::new(src);
+    while let Some(head) = c.enter() {
+        match head.as_bytes() {
+            b"HJ" => {
+                let (mut name, mut angle) = ("", 0.0);
+                while let Some(child) = c.enter() {
+                    match child.as_bytes() {
+                        b"n" => name = cursor_name(&mut c),
+                        b"ax" => cursor_floats(&mut c, std::slice::from_mut(&mut angle)),
+                        _ => {
+                            c.leave();
+                        }
+                    }
+                }
+                p.joints.push((name, angle));
+            }
+            b"time" | b"GYR" | b"ACC" => {
+                while let Some(child) = c.enter() {
+                    match child.as_bytes() {
+                        b"now" => cursor_floats(&mut c, std::slice::from_mut(&mut p.time)),
+                        b"rt" => cursor_floats(&mut c, &mut p.gyr),
+                        b"a" => cursor_floats(&mut c, &mut p.acc),
+                        _ => {
+                            c.leave();
+                        }
+                    }
+                }
+            }
+            b"GS" => {
+                while let Some(child) = c.enter() {
+                    let value = c.atom();
+                    match child.as_bytes() {
+                        b"unum" => p.unum = value.and_then(|a| a.as_i32()),
+                        b"team" => p.team = value.and_then(|a| a.as_str()),
+                        b"sl" => p.score[0] = value.and_then(|a| a.as_i32()).unwrap_or(0),
+                        b"sr" => p.score[1] = value.and_then(|a| a.as_i32()).unwrap_or(0),
+                        b"t" => p.game_time = value.and_then(|a| a.as_f32()).unwrap_or(0.0),
+                        b"pm" => p.play_mode = value.and_then(|a| a.as_str()).unwrap_or(""),
+                        _ => {}
+                    }
+                    c.leave();
+                }
+            }
+            b"FRP" => {
+                let (mut name, mut centre, mut force) = ("", [0.0f32; 3], [0.0f32; 3]);
+                while let Some(child) = c.enter() {
+                    match child.as_bytes() {
+                        b"n" => name = cursor_name(&mut c),
+                        b"c" => cursor_floats(&mut c, &mut centre),
+                        b"f" => cursor_floats(&mut c, &mut force),
+                        _ => {
+                            c.leave();
+                        }
+                    }
+                }
+                p.feet.push((name, centre, force));
+            }
+            b"See" => {
+                while let Some(object) = c.enter() {
+                    if object.as_bytes() == b"L" {
+                        let mut ends = [[0.0f32; 3]; 2];
+                        for end in ends.iter_mut() {
+                            if c.enter().is_some() {
+                                cursor_floats(&mut c, end);
+                            }
+                        }
+                        let [a, b] = ends;
+                        p.lines.push([a[0], a[1], a[2], b[0], b[1], b[2]]);
+                    } else {
+                        let mut pol = [0.0f32; 3];
+                        while let Some(part) = c.enter() {
+                            if part.as_bytes() == b"pol" {
+                                cursor_floats(&mut c, &mut pol);
+                            } else {
+                                c.leave();
+                            }
+                        }
+                        p.seen.push((object.as_str().unwrap_or(""), pol));
+                    }
+                    c.leave();
+                }
+            }
+            _ => {}
+        }
+        c.leave();
     }
 }
