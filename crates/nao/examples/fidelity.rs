@@ -25,7 +25,8 @@ fn main() -> anyhow::Result<()> {
     let mut reports: Vec<Report> = Vec::new();
     for scenario in Scenario::ALL {
         let started = std::time::Instant::now();
-        let report = run(scenario, &dir).with_context(|| format!("scenario {}", scenario.name()))?;
+        let report =
+            run(scenario, &dir).with_context(|| format!("scenario {}", scenario.name()))?;
         eprintln!("{} done in {:.2?}", scenario.name(), started.elapsed());
         reports.push(report);
     }
@@ -34,10 +35,17 @@ fn main() -> anyhow::Result<()> {
     );
     println!("|---|---|---|---|---|---|---|");
     for r in &reports {
-        let joint = r.worst_joint_rms.as_ref().map_or("-".to_string(), |(n, e)| format!("{e:.3} ({n})"));
+        let joint = r
+            .worst_joint_rms
+            .as_ref()
+            .map_or("-".to_string(), |(n, e)| format!("{e:.3} ({n})"));
         let frp = match (r.frp_error, r.frp_error_loaded, r.frp_rms, r.frp_mismatches) {
             (Some(max), Some(loaded), Some(rms), Some(n)) => {
-                format!("{:.1}% / {:.1}% / {rms:.2} / {n}", max * 100.0, loaded * 100.0)
+                format!(
+                    "{:.1}% / {:.1}% / {rms:.2} / {n}",
+                    max * 100.0,
+                    loaded * 100.0
+                )
             }
             _ => "-".to_string(),
         };
@@ -69,6 +77,10 @@ fn main() -> anyhow::Result<()> {
     }
     let failed = reports.iter().filter(|r| !r.passed()).count();
     println!();
-    println!("fidelity: {} of {} scenarios PASS", reports.len() - failed, reports.len());
+    println!(
+        "fidelity: {} of {} scenarios PASS",
+        reports.len() - failed,
+        reports.len()
+    );
     Ok(())
 }

@@ -9,7 +9,11 @@ use nao::replay::scenarios::{Scenario, default_recordings_dir, run};
 fn check(scenario: Scenario) {
     let dir = default_recordings_dir();
     if !dir.is_dir() {
-        assert!(std::env::var("CI").as_deref() != Ok("true"), "{} is required when CI=true", dir.display());
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{} is required when CI=true",
+            dir.display()
+        );
         println!("SKIP {}: {} not found", scenario.name(), dir.display());
         return;
     }
@@ -26,7 +30,11 @@ fn check(scenario: Scenario) {
     }
     assert!(!report.checks.is_empty());
     let failed: Vec<_> = report.checks.iter().filter(|c| !c.pass).collect();
-    assert!(failed.is_empty(), "{}: failed checks {failed:#?}", scenario.name());
+    assert!(
+        failed.is_empty(),
+        "{}: failed checks {failed:#?}",
+        scenario.name()
+    );
 }
 
 #[test]

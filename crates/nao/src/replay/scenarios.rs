@@ -5,7 +5,9 @@
 //! tests and the `fidelity` example both run them.
 
 use super::field::{BALL_RADIUS, Ball, add_ground};
-use super::harness::{BallPlacement, BeamPose, CYCLE, Replay, ReplayError, ReplayOptions, SimPercept};
+use super::harness::{
+    BallPlacement, BeamPose, CYCLE, Replay, ReplayError, ReplayOptions, SimPercept,
+};
 use super::metrics::{compare, max_joint_error};
 use super::transcript::{Transcript, TranscriptError};
 use physics::{Vec3, World, WorldParams};
@@ -148,7 +150,12 @@ impl Report {
     }
 
     fn check(&mut self, what: &str, measured: f64, limit: &str, pass: bool) {
-        self.checks.push(Check { what: what.to_string(), measured, limit: limit.to_string(), pass });
+        self.checks.push(Check {
+            what: what.to_string(),
+            measured,
+            limit: limit.to_string(),
+            pass,
+        });
     }
 
     /// Whether every check passed.
@@ -168,17 +175,29 @@ fn read(path: PathBuf) -> Result<String, ScenarioError> {
 }
 
 fn transcript(dir: &Path, name: &str) -> Result<Transcript, ScenarioError> {
-    Ok(Transcript::parse(&read(dir.join(format!("{name}.txt")))?, "A1")?)
+    Ok(Transcript::parse(
+        &read(dir.join(format!("{name}.txt")))?,
+        "A1",
+    )?)
 }
 
 /// Reads a CSV file with a header into rows of named columns (non-numbers become NaN).
 fn csv(dir: &Path, name: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), ScenarioError> {
     let text = read(dir.join("data").join(name))?;
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap_or("").split(',').map(str::to_string).collect();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let rows = lines
         .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|x| x.trim().parse().unwrap_or(f64::NAN)).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.trim().parse().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     Ok((header, rows))
 }
@@ -207,7 +226,11 @@ const LAST_MESSAGE: u32 = 300;
 /// From this message on the robot has landed and settled (0.5 s after the beam).
 const SETTLED_FROM: u32 = 30;
 
-fn replay(t: &Transcript, options: &ReplayOptions, last: u32) -> Result<(Replay, Vec<SimPercept>), ScenarioError> {
+fn replay(
+    t: &Transcript,
+    options: &ReplayOptions,
+    last: u32,
+) -> Result<(Replay, Vec<SimPercept>), ScenarioError> {
     let mut replay = Replay::new(t, options)?;
     let ours = replay.run_until(last)?;
     Ok((replay, ours))
@@ -215,7 +238,8 @@ fn replay(t: &Transcript, options: &ReplayOptions, last: u32) -> Result<(Replay,
 
 /// The first message after the beam: sensors are compared from here on.
 fn first_after_beam(t: &Transcript) -> u32 {
-    t.beam().map_or(0, |(reply, _)| reply + super::harness::COMMAND_LATENCY)
+    t.beam()
+        .map_or(0, |(reply, _)| reply + super::harness::COMMAND_LATENCY)
 }
 
 fn idle(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
@@ -230,14 +254,24 @@ fn idle(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
     report.acc_rms = Some(settled.acc_rms);
     report.gyr_rms = Some(settled.gyr_rms);
     let (_, _, max_error) = max_joint_error(model, &t, &ours, start, LAST_MESSAGE);
-    report.check("max |HJ error| (deg), all cycles", max_error, "< 0.1", max_error < 0.1);
+    report.check(
+        "max abs HJ error (deg), all cycles",
+        max_error,
+        "< 0.1",
+        max_error < 0.1,
+    );
     let upright = Vec3::new(0.0, 0.0, 9.81);
     let acc_error = ours
         .iter()
         .filter(|p| p.index >= SETTLED_FROM)
         .map(|p| (p.acc - upright).norm())
         .fold(0.0, f64::max);
-    report.check("max |ACC - (0,0,9.81)| once settled (m/s2)", acc_error, "< 0.05", acc_error < 0.05);
+    report.check(
+        "max norm(ACC - (0,0,9.81)) once settled (m/s2)",
+        acc_error,
+        "< 0.05",
+        acc_error < 0.05,
+    );
     report.check(
         "max FRP force error (fraction), all cycles",
         all.frp_force_max_rel,
@@ -245,7 +279,12 @@ fn idle(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
         all.frp_force_max_rel < 0.05,
     );
     let mismatches = all.frp_presence_mismatches as f64;
-    report.check("FRP present on one side only (count)", mismatches, "= 0", mismatches == 0.0);
+    report.check(
+        "FRP present on one side only (count)",
+        mismatches,
+        "= 0",
+        mismatches == 0.0,
+    );
     Ok(report)
 }
 
@@ -258,7 +297,12 @@ fn joints(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
     let mut report = Report::new(scenario, ours.len());
     report.record(&f);
     let (name, rms) = f.worst_joint();
-    report.check(&format!("worst joint RMS (deg) [{name}]"), rms, "< 0.5", rms < 0.5);
+    report.check(
+        &format!("worst joint RMS (deg) [{name}]"),
+        rms,
+        "< 0.5",
+        rms < 0.5,
+    );
     Ok(report)
 }
 
@@ -275,30 +319,46 @@ fn fall(dir: &Path) -> Result<Report, ScenarioError> {
     let mut report = Report::new(scenario, ours.len());
     report.record(&f);
     let (name, rms) = f.worst_joint();
-    report.check(&format!("worst joint RMS until rest (deg) [{name}]"), rms, "< 3", rms < 3.0);
+    report.check(
+        &format!("worst joint RMS until rest (deg) [{name}]"),
+        rms,
+        "< 3",
+        rms < 3.0,
+    );
 
     // The original's torso height comes from the monitor, stamped with game time; the agent's messages
     // carry the same game time, which maps it to a message number.
     let (agent_header, agent_rows) = csv(dir, "A2_fall_type0_agent.csv")?;
-    let (k_col, t_col) = (column(&agent_header, "k")?, column(&agent_header, "t_game")?);
+    let (k_col, t_col) = (
+        column(&agent_header, "k")?,
+        column(&agent_header, "t_game")?,
+    );
     let (torso_header, torso_rows) = csv(dir, "A2_fall_type0_torso.csv")?;
-    let (tt_col, z_col) = (column(&torso_header, "t_game")?, column(&torso_header, "torso_z")?);
+    let (tt_col, z_col) = (
+        column(&torso_header, "t_game")?,
+        column(&torso_header, "torso_z")?,
+    );
     let drop_time = torso_rows
         .iter()
         .find(|r| r[tt_col] > 0.0 && r[z_col] < 0.25)
         .map(|r| r[tt_col])
-        .ok_or_else(|| ScenarioError::Data("the original's torso never drops below 0.25 m".into()))?;
+        .ok_or_else(|| {
+            ScenarioError::Data("the original's torso never drops below 0.25 m".into())
+        })?;
     let original = agent_rows
         .iter()
         .find(|r| (r[t_col] - drop_time).abs() < 1e-6)
         .map(|r| r[k_col] as i64)
         .ok_or_else(|| ScenarioError::Data(format!("no agent message at game time {drop_time}")))?;
-    let ours_drop = ours.iter().find(|p| p.torso.translation.z < 0.25).map_or(i64::MAX, |p| i64::from(p.index));
+    let ours_drop = ours
+        .iter()
+        .find(|p| p.torso.translation.z < 0.25)
+        .map_or(i64::MAX, |p| i64::from(p.index));
     let lag = (ours_drop - original) as f64;
     report.check(
         &format!("torso below 0.25 m: message {ours_drop} vs original {original} (cycles)"),
         lag,
-        "|lag| <= 2",
+        "abs(lag) <= 2",
         lag.abs() <= 2.0,
     );
     Ok(report)
@@ -316,7 +376,10 @@ fn ball_world() -> (World, Ball) {
 fn ball_roll(dir: &Path) -> Result<Report, ScenarioError> {
     let (header, rows) = csv(dir, "A1_v2_ball.csv")?;
     let x_col = column(&header, "x")?;
-    let original_distance = rows.last().map(|r| r[x_col]).ok_or_else(|| ScenarioError::Data("empty".into()))?;
+    let original_distance = rows
+        .last()
+        .map(|r| r[x_col])
+        .ok_or_else(|| ScenarioError::Data("empty".into()))?;
     // The monitor samples every 0.04 s; the first row is the ball as placed, the second two steps later.
     let original_speed = (rows[1][x_col] - rows[0][x_col]) / (2.0 * CYCLE);
 
@@ -325,7 +388,11 @@ fn ball_roll(dir: &Path) -> Result<Report, ScenarioError> {
         world.step(CYCLE).map_err(ReplayError::from)?;
     }
     let start = ball.position(&world);
-    ball.place(&mut world, Vec3::new(0.0, 0.0, start.z), Vec3::new(2.0, 0.0, 0.0));
+    ball.place(
+        &mut world,
+        Vec3::new(0.0, 0.0, start.z),
+        Vec3::new(2.0, 0.0, 0.0),
+    );
     let mut cycles = 0;
     let mut early_speed = 0.0;
     for step in 1..=600 {
@@ -347,7 +414,9 @@ fn ball_roll(dir: &Path) -> Result<Report, ScenarioError> {
     let loss = 1.0 - early_speed / 2.0;
     let original_loss = 1.0 - original_speed / 2.0;
     report.check(
-        &format!("speed lost in the first 0.04 s: {loss:.3} vs original {original_loss:.3} (difference)"),
+        &format!(
+            "speed lost in the first 0.04 s: {loss:.3} vs original {original_loss:.3} (difference)"
+        ),
         (loss - original_loss).abs(),
         "< 0.02",
         (loss - original_loss).abs() < 0.02,
@@ -382,7 +451,9 @@ fn ball_drop(dir: &Path) -> Result<Report, ScenarioError> {
 /// The highest point between the first and the second lowest point of a bouncing trajectory.
 fn first_bounce_peak(heights: impl Iterator<Item = f64>) -> f64 {
     let z: Vec<f64> = heights.collect();
-    let Some(first_low) = (1..z.len().saturating_sub(1)).find(|&i| z[i] < z[i - 1] && z[i] <= z[i + 1]) else {
+    let Some(first_low) =
+        (1..z.len().saturating_sub(1)).find(|&i| z[i] < z[i - 1] && z[i] <= z[i + 1])
+    else {
         return f64::NAN;
     };
     let mut peak = z[first_low];
@@ -399,7 +470,7 @@ fn first_bounce_peak(heights: impl Iterator<Item = f64>) -> f64 {
 fn torso_yaw_from_monitor(monitor: &str, position: [f64; 3]) -> Option<f64> {
     for chunk in monitor.split("(SLT ").skip(1) {
         let numbers: Vec<f64> = chunk
-            .split(|c: char| c == ')' || c == '(')
+            .split([')', '('])
             .next()?
             .split_whitespace()
             .filter_map(|x| x.parse().ok())
@@ -417,9 +488,19 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
     let t = transcript(dir, "A4_kick3_seed42_agent")?;
     let (header, rows) = csv(dir, "A4_kick3_seed42_ball_torso.csv")?;
     let col = |n: &str| column(&header, n);
-    let (bx, by, tx, ty, tz) = (col("ball_x")?, col("ball_y")?, col("torso_x")?, col("torso_y")?, col("torso_z")?);
-    let first = rows.first().ok_or_else(|| ScenarioError::Data("empty ball/torso data".into()))?;
-    let last = rows.last().ok_or_else(|| ScenarioError::Data("empty ball/torso data".into()))?;
+    let (bx, by, tx, ty, tz) = (
+        col("ball_x")?,
+        col("ball_y")?,
+        col("torso_x")?,
+        col("torso_y")?,
+        col("torso_z")?,
+    );
+    let first = rows
+        .first()
+        .ok_or_else(|| ScenarioError::Data("empty ball/torso data".into()))?;
+    let last = rows
+        .last()
+        .ok_or_else(|| ScenarioError::Data("empty ball/torso data".into()))?;
     let torso = [first[tx], first[ty], first[tz]];
     let monitor = read(dir.join("A4_kick3_seed42_monitor.txt"))?;
     let yaw = torso_yaw_from_monitor(&monitor, torso)
@@ -429,8 +510,16 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
     // The ball command sent before reply 52 shows at the monitor's game time 0.08, i.e. by message 56; the
     // ball lies still there either way.
     let options = ReplayOptions {
-        beam_pose: Some(BeamPose { x: torso[0], y: torso[1], yaw }),
-        ball: Some(BallPlacement { message: 55, position: placed, velocity: Vec3::zeros() }),
+        beam_pose: Some(BeamPose {
+            x: torso[0],
+            y: torso[1],
+            yaw,
+        }),
+        ball: Some(BallPlacement {
+            message: 55,
+            position: placed,
+            velocity: Vec3::zeros(),
+        }),
         world: None,
     };
     let last_message = t.percepts.last().map_or(LAST_MESSAGE, |p| p.index);

@@ -1,0 +1,149 @@
+//! The builder and the Robot view: what a built robot looks like in the world and how its effectors and
+//! sensors behave. No recordings needed.
+
+use nao::replay::add_ground;
+use nao::{BEAM_HEIGHT, Robot, robot_model, upright};
+use physics::{CollisionGroup, Iso3, Point3, Vec3, World, WorldParams};
+
+fn world_with_robot(robot_type: u8, yaw: f64, height: f64) -> (World, Robot) {
+    let mut world = World::new(WorldParams::default());
+    add_ground(&mut world);
+    let pose = Iso3::from_parts(Vec3::new(1.0, -2.0, height).into(), upright(yaw));
+    let robot = Robot::build(
+        &mut world,
+        robot_model(robot_type).unwrap(),
+        pose,
+        CollisionGroup(7),
+    );
+    (world, robot)
+}
+
+#[test]
+fn built_robots_have_the_model_mass_and_joint_layout() {
+    for t in 0..5u8 {
+        let yaw = 0.3 * f64::from(t) - 0.5;
+        let (world, robot) = world_with_robot(t, yaw, 1.0);
+        let model = robot.model();
+        let mass: f64 = robot.bodies().iter().map(|&b| world.body_mass(b)).sum();
+        assert!((mass - 4.6071).abs() < 1e-6, "type {t}: {mass}");
+        assert_eq!(world.joint_count(), model.joints().len());
+        let torso = robot.torso_pose(&world);
+        for (i, j) in model.joints().iter().enumerate() {
+            let desc = world.hinge_desc(robot.joints()[i]).unwrap();
+            let anchor = torso.inverse_transform_point(&desc.anchor);
+            let expected = Point3::new(j.anchor[0], j.anchor[1], j.anchor[2]);
+            assert!(
+                (anchor - expected).norm() < 1e-12,
+                "type {t} {}",
+                j.perceptor
+            );
+            let axis = torso.rotation.inverse() * world.hinge_axis(robot.joints()[i]);
+            let [ax, ay, az] = j.unit_axis();
+            assert!(
+                (axis - Vec3::new(ax, ay, az)).norm() < 1e-9,
+                "type {t} {}",
+                j.perceptor
+            );
+            assert_eq!(desc.body_a, robot.bodies()[j.child]);
+            assert_eq!(desc.body_b, Some(robot.bodies()[j.parent]));
+            assert_eq!((desc.lo_stop, desc.hi_stop), (j.min_rad(), j.max_rad()));
+            assert_eq!(
+                (desc.max_force, desc.cfm, desc.stop_erp, desc.stop_cfm),
+                (10.0, 1e-8, 0.8, 1e-8)
+            );
+            assert_eq!(desc.fudge_factor, 1e-5);
+            assert_eq!(robot.joint_angle_deg(&world, i), 0.0);
+        }
+        for (b, part) in robot.bodies().iter().zip(model.bodies()) {
+            let local =
+                torso.inverse_transform_point(&world.body_pose(*b).translation.vector.into());
+            let p = part.position;
+            assert!(
+                (local - Point3::new(p[0], p[1], p[2])).norm() < 1e-12,
+                "type {t} {}",
+                part.name
+            );
+        }
+    }
+}
+
+#[test]
+fn commands_are_clamped_and_ignored_at_the_stops() {
+    let (mut world, mut robot) = world_with_robot(0, 0.0, 1.0);
+    let model = robot.model();
+    let he1 = model.joint_by_effector("he1").unwrap();
+    assert!(robot.command_effector(&mut world, "he1", 100.0));
+    assert_eq!(robot.motor_velocity(he1), model.joints()[he1].max_speed);
+    assert!(robot.command_effector(&mut world, "he1", f64::NAN));
+    assert_eq!(robot.motor_velocity(he1), 0.0);
+    assert!(!robot.command_effector(&mut world, "nosuch", 1.0));
+    // rle4 (knee) has its high stop at 1 degree: drive it there, then a new command is ignored.
+    let knee = model.joint_by_effector("rle4").unwrap();
+    assert!(robot.command_joint_velocity(&mut world, knee, 1.0));
+    // The stop bounces (ODE bounce 1, as in the original), so catch the knee while it is at the stop.
+    let at_stop = (0..50).any(|_| {
+        world.step(0.02).unwrap();
+        robot.joint_angle_deg(&world, knee) >= 1.0
+    });
+    assert!(at_stop, "the knee never reached its stop");
+    assert!(!robot.command_joint_velocity(&mut world, knee, -1.0));
+    assert_eq!(robot.motor_velocity(knee), 1.0);
+    assert_eq!(world.hinge_velocity(robot.joints()[knee]), 1.0);
+}
+
+#[test]
+fn a_positive_command_raises_the_reported_angle() {
+    let (mut world, mut robot) = world_with_robot(4, 1.0, 1.0);
+    let neck = robot.model().joint_by_effector("he1").unwrap();
+    robot.command_joint_velocity(&mut world, neck, 0.5);
+    world.step(0.02).unwrap();
+    // 0.5 rad/s for one unloaded step: 0.573 degrees, as the original reports.
+    assert!((robot.joint_angle_deg(&world, neck) - 0.573).abs() < 0.01);
+}
+
+#[test]
+fn standing_robot_senses_gravity_and_its_weight() {
+    let (mut world, mut robot) = world_with_robot(0, 0.7, BEAM_HEIGHT);
+    let gravity = world.params().gravity;
+    robot.update_force_sensors(&world);
+    assert_eq!(robot.frp(0), None, "no FRP before any contact");
+    for _ in 0..100 {
+        robot.update_accelerometer(&world, 0.02, gravity);
+        world.step(0.02).unwrap();
+        robot.update_force_sensors(&world);
+    }
+    assert!(
+        (robot.accelerometer() - Vec3::new(0.0, 0.0, 9.81)).norm() < 0.05,
+        "{}",
+        robot.accelerometer()
+    );
+    assert!(robot.gyro_deg(&world).norm() < 0.05);
+    let total: f64 = (0..2).map(|i| robot.frp(i).unwrap().force.z).sum();
+    assert!((total - 4.6071 * 9.81).abs() < 0.5, "{total}");
+    // The force centre lies on the sole, in the foot frame.
+    let centre = robot.frp(0).unwrap().centre;
+    assert!(
+        (centre.z + 0.01).abs() < 0.002 && centre.y.abs() < 0.08,
+        "{centre}"
+    );
+}
+
+#[test]
+fn move_upright_keeps_joint_angles_and_zeroes_velocities() {
+    let (mut world, mut robot) = world_with_robot(1, 0.0, 1.0);
+    let elbow = robot.model().joint_by_effector("lae3").unwrap();
+    robot.command_joint_velocity(&mut world, elbow, 2.0);
+    for _ in 0..10 {
+        world.step(0.02).unwrap();
+    }
+    let before = robot.joint_angle_deg(&world, elbow);
+    robot.move_upright(&mut world, Vec3::new(-3.0, 1.0, BEAM_HEIGHT), 2.0);
+    let torso = robot.torso_pose(&world);
+    assert!((torso.translation.vector - Vec3::new(-3.0, 1.0, BEAM_HEIGHT)).norm() < 1e-12);
+    assert!((torso.rotation.angle_to(&upright(2.0))).abs() < 1e-12);
+    assert!((robot.joint_angle_deg(&world, elbow) - before).abs() < 1e-9);
+    for &b in robot.bodies() {
+        assert_eq!(world.body_linvel(b), Vec3::zeros());
+        assert_eq!(world.body_angvel(b), Vec3::zeros());
+    }
+}
