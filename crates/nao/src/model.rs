@@ -133,6 +133,9 @@ pub struct BodyModel {
     pub collider: Collider,
     /// The name other agents' vision reports for this part, if any (`head`, `rfoot`, ...).
     pub seen_as: Option<String>,
+    /// Indices (into [`RobotModel::joints`]) of the joints frozen when this part is in a self-collision
+    /// (`addSCFreezeJointEffName`: an arm box freezes that arm, a leg box that leg).
+    pub self_collision_freezes: Vec<usize>,
 }
 
 /// One hinge joint between two parts.
@@ -334,6 +337,8 @@ struct BodyFile {
     position: [f64; 3],
     collider: Collider,
     seen_as: Option<String>,
+    #[serde(default)]
+    self_collision_freezes: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -486,18 +491,33 @@ impl ModelFile {
             });
         }
 
-        let bodies = self
-            .body
-            .into_iter()
-            .map(|b| BodyModel {
+        let mut bodies = Vec::with_capacity(self.body.len());
+        for b in self.body {
+            let self_collision_freezes = b
+                .self_collision_freezes
+                .iter()
+                .map(|effector| {
+                    joints
+                        .iter()
+                        .position(|j| &j.effector == effector)
+                        .ok_or_else(|| {
+                            invalid(format!(
+                                "body `{}` freezes unknown effector `{effector}`",
+                                b.name
+                            ))
+                        })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            bodies.push(BodyModel {
                 name: b.name,
                 shape: b.shape,
                 mass: b.mass,
                 position: b.position,
                 collider: b.collider,
                 seen_as: b.seen_as,
-            })
-            .collect();
+                self_collision_freezes,
+            });
+        }
         Ok(RobotModel {
             robot_type: self.robot_type,
             hinge: self.hinge,

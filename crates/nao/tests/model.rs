@@ -103,6 +103,28 @@ fn every_type_has_the_fixed_layout() {
 }
 
 #[test]
+fn self_collision_freezes_the_touched_limb() {
+    for t in 0..5u8 {
+        let m = robot_model(t).unwrap();
+        let freezes = |part: &str| -> Vec<String> {
+            let b = &m.bodies()[m.body_index(part).unwrap()];
+            b.self_collision_freezes
+                .iter()
+                .map(|&j| m.joints()[j].effector.clone())
+                .collect()
+        };
+        assert_eq!(freezes("rupperarm"), vec!["rae1", "rae2", "rae3", "rae4"]);
+        assert_eq!(freezes("llowerarm"), vec!["lae1", "lae2", "lae3", "lae4"]);
+        let leg: Vec<String> = (1..=if t == 4 { 7 } else { 6 })
+            .map(|i| format!("lle{i}"))
+            .collect();
+        assert_eq!(freezes("lthigh"), leg);
+        assert_eq!(freezes("lfoot"), leg);
+        assert!(freezes("torso").is_empty() && freezes("head").is_empty());
+    }
+}
+
+#[test]
 fn per_type_differences() {
     let m0 = robot_model(0).unwrap();
     let m2 = robot_model(2).unwrap();

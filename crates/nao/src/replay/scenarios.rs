@@ -523,13 +523,36 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
         world: None,
     };
     let last_message = t.percepts.last().map_or(LAST_MESSAGE, |p| p.index);
-    let (replay, ours) = replay(&t, &options, last_message)?;
+    let mut replay = Replay::new(&t, &options)?;
+    let ball = replay
+        .ball
+        .ok_or_else(|| ScenarioError::Data("the replay has no ball".into()))?;
     let model = replay.robot.model();
+    let feet: Vec<_> = ["rfoot", "rtoe", "lfoot", "ltoe"]
+        .iter()
+        .filter_map(|name| replay.robot.geoms()[model.body_index(name)?])
+        .collect();
+    let mut ours = Vec::new();
+    let mut foot_touches = 0;
+    while replay.next_message() <= last_message {
+        ours.push(replay.step()?);
+        let touching = replay.world.contacts().iter().any(|c| {
+            (c.geom_a == ball.geom && feet.contains(&c.geom_b))
+                || (c.geom_b == ball.geom && feet.contains(&c.geom_a))
+        });
+        foot_touches += usize::from(touching);
+    }
     let start = first_after_beam(&t);
     // Joints are compared up to the moment the foot meets the ball; afterwards beam noise dominates.
     let f = compare(model, &t, &ours, start, 100, start);
     let mut report = Report::new(scenario, ours.len());
     report.record(&f);
+    report.check(
+        "cycles with a foot touching the ball",
+        foot_touches as f64,
+        ">= 1",
+        foot_touches >= 1,
+    );
     let end = ours.last().and_then(|p| p.ball).unwrap_or(placed);
     let travel = ((end.x - placed.x).powi(2) + (end.y - placed.y).powi(2)).sqrt();
     report.check(
