@@ -1,0 +1,61 @@
+//! Measures PPO training throughput on CartPole-v1 (acting plus updates) and the split between acting and
+//! learning. `cargo run --release -p ppo --example speed`
+
+use clap::Parser;
+use ppo::envs::cartpole_v1;
+use ppo::{Ppo, PpoConfig, Preset};
+use std::time::Instant;
+
+/// Train CartPole-v1 with the ppo2 preset for a fixed number of iterations and report steps per second.
+#[derive(Parser)]
+#[command(about)]
+struct Cli {
+    /// Parallel environments.
+    #[arg(long, default_value_t = 8)]
+    n_envs: usize,
+    /// Environment worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    env_threads: usize,
+    /// Iterations to time (each is n_envs x 128 steps plus its update).
+    #[arg(long, default_value_t = 60)]
+    iterations: u64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let config = PpoConfig {
+        n_envs: cli.n_envs,
+        env_threads: cli.env_threads,
+        seed: cli.seed,
+        anneal_lr: true,
+        total_timesteps: u64::MAX / 2,
+        ..PpoConfig::preset(Preset::Ppo2)
+    };
+    let batch = config.batch_size() as u64;
+    let mut ppo = Ppo::new(config, (0..cli.n_envs).map(|_| cartpole_v1()).collect())?;
+    // One warm-up iteration (allocations, thread start-up) outside the timing.
+    ppo.iterate()?;
+    let (mut acting, mut learning) = (0.0, 0.0);
+    let started = Instant::now();
+    for _ in 0..cli.iterations {
+        let s = ppo.iterate()?;
+        acting += s.acting_seconds;
+        learning += s.learning_seconds;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let steps = (cli.iterations * batch) as f64;
+    println!(
+        "cartpole n_envs={} steps={} steps_per_second={:.0} acting_share={:.1}% learning_share={:.1}% acting_steps_per_second={:.0} mean_return={:.1}",
+        cli.n_envs,
+        steps,
+        steps / wall,
+        100.0 * acting / wall,
+        100.0 * learning / wall,
+        steps / acting,
+        ppo.mean_recent_return().unwrap_or(f64::NAN)
+    );
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! The environment interface the learner trains against.
+//!
+//! An environment is a plain synchronous state machine: `reset` starts an episode, `step` applies one
+//! action. It owns no randomness of its own; the caller hands it a seeded generator so that a run is
+//! reproducible from its seed no matter how environments are spread over threads.
+
+use rand_chacha::ChaCha8Rng;
+
+/// The random number generator every environment draws from (one independent stream per environment).
+pub type EnvRng = ChaCha8Rng;
+
+/// The set of actions an environment accepts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActionSpace {
+    /// A box of real vectors; the learner clips its samples to `[low, high]` (no squashing).
+    Box {
+        /// Lower bound per action dimension.
+        low: Vec<f32>,
+        /// Upper bound per action dimension.
+        high: Vec<f32>,
+    },
+    /// One of `n` choices, numbered `0..n`.
+    Discrete(usize),
+}
+
+impl ActionSpace {
+    /// Number of policy outputs: the action dimension for a box, the number of choices for discrete.
+    pub fn policy_outputs(&self) -> usize {
+        match self {
+            ActionSpace::Box { low, .. } => low.len(),
+            ActionSpace::Discrete(n) => *n,
+        }
+    }
+
+    /// Number of numbers that describe one action: the dimension for a box, 1 for discrete.
+    pub fn action_len(&self) -> usize {
+        match self {
+            ActionSpace::Box { low, .. } => low.len(),
+            ActionSpace::Discrete(_) => 1,
+        }
+    }
+}
+
+/// One action handed to [`Env::step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action<'a> {
+    /// A point in a box action space, already clipped to its bounds.
+    Continuous(&'a [f32]),
+    /// The index of a discrete choice.
+    Discrete(usize),
+}
+
+/// What one step of an environment produced (the new observation is written into the caller's buffer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// Reward for this transition.
+    pub reward: f64,
+    /// The episode reached a terminal state of the task (no bootstrapping past it).
+    pub terminated: bool,
+    /// The episode was cut short from outside the task (a time limit): the learner bootstraps from the value
+    /// of the last observation.
+    pub truncated: bool,
+}
+
+impl StepOutcome {
+    /// Whether the episode is over for either reason.
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// A reinforcement-learning task with continuous observations.
+pub trait Env: Send {
+    /// Length of the observation vector.
+    fn observation_size(&self) -> usize;
+    /// The actions this environment accepts.
+    fn action_space(&self) -> ActionSpace;
+    /// Starts a new episode and writes its first observation into `obs` (length [`Env::observation_size`]).
+    fn reset(&mut self, rng: &mut EnvRng, obs: &mut [f32]);
+    /// Applies `action`, writes the next observation into `obs` and reports reward and episode end.
+    fn step(&mut self, action: Action<'_>, rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome;
+}
+
+/// Cuts episodes of the wrapped environment after a fixed number of steps, reporting them as truncated
+/// (like Gymnasium's `TimeLimit`).
+#[derive(Debug, Clone)]
+pub struct TimeLimit<E> {
+    inner: E,
+    max_steps: u32,
+    elapsed: u32,
+}
+
+impl<E: Env> TimeLimit<E> {
+    /// Wraps `inner` so that no episode lasts more than `max_steps` steps.
+    pub fn new(inner: E, max_steps: u32) -> Self {
+        Self { inner, max_steps, elapsed: 0 }
+    }
+
+    /// The wrapped environment.
+    pub fn inner(&self) -> &E {
+        &self.inner
+    }
+
+    /// Steps taken in the current episode.
+    pub fn elapsed(&self) -> u32 {
+        self.elapsed
+    }
+}
+
+impl<E: Env> Env for TimeLimit<E> {
+    fn observation_size(&self) -> usize {
+        self.inner.observation_size()
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        self.inner.action_space()
+    }
+
+    fn reset(&mut self, rng: &mut EnvRng, obs: &mut [f32]) {
+        self.elapsed = 0;
+        self.inner.reset(rng, obs);
+    }
+
+    fn step(&mut self, action: Action<'_>, rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome {
+        let mut outcome = self.inner.step(action, rng, obs);
+        self.elapsed += 1;
+        if self.elapsed >= self.max_steps {
+            outcome.truncated = true;
+        }
+        outcome
+    }
+}

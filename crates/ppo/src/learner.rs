@@ -1,0 +1,631 @@
+//! The PPO learner: collect a rollout from the vectorised environments, then run clipped-surrogate
+//! minibatch updates on it. Every algorithmic detail is in this file, in the order it happens.
+
+use crate::config::PpoConfig;
+use crate::distribution::{categorical_entropy, categorical_log_prob, gaussian_entropy, gaussian_log_prob, sample_categorical, sample_gaussian};
+use crate::env::{ActionSpace, Env};
+use crate::gae::{GaeInput, compute_gae};
+use crate::normalize::{ObsNormalizer, RewardScaler};
+use crate::optim::{Adam, clip_grad_norm, l2_norm};
+use crate::policy::{ActorCritic, Head, NetSpec};
+use crate::vec_env::{EpisodeSummary, VecEnv, VecEnvError};
+use candle_core::{DType, Device, Tensor};
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// How many finished episodes the running mean return averages over.
+pub const RECENT_EPISODES: usize = 100;
+
+/// Errors of the learner.
+#[derive(Debug, thiserror::Error)]
+pub enum PpoError {
+    /// The configuration is unusable.
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
+    /// The environments failed.
+    #[error(transparent)]
+    Env(#[from] VecEnvError),
+    /// A tensor operation failed.
+    #[error("tensor operation failed: {0}")]
+    Tensor(#[from] candle_core::Error),
+    /// The number of environments given differs from the configuration's `n_envs`.
+    #[error("the configuration asks for {expected} environments, {got} were given")]
+    EnvCount {
+        /// `n_envs` of the configuration.
+        expected: usize,
+        /// Environments supplied.
+        got: usize,
+    },
+}
+
+/// Progress counters, saved in checkpoints so that a resumed run continues its curve.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counters {
+    /// Environment steps taken so far (over all environments).
+    pub global_step: u64,
+    /// Rollout/update iterations completed.
+    pub iteration: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+}
+
+/// What one iteration did and measured.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct IterationStats {
+    /// Counters after the iteration.
+    pub counters: Counters,
+    /// Mean undiscounted return of the last [`RECENT_EPISODES`] finished episodes (None before the first).
+    pub mean_return: Option<f64>,
+    /// Mean length of the same episodes.
+    pub mean_length: Option<f64>,
+    /// Clipped-surrogate policy loss, averaged over minibatches.
+    pub policy_loss: f64,
+    /// Value loss (with the 0.5 factor), averaged over minibatches.
+    pub value_loss: f64,
+    /// Policy entropy, averaged over minibatches.
+    pub entropy: f64,
+    /// Approximate KL divergence `mean((r - 1) - ln r)`, averaged over minibatches.
+    pub approx_kl: f64,
+    /// Fraction of samples whose ratio left the clipping range, averaged over minibatches.
+    pub clip_fraction: f64,
+    /// `1 - Var(returns - values) / Var(returns)` over the rollout.
+    pub explained_variance: f64,
+    /// Learning rate used in this iteration.
+    pub learning_rate: f64,
+    /// Largest `|ratio - 1|` on the first minibatch of the first epoch (0 when the bookkeeping is right).
+    pub first_minibatch_ratio_deviation: f64,
+    /// Mean global gradient norm before clipping.
+    pub grad_norm: f64,
+    /// Largest global gradient norm after clipping.
+    pub max_clipped_grad_norm: f64,
+    /// Wall time spent collecting the rollout.
+    pub acting_seconds: f64,
+    /// Wall time spent in the update.
+    pub learning_seconds: f64,
+}
+
+impl IterationStats {
+    /// Environment steps per second of wall time in this iteration (acting plus learning).
+    pub fn steps_per_second(&self, batch: usize) -> f64 {
+        batch as f64 / (self.acting_seconds + self.learning_seconds).max(1e-12)
+    }
+}
+
+/// The saved random stream of the learner (sampling and shuffling).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RngState {
+    /// The 32-byte ChaCha seed.
+    pub seed: Vec<u8>,
+    /// The stream number.
+    pub stream: u64,
+    /// The position in the stream, as a decimal string (it is 128 bits wide).
+    pub word_pos: String,
+}
+
+impl RngState {
+    /// Captures a generator's state.
+    pub fn capture(rng: &ChaCha8Rng) -> Self {
+        Self { seed: rng.get_seed().to_vec(), stream: rng.get_stream(), word_pos: rng.get_word_pos().to_string() }
+    }
+
+    /// Rebuilds the generator; None if the state is malformed.
+    pub fn restore(&self) -> Option<ChaCha8Rng> {
+        let seed: [u8; 32] = self.seed.as_slice().try_into().ok()?;
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(self.word_pos.parse().ok()?);
+        Some(rng)
+    }
+}
+
+/// Everything a checkpoint restores besides the environments.
+#[derive(Debug, Clone)]
+pub struct LearnerState {
+    /// The configuration of the run.
+    pub config: PpoConfig,
+    /// Progress counters.
+    pub counters: Counters,
+    /// The learner's random stream.
+    pub rng: RngState,
+    /// Observation statistics, if normalising.
+    pub obs_norm: Option<ObsNormalizer>,
+    /// Return statistics, if scaling rewards.
+    pub reward_scaler: Option<RewardScaler>,
+    /// Returns of the most recent episodes (for the running mean).
+    pub recent_returns: Vec<f64>,
+    /// Lengths of the most recent episodes.
+    pub recent_lengths: Vec<f64>,
+    /// Flat network parameters.
+    pub params: Vec<f32>,
+    /// Optimiser state.
+    pub adam: Adam,
+}
+
+/// One rollout's storage, step-major (`index = t * n_envs + env`).
+#[derive(Default)]
+struct Rollout {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    rewards: Vec<f32>,
+    terminated: Vec<bool>,
+    done: Vec<bool>,
+    /// (transition index, normalised final observation) for every transition that ended an episode.
+    final_obs: Vec<(usize, Vec<f32>)>,
+}
+
+/// Minibatch losses and diagnostics pulled back to the host.
+struct MinibatchStats {
+    policy_loss: f64,
+    value_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    max_ratio_deviation: f64,
+}
+
+/// A PPO learner driving its vectorised environments.
+pub struct Ppo {
+    config: PpoConfig,
+    net: ActorCritic,
+    adam: Adam,
+    envs: VecEnv,
+    action_space: ActionSpace,
+    obs_norm: Option<ObsNormalizer>,
+    reward_scaler: Option<RewardScaler>,
+    rng: ChaCha8Rng,
+    counters: Counters,
+    /// Current observations, normalised if normalisation is on.
+    obs: Vec<f32>,
+    recent: VecDeque<(f64, f64)>,
+}
+
+/// The seed of the environments' streams for a run (re)started at `iteration`.
+fn env_seed(seed: u64, iteration: u64) -> u64 {
+    seed ^ iteration.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
+
+impl Ppo {
+    /// A fresh learner for `config` over `envs` (`config.n_envs` of them).
+    pub fn new<E: Env + 'static>(config: PpoConfig, envs: Vec<E>) -> Result<Self, PpoError> {
+        config.validate()?;
+        if envs.len() != config.n_envs {
+            return Err(PpoError::EnvCount { expected: config.n_envs, got: envs.len() });
+        }
+        let obs_dim = envs[0].observation_size();
+        let action_space = envs[0].action_space();
+        let head = match action_space {
+            ActionSpace::Box { .. } => Head::Gaussian,
+            ActionSpace::Discrete(_) => Head::Categorical,
+        };
+        let spec = NetSpec { obs_dim, hidden: config.hidden_sizes.clone(), outputs: action_space.policy_outputs(), head };
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let net = ActorCritic::new(spec, config.init_log_std as f32, &mut rng)?;
+        let adam = Adam::new(net.params().len(), config.adam_eps);
+        let obs_norm = config.norm_obs.then(|| ObsNormalizer::new(obs_dim, config.clip_obs));
+        let reward_scaler = config.norm_reward.then(|| RewardScaler::new(config.n_envs, config.gamma, config.clip_reward));
+        let (envs, raw_obs) = VecEnv::new(envs, config.env_threads, env_seed(config.seed, 0))?;
+        let mut ppo = Self {
+            config,
+            net,
+            adam,
+            envs,
+            action_space,
+            obs_norm,
+            reward_scaler,
+            rng,
+            counters: Counters::default(),
+            obs: Vec::new(),
+            recent: VecDeque::new(),
+        };
+        ppo.obs = ppo.observe(raw_obs);
+        Ok(ppo)
+    }
+
+    /// Rebuilds a learner from a saved state over fresh `envs`. The environments start new episodes from a
+    /// stream derived from the seed and the saved iteration, so a resumed run is itself reproducible.
+    pub fn from_state<E: Env + 'static>(state: LearnerState, envs: Vec<E>) -> Result<Self, PpoError> {
+        let mut ppo = Self::new(state.config.clone(), envs)?;
+        if state.params.len() != ppo.net.params().len()
+            || state.adam.m.len() != state.params.len()
+            || state.adam.v.len() != state.params.len()
+        {
+            return Err(PpoError::Tensor(candle_core::Error::Msg("checkpoint parameters do not fit this network".into())));
+        }
+        ppo.net.set_params(&state.params)?;
+        ppo.adam = state.adam;
+        ppo.rng = state.rng.restore().ok_or_else(|| candle_core::Error::Msg("malformed RNG state in checkpoint".into()))?;
+        ppo.counters = state.counters;
+        ppo.obs_norm = state.obs_norm;
+        ppo.reward_scaler = state.reward_scaler;
+        ppo.recent = state.recent_returns.into_iter().zip(state.recent_lengths).collect();
+        let raw = ppo.envs.reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
+        if let Some(scaler) = &mut ppo.reward_scaler {
+            scaler.returns.iter_mut().for_each(|r| *r = 0.0);
+        }
+        ppo.obs = ppo.observe(raw);
+        Ok(ppo)
+    }
+
+    /// A snapshot of everything a checkpoint needs.
+    pub fn state(&self) -> LearnerState {
+        LearnerState {
+            config: self.config.clone(),
+            counters: self.counters,
+            rng: RngState::capture(&self.rng),
+            obs_norm: self.obs_norm.clone(),
+            reward_scaler: self.reward_scaler.clone(),
+            recent_returns: self.recent.iter().map(|r| r.0).collect(),
+            recent_lengths: self.recent.iter().map(|r| r.1).collect(),
+            params: self.net.params().to_vec(),
+            adam: self.adam.clone(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PpoConfig {
+        &self.config
+    }
+
+    /// Progress counters.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The networks.
+    pub fn net(&self) -> &ActorCritic {
+        &self.net
+    }
+
+    /// Observation normaliser, if on.
+    pub fn obs_normalizer(&self) -> Option<&ObsNormalizer> {
+        self.obs_norm.as_ref()
+    }
+
+    /// Mean return of the last [`RECENT_EPISODES`] finished episodes.
+    pub fn mean_recent_return(&self) -> Option<f64> {
+        (!self.recent.is_empty()).then(|| self.recent.iter().map(|r| r.0).sum::<f64>() / self.recent.len() as f64)
+    }
+
+    /// Whether the step budget is used up.
+    pub fn finished(&self) -> bool {
+        self.counters.global_step >= self.config.total_timesteps
+    }
+
+    /// Deterministic actions for raw observations (`rows x obs_dim`): the Gaussian mean clipped to the
+    /// bounds, or the most likely choice. Uses the saved normaliser statistics without updating them.
+    pub fn act_deterministic(&self, raw_obs: &[f32]) -> Vec<f32> {
+        let mut obs = raw_obs.to_vec();
+        if let Some(norm) = &self.obs_norm {
+            norm.normalize(&mut obs);
+        }
+        let mut out = Vec::new();
+        self.net.actor_forward_host(&obs, &mut out);
+        match &self.action_space {
+            ActionSpace::Box { low, high } => {
+                for row in out.chunks_exact_mut(low.len()) {
+                    for ((a, lo), hi) in row.iter_mut().zip(low).zip(high) {
+                        *a = a.clamp(*lo, *hi);
+                    }
+                }
+                out
+            }
+            ActionSpace::Discrete(n) => out
+                .chunks_exact(*n)
+                .map(|row| row.iter().enumerate().fold((0, f32::NEG_INFINITY), |b, (i, &v)| if v > b.1 { (i, v) } else { b }).0 as f32)
+                .collect(),
+        }
+    }
+
+    /// Updates the observation statistics with a batch of raw observations and returns them normalised.
+    fn observe(&mut self, mut raw: Vec<f32>) -> Vec<f32> {
+        if let Some(norm) = &mut self.obs_norm {
+            norm.update(&raw);
+            norm.normalize(&mut raw);
+        }
+        raw
+    }
+
+    /// The learning rate of the coming iteration (linear decay to 0 over the budget when annealing).
+    fn learning_rate(&self) -> f64 {
+        if !self.config.anneal_lr {
+            return self.config.learning_rate;
+        }
+        let total = self.config.num_iterations().max(1) as f64;
+        let frac = 1.0 - self.counters.iteration as f64 / total;
+        self.config.learning_rate * frac.max(0.0)
+    }
+
+    /// Collects one rollout and updates the networks on it.
+    pub fn iterate(&mut self) -> Result<IterationStats, PpoError> {
+        let started = Instant::now();
+        let rollout = self.collect_rollout()?;
+        let acting_seconds = started.elapsed().as_secs_f64();
+        let learn_start = Instant::now();
+        let mut stats = self.update(&rollout)?;
+        stats.learning_seconds = learn_start.elapsed().as_secs_f64();
+        stats.acting_seconds = acting_seconds;
+        self.counters.iteration += 1;
+        stats.counters = self.counters;
+        stats.mean_return = self.mean_recent_return();
+        stats.mean_length =
+            (!self.recent.is_empty()).then(|| self.recent.iter().map(|r| r.1).sum::<f64>() / self.recent.len() as f64);
+        Ok(stats)
+    }
+
+    fn collect_rollout(&mut self) -> Result<Rollout, PpoError> {
+        let n_envs = self.config.n_envs;
+        let obs_dim = self.envs.obs_size();
+        let action_len = self.action_space.action_len();
+        let outputs = self.action_space.policy_outputs();
+        let batch = self.config.batch_size();
+        let mut r = Rollout {
+            obs: Vec::with_capacity(batch * obs_dim),
+            actions: Vec::with_capacity(batch * action_len),
+            rewards: Vec::with_capacity(batch),
+            terminated: Vec::with_capacity(batch),
+            done: Vec::with_capacity(batch),
+            final_obs: Vec::new(),
+        };
+        let mut policy_out = Vec::with_capacity(n_envs * outputs);
+        let mut env_actions = vec![0.0f32; n_envs * action_len];
+        let log_std = self.net.log_std().to_vec();
+        for _ in 0..self.config.n_steps {
+            // One batched forward over all environments.
+            self.net.actor_forward_host(&self.obs, &mut policy_out);
+            r.obs.extend_from_slice(&self.obs);
+            for (e, row) in policy_out.chunks_exact(outputs).enumerate() {
+                let out = &mut env_actions[e * action_len..(e + 1) * action_len];
+                match &self.action_space {
+                    ActionSpace::Box { low, high } => {
+                        sample_gaussian(row, &log_std, &mut self.rng, out);
+                        // The unclipped sample is what the policy produced and what its log-prob refers to;
+                        // the environment gets it clipped to the bounds.
+                        r.actions.extend_from_slice(out);
+                        for ((a, lo), hi) in out.iter_mut().zip(low).zip(high) {
+                            *a = a.clamp(*lo, *hi);
+                        }
+                    }
+                    ActionSpace::Discrete(_) => {
+                        out[0] = sample_categorical(row, &mut self.rng) as f32;
+                        r.actions.push(out[0]);
+                    }
+                }
+            }
+            let step = self.envs.step(&env_actions)?;
+            let done: Vec<bool> = step.terminated.iter().zip(&step.truncated).map(|(a, b)| *a || *b).collect();
+            let mut rewards = step.rewards;
+            if let Some(scaler) = &mut self.reward_scaler {
+                scaler.scale(&mut rewards, &done);
+            }
+            let base = r.rewards.len();
+            for (e, final_obs) in step.final_obs.into_iter().enumerate() {
+                if let Some(mut f) = final_obs {
+                    if let Some(norm) = &self.obs_norm {
+                        norm.normalize(&mut f);
+                    }
+                    r.final_obs.push((base + e, f));
+                }
+            }
+            r.rewards.extend(rewards.iter().map(|&x| x as f32));
+            r.terminated.extend_from_slice(&step.terminated);
+            r.done.extend_from_slice(&done);
+            self.record_episodes(&step.episodes);
+            self.obs = self.observe(step.obs);
+            self.counters.global_step += n_envs as u64;
+        }
+        Ok(r)
+    }
+
+    fn record_episodes(&mut self, episodes: &[EpisodeSummary]) {
+        for ep in episodes {
+            self.counters.episodes += 1;
+            self.recent.push_back((ep.total_reward, f64::from(ep.length)));
+            if self.recent.len() > RECENT_EPISODES {
+                self.recent.pop_front();
+            }
+        }
+    }
+
+    /// Log-probabilities of `actions` and the mean entropy under the current policy, for `obs`.
+    fn log_prob_and_entropy(&self, obs: &Tensor, actions: &[f32]) -> candle_core::Result<(Tensor, Tensor)> {
+        let out = self.net.actor_forward(obs)?;
+        let rows = out.dim(0)?;
+        match self.net.log_std_var() {
+            Some(log_std) => {
+                let a = Tensor::from_slice(actions, (rows, self.action_space.action_len()), &Device::Cpu)?;
+                Ok((gaussian_log_prob(&out, log_std.as_tensor(), &a)?, gaussian_entropy(log_std.as_tensor())?))
+            }
+            None => {
+                let idx: Vec<u32> = actions.iter().map(|&a| a as u32).collect();
+                let a = Tensor::from_vec(idx, rows, &Device::Cpu)?;
+                Ok((categorical_log_prob(&out, &a)?, categorical_entropy(&out)?.mean_all()?))
+            }
+        }
+    }
+
+    fn update(&mut self, r: &Rollout) -> Result<IterationStats, PpoError> {
+        let cfg = self.config.clone();
+        let n_envs = cfg.n_envs;
+        let obs_dim = self.envs.obs_size();
+        let action_len = self.action_space.action_len();
+        let batch = r.rewards.len();
+        let dev = Device::Cpu;
+
+        // Values and log-probabilities of the rollout under the policy that collected it, computed by the
+        // same candle graph as the minibatches so that the first ratio is exactly 1.
+        let obs_t = Tensor::from_slice(&r.obs, (batch, obs_dim), &dev)?;
+        let values = self.net.critic_forward(&obs_t)?.to_vec1::<f32>()?;
+        let old_log_prob = self.log_prob_and_entropy(&obs_t, &r.actions)?.0.to_vec1::<f32>()?;
+        let mut extra = self.obs.clone();
+        for (_, f) in &r.final_obs {
+            extra.extend_from_slice(f);
+        }
+        let extra_rows = extra.len() / obs_dim;
+        let extra_values = self.net.critic_forward(&Tensor::from_vec(extra, (extra_rows, obs_dim), &dev)?)?.to_vec1::<f32>()?;
+        let mut next_values = vec![0.0f32; batch];
+        for i in 0..batch {
+            if i + n_envs < batch {
+                next_values[i] = values[i + n_envs];
+            } else {
+                next_values[i] = extra_values[i + n_envs - batch];
+            }
+        }
+        for (k, (i, _)) in r.final_obs.iter().enumerate() {
+            next_values[*i] = extra_values[n_envs + k];
+        }
+        let (advantages, returns) = compute_gae(
+            &GaeInput { n_envs, rewards: &r.rewards, values: &values, next_values: &next_values, terminated: &r.terminated, done: &r.done },
+            cfg.gamma as f32,
+            cfg.gae_lambda as f32,
+        );
+
+        let lr = self.learning_rate();
+        let mut stats = IterationStats { learning_rate: lr, explained_variance: explained_variance(&values, &returns), ..Default::default() };
+        let mut indices: Vec<usize> = (0..batch).collect();
+        let minibatch = cfg.minibatch_size();
+        let mut n_minibatches = 0usize;
+        let mut grads = vec![0.0f32; self.net.params().len()];
+        for epoch in 0..cfg.n_epochs {
+            indices.shuffle(&mut self.rng);
+            for (mb_index, mb) in indices.chunks(minibatch).enumerate() {
+                let mb_stats = self.minibatch_step(mb, r, &old_log_prob, &advantages, &returns, &values, obs_dim, action_len, lr, &mut grads, &mut stats)?;
+                if epoch == 0 && mb_index == 0 {
+                    stats.first_minibatch_ratio_deviation = mb_stats.max_ratio_deviation;
+                }
+                stats.policy_loss += mb_stats.policy_loss;
+                stats.value_loss += mb_stats.value_loss;
+                stats.entropy += mb_stats.entropy;
+                stats.approx_kl += mb_stats.approx_kl;
+                stats.clip_fraction += mb_stats.clip_fraction;
+                n_minibatches += 1;
+            }
+        }
+        let n = n_minibatches.max(1) as f64;
+        stats.policy_loss /= n;
+        stats.value_loss /= n;
+        stats.entropy /= n;
+        stats.approx_kl /= n;
+        stats.clip_fraction /= n;
+        stats.grad_norm /= n;
+        Ok(stats)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn minibatch_step(
+        &mut self,
+        mb: &[usize],
+        r: &Rollout,
+        old_log_prob: &[f32],
+        advantages: &[f32],
+        returns: &[f32],
+        values: &[f32],
+        obs_dim: usize,
+        action_len: usize,
+        lr: f64,
+        grads: &mut [f32],
+        stats: &mut IterationStats,
+    ) -> Result<MinibatchStats, PpoError> {
+        let cfg = &self.config;
+        let dev = Device::Cpu;
+        let m = mb.len();
+        let gather = |src: &[f32], width: usize| -> Vec<f32> {
+            let mut out = Vec::with_capacity(m * width);
+            for &i in mb {
+                out.extend_from_slice(&src[i * width..(i + 1) * width]);
+            }
+            out
+        };
+        let mb_obs = Tensor::from_vec(gather(&r.obs, obs_dim), (m, obs_dim), &dev)?;
+        let mb_actions = gather(&r.actions, action_len);
+        let mut mb_adv = gather(advantages, 1);
+        if cfg.norm_adv && m > 1 {
+            let mean = mb_adv.iter().map(|&a| f64::from(a)).sum::<f64>() / m as f64;
+            let var = mb_adv.iter().map(|&a| (f64::from(a) - mean).powi(2)).sum::<f64>() / m as f64;
+            let std = var.sqrt() + 1e-8;
+            for a in &mut mb_adv {
+                *a = ((f64::from(*a) - mean) / std) as f32;
+            }
+        }
+        let mb_adv = Tensor::from_vec(mb_adv, m, &dev)?;
+        let mb_old_lp = Tensor::from_vec(gather(old_log_prob, 1), m, &dev)?;
+        let mb_ret = Tensor::from_vec(gather(returns, 1), m, &dev)?;
+        let mb_old_v = Tensor::from_vec(gather(values, 1), m, &dev)?;
+        let clip = cfg.clip_range;
+
+        // Clipped surrogate.
+        let (new_lp, entropy) = self.log_prob_and_entropy(&mb_obs, &mb_actions)?;
+        let log_ratio = (&new_lp - &mb_old_lp)?;
+        let ratio = log_ratio.exp()?;
+        let surrogate = (&mb_adv * &ratio)?;
+        let surrogate_clipped = (&mb_adv * ratio.clamp(1.0 - clip, 1.0 + clip)?)?;
+        let policy_loss = surrogate.minimum(&surrogate_clipped)?.mean_all()?.neg()?;
+
+        // Value loss, optionally clipped around the rollout's values.
+        let new_v = self.net.critic_forward(&mb_obs)?;
+        let unclipped = (&new_v - &mb_ret)?.sqr()?;
+        let value_loss = if cfg.clip_value_loss {
+            let v_clipped = (&mb_old_v + (&new_v - &mb_old_v)?.clamp(-clip, clip)?)?;
+            let clipped = (v_clipped - &mb_ret)?.sqr()?;
+            (unclipped.maximum(&clipped)?.mean_all()? * 0.5)?
+        } else {
+            (unclipped.mean_all()? * 0.5)?
+        };
+        let loss = ((&policy_loss - (&entropy * cfg.ent_coef)?)? + (&value_loss * cfg.vf_coef)?)?;
+
+        // Gradients to the host, global-norm clipping, Adam.
+        let grad_store = loss.backward()?;
+        for (e, var) in self.net.entries().iter().zip(self.net.vars()) {
+            let slot = &mut grads[e.offset..e.offset + e.len()];
+            match grad_store.get(var.as_tensor()) {
+                Some(g) => slot.copy_from_slice(&g.flatten_all()?.to_vec1::<f32>()?),
+                None => slot.fill(0.0),
+            }
+        }
+        stats.grad_norm += clip_grad_norm(grads, cfg.max_grad_norm);
+        stats.max_clipped_grad_norm = stats.max_clipped_grad_norm.max(l2_norm(grads));
+        self.adam.update(self.net.params_mut(), grads, lr);
+        self.net.sync_vars()?;
+
+        let ratio_host = ratio.to_vec1::<f32>()?;
+        let log_ratio_host = log_ratio.to_vec1::<f32>()?;
+        let mut kl = 0.0f64;
+        let mut clipped = 0usize;
+        let mut max_dev = 0.0f64;
+        for (&q, &lq) in ratio_host.iter().zip(&log_ratio_host) {
+            let dev = f64::from(q) - 1.0;
+            kl += dev - f64::from(lq);
+            if dev.abs() > clip {
+                clipped += 1;
+            }
+            max_dev = max_dev.max(dev.abs());
+        }
+        let scalars = Tensor::stack(&[policy_loss, value_loss, entropy], 0)?.to_dtype(DType::F64)?.to_vec1::<f64>()?;
+        Ok(MinibatchStats {
+            policy_loss: scalars[0],
+            value_loss: scalars[1],
+            entropy: scalars[2],
+            approx_kl: kl / m as f64,
+            clip_fraction: clipped as f64 / m as f64,
+            max_ratio_deviation: max_dev,
+        })
+    }
+}
+
+/// `1 - Var(returns - values) / Var(returns)`; NaN when the returns do not vary.
+pub fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
+    let var = |xs: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<f64> = xs.collect();
+        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len().max(1) as f64
+    };
+    let var_ret = var(&mut returns.iter().map(|&x| f64::from(x)));
+    if var_ret == 0.0 {
+        return f64::NAN;
+    }
+    let var_res = var(&mut returns.iter().zip(values).map(|(&r, &v)| f64::from(r) - f64::from(v)));
+    1.0 - var_res / var_ret
+}

@@ -1,0 +1,282 @@
+//! The actor-critic: a tanh MLP policy (Gaussian mean with a state-independent log-std, or categorical
+//! logits) and a separate tanh MLP value network.
+//!
+//! The weights live in one flat host vector (the master copy that Adam updates and checkpoints store),
+//! mirrored into candle `Var`s for the differentiable update. Acting runs a plain-Rust forward over the
+//! host copy: for these small networks it is many times faster than candle's per-op dispatch, and it reads
+//! exactly the same numbers.
+
+use crate::init::orthogonal;
+use candle_core::{Device, Result, Tensor, Var};
+use rand::Rng;
+
+/// Which distribution the policy head parameterises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Head {
+    /// Gaussian over `outputs` dimensions (outputs are means; a log-std parameter is added).
+    Gaussian,
+    /// Categorical over `outputs` choices (outputs are logits).
+    Categorical,
+}
+
+/// The shape of an actor-critic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetSpec {
+    /// Observation length.
+    pub obs_dim: usize,
+    /// Hidden layer widths (shared shape, separate weights for actor and critic).
+    pub hidden: Vec<usize>,
+    /// Policy outputs: action dimension or number of choices.
+    pub outputs: usize,
+    /// The policy's distribution.
+    pub head: Head,
+}
+
+/// Where one parameter tensor sits in the flat vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamEntry {
+    /// Stable name (`actor.0.weight`, `critic.2.bias`, `log_std`, ...).
+    pub name: String,
+    /// Tensor shape; weights are stored `[inputs, outputs]`.
+    pub shape: Vec<usize>,
+    /// Offset into the flat vector.
+    pub offset: usize,
+}
+
+impl ParamEntry {
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.shape.iter().product()
+    }
+
+    /// Whether the tensor is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// One dense layer's position: indices of its weight and bias entries.
+#[derive(Debug, Clone, Copy)]
+struct Layer {
+    weight: usize,
+    bias: usize,
+    inputs: usize,
+    outputs: usize,
+}
+
+/// Policy and value networks with their weights.
+pub struct ActorCritic {
+    spec: NetSpec,
+    entries: Vec<ParamEntry>,
+    actor: Vec<Layer>,
+    critic: Vec<Layer>,
+    log_std: Option<usize>,
+    /// The master copy of every parameter, concatenated in `entries` order.
+    params: Vec<f32>,
+    vars: Vec<Var>,
+}
+
+impl ActorCritic {
+    /// Builds the networks with orthogonal initialisation: gain sqrt 2 for hidden layers, 0.01 for the
+    /// policy output, 1 for the value output; biases 0; log-std `init_log_std`.
+    pub fn new(spec: NetSpec, init_log_std: f32, rng: &mut impl Rng) -> Result<Self> {
+        let mut entries = Vec::new();
+        let mut params = Vec::new();
+        let mut build = |prefix: &str, out_dim: usize, out_gain: f64, entries: &mut Vec<ParamEntry>, params: &mut Vec<f32>| {
+            let mut widths = vec![spec.obs_dim];
+            widths.extend(&spec.hidden);
+            widths.push(out_dim);
+            let last = widths.len() - 2;
+            let mut layers = Vec::new();
+            for (i, pair) in widths.windows(2).enumerate() {
+                let (inputs, outputs) = (pair[0], pair[1]);
+                let gain = if i == last { out_gain } else { 2.0f64.sqrt() };
+                // PyTorch initialises the [out, in] matrix; we store its transpose.
+                let w_out_in = orthogonal(outputs, inputs, gain, rng);
+                let mut w = vec![0.0f32; inputs * outputs];
+                for o in 0..outputs {
+                    for k in 0..inputs {
+                        w[k * outputs + o] = w_out_in[o * inputs + k];
+                    }
+                }
+                let weight = push(entries, params, format!("{prefix}.{i}.weight"), vec![inputs, outputs], &w);
+                let bias = push(entries, params, format!("{prefix}.{i}.bias"), vec![outputs], &vec![0.0; outputs]);
+                layers.push(Layer { weight, bias, inputs, outputs });
+            }
+            layers
+        };
+        let actor = build("actor", spec.outputs, 0.01, &mut entries, &mut params);
+        let critic = build("critic", 1, 1.0, &mut entries, &mut params);
+        let log_std = match spec.head {
+            Head::Gaussian => Some(push(
+                &mut entries,
+                &mut params,
+                "log_std".to_string(),
+                vec![spec.outputs],
+                &vec![init_log_std; spec.outputs],
+            )),
+            Head::Categorical => None,
+        };
+        let vars = entries
+            .iter()
+            .map(|e| Var::from_slice(&params[e.offset..e.offset + e.len()], e.shape.as_slice(), &Device::Cpu))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self { spec, entries, actor, critic, log_std, params, vars })
+    }
+
+    /// The network shape.
+    pub fn spec(&self) -> &NetSpec {
+        &self.spec
+    }
+
+    /// Layout of the flat parameter vector.
+    pub fn entries(&self) -> &[ParamEntry] {
+        &self.entries
+    }
+
+    /// All parameters, flat.
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    /// Replaces all parameters (same length as [`ActorCritic::params`]) and refreshes the candle mirror.
+    pub fn set_params(&mut self, params: &[f32]) -> Result<()> {
+        if params.len() != self.params.len() {
+            candle_core::bail!("parameter vector has {} values, the network needs {}", params.len(), self.params.len());
+        }
+        self.params.copy_from_slice(params);
+        self.sync_vars()
+    }
+
+    /// Mutable access to the flat parameters; call [`ActorCritic::sync_vars`] after changing them.
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    /// Copies the host parameters into the candle variables.
+    pub fn sync_vars(&self) -> Result<()> {
+        for (e, var) in self.entries.iter().zip(&self.vars) {
+            let t = Tensor::from_slice(&self.params[e.offset..e.offset + e.len()], e.shape.as_slice(), &Device::Cpu)?;
+            var.set(&t)?;
+        }
+        Ok(())
+    }
+
+    /// The candle variables, in `entries` order (what gradients are taken with respect to).
+    pub fn vars(&self) -> &[Var] {
+        &self.vars
+    }
+
+    /// The log-std variable of a Gaussian head.
+    pub fn log_std_var(&self) -> Option<&Var> {
+        self.log_std.map(|i| &self.vars[i])
+    }
+
+    /// The current log-std values of a Gaussian head (empty for a categorical head).
+    pub fn log_std(&self) -> &[f32] {
+        match self.log_std {
+            Some(i) => {
+                let e = &self.entries[i];
+                &self.params[e.offset..e.offset + e.len()]
+            }
+            None => &[],
+        }
+    }
+
+    /// Candle forward of the policy network: means or logits, `[batch, outputs]`.
+    pub fn actor_forward(&self, obs: &Tensor) -> Result<Tensor> {
+        self.mlp_forward(&self.actor, obs)
+    }
+
+    /// Candle forward of the value network: `[batch]`.
+    pub fn critic_forward(&self, obs: &Tensor) -> Result<Tensor> {
+        self.mlp_forward(&self.critic, obs)?.squeeze(1)
+    }
+
+    fn mlp_forward(&self, layers: &[Layer], obs: &Tensor) -> Result<Tensor> {
+        let mut x = obs.clone();
+        for (i, layer) in layers.iter().enumerate() {
+            x = x.matmul(self.vars[layer.weight].as_tensor())?.broadcast_add(self.vars[layer.bias].as_tensor())?;
+            if i + 1 < layers.len() {
+                x = x.tanh()?;
+            }
+        }
+        Ok(x)
+    }
+
+    /// Plain-Rust forward of the policy network over `obs` (`rows x obs_dim`, row-major), writing
+    /// `rows x outputs` means or logits into `out`.
+    pub fn actor_forward_host(&self, obs: &[f32], out: &mut Vec<f32>) {
+        self.mlp_forward_host(&self.actor, obs, out);
+    }
+
+    /// Plain-Rust forward of the value network, one value per row of `obs`.
+    pub fn critic_forward_host(&self, obs: &[f32], out: &mut Vec<f32>) {
+        self.mlp_forward_host(&self.critic, obs, out);
+    }
+
+    fn mlp_forward_host(&self, layers: &[Layer], obs: &[f32], out: &mut Vec<f32>) {
+        let rows = obs.len() / self.spec.obs_dim.max(1);
+        let mut input = obs[..rows * self.spec.obs_dim].to_vec();
+        let mut output = Vec::new();
+        for (i, layer) in layers.iter().enumerate() {
+            let w = &self.params[self.entries[layer.weight].offset..][..layer.inputs * layer.outputs];
+            let b = &self.params[self.entries[layer.bias].offset..][..layer.outputs];
+            output.clear();
+            output.resize(rows * layer.outputs, 0.0);
+            for (x, y) in input.chunks_exact(layer.inputs).zip(output.chunks_exact_mut(layer.outputs)) {
+                y.copy_from_slice(b);
+                for (xk, w_row) in x.iter().zip(w.chunks_exact(layer.outputs)) {
+                    for (yj, wj) in y.iter_mut().zip(w_row) {
+                        *yj += xk * wj;
+                    }
+                }
+                if i + 1 < layers.len() {
+                    for yj in y.iter_mut() {
+                        *yj = yj.tanh();
+                    }
+                }
+            }
+            std::mem::swap(&mut input, &mut output);
+        }
+        out.clear();
+        out.extend_from_slice(&input);
+    }
+}
+
+fn push(entries: &mut Vec<ParamEntry>, params: &mut Vec<f32>, name: String, shape: Vec<usize>, values: &[f32]) -> usize {
+    entries.push(ParamEntry { name, shape, offset: params.len() });
+    params.extend_from_slice(values);
+    entries.len() - 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn host_forward_agrees_with_candle_forward() -> Result<()> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let spec = NetSpec { obs_dim: 3, hidden: vec![16, 8], outputs: 2, head: Head::Gaussian };
+        let mut net = ActorCritic::new(spec, -0.5, &mut rng)?;
+        // Perturb so the (tiny) policy output layer matters.
+        for (i, p) in net.params_mut().iter_mut().enumerate() {
+            *p += ((i % 7) as f32 - 3.0) * 0.05;
+        }
+        net.sync_vars()?;
+        let obs: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
+        let t = Tensor::from_slice(&obs, (5, 3), &Device::Cpu)?;
+        let candle_actor = net.actor_forward(&t)?.flatten_all()?.to_vec1::<f32>()?;
+        let candle_critic = net.critic_forward(&t)?.to_vec1::<f32>()?;
+        let (mut host_actor, mut host_critic) = (Vec::new(), Vec::new());
+        net.actor_forward_host(&obs, &mut host_actor);
+        net.critic_forward_host(&obs, &mut host_critic);
+        assert_eq!(host_actor.len(), 10);
+        assert_eq!(host_critic.len(), 5);
+        for (a, b) in candle_actor.iter().zip(&host_actor).chain(candle_critic.iter().zip(&host_critic)) {
+            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+        Ok(())
+    }
+}
