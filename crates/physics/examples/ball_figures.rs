@@ -158,6 +158,14 @@ fn main() {
     roll(2.0);
     roll(5.0);
     drop();
-    compare("A1_v2_ball.csv", Vec3::new(0.0, 0.0, R), Vec3::new(2.0, 0.0, 0.0));
-    compare("A1_drop1m_ball.csv", Vec3::new(0.0, 0.0, 1.0), Vec3::zeros());
+    compare(
+        "A1_v2_ball.csv",
+        Vec3::new(0.0, 0.0, R),
+        Vec3::new(2.0, 0.0, 0.0),
+    );
+    compare(
+        "A1_drop1m_ball.csv",
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::zeros(),
+    );
 }

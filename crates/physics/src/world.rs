@@ -68,6 +68,8 @@ struct Scratch {
     island_of: Vec<usize>,
     local: Vec<usize>,
     island: IslandScratch,
+    pairs: Vec<(usize, usize)>,
+    boxes: Vec<(Vec3, Vec3, usize)>,
 }
 
 /// Buffers of one island's step, reused across islands and steps.
@@ -439,7 +441,12 @@ impl World {
                     b.mass
                 )));
             }
-            if !b.is_finite() {
+            let ok = if b.enabled {
+                b.is_finite()
+            } else {
+                b.force.iter().chain(b.torque.iter()).all(|x| x.is_finite())
+            };
+            if !ok {
                 return Err(self.poison(format!("body {i} state before the step")));
             }
         }
@@ -515,54 +522,94 @@ impl World {
 
     fn collide(&mut self) {
         for gi in 0..self.geoms.len() {
-            self.update_geom_pose(gi);
+            let asleep = self.geoms[gi]
+                .desc
+                .body
+                .is_some_and(|b| !self.bodies[b.index()].enabled);
+            // A sleeping body does not move, so its geoms keep their poses.
+            if !asleep {
+                self.update_geom_pose(gi);
+            }
         }
         self.contacts.clear();
         self.contact_keys.clear();
         self.contact_surfaces.clear();
-        let boxes: Vec<Option<(Vec3, Vec3)>> = self
-            .geoms
-            .iter()
-            .map(|g| collision::aabb(&g.desc.shape, &g.pose))
-            .collect();
+        let pairs = self.candidate_pairs();
         let max = self.params.max_contacts_per_pair.min(16);
         let mut raw = std::mem::take(&mut self.scratch.raw);
-        for i in 0..self.geoms.len() {
-            for j in i + 1..self.geoms.len() {
-                let (ga, gb) = (&self.geoms[i], &self.geoms[j]);
-                if let (Some((amin, amax)), Some((bmin, bmax))) = (&boxes[i], &boxes[j])
-                    && (0..3).any(|k| amin[k] > bmax[k] || bmin[k] > amax[k])
-                {
-                    continue;
-                }
-                if !self.may_collide(ga, gb) {
-                    continue;
-                }
-                raw.clear();
-                collision::collide(
-                    &ga.desc.shape,
-                    &ga.pose,
-                    &gb.desc.shape,
-                    &gb.pose,
-                    max,
-                    &mut raw,
-                );
-                let surface = SurfaceParams::mix(&ga.desc.surface, &gb.desc.surface);
-                for (k, c) in raw.iter().enumerate() {
-                    self.contacts.push(Contact {
-                        geom_a: GeomId(i as u32),
-                        geom_b: GeomId(j as u32),
-                        point: c.point.into(),
-                        normal: c.normal,
-                        depth: c.depth.max(0.0),
-                        force_on_a: Vec3::zeros(),
-                    });
-                    self.contact_keys.push((i as u32, j as u32, k as u32));
-                    self.contact_surfaces.push(surface);
-                }
+        for &(i, j) in &pairs {
+            let (ga, gb) = (&self.geoms[i], &self.geoms[j]);
+            raw.clear();
+            collision::collide(
+                &ga.desc.shape,
+                &ga.pose,
+                &gb.desc.shape,
+                &gb.pose,
+                max,
+                &mut raw,
+            );
+            if raw.is_empty() {
+                continue;
+            }
+            let surface = SurfaceParams::mix(&ga.desc.surface, &gb.desc.surface);
+            for (k, c) in raw.iter().enumerate() {
+                self.contacts.push(Contact {
+                    geom_a: GeomId(i as u32),
+                    geom_b: GeomId(j as u32),
+                    point: c.point.into(),
+                    normal: c.normal,
+                    depth: c.depth.max(0.0),
+                    force_on_a: Vec3::zeros(),
+                });
+                self.contact_keys.push((i as u32, j as u32, k as u32));
+                self.contact_surfaces.push(surface);
             }
         }
         self.scratch.raw = raw;
+        self.scratch.pairs = pairs;
+    }
+
+    /// Geom pairs that pass the filters and whose bounding boxes overlap, sorted by (a, b) so the
+    /// contact order does not depend on the broad phase. Sort-and-sweep along x for bounded geoms;
+    /// unbounded ones (planes) are paired with every bounded geom.
+    fn candidate_pairs(&mut self) -> Vec<(usize, usize)> {
+        let mut pairs = std::mem::take(&mut self.scratch.pairs);
+        pairs.clear();
+        let mut boxes = std::mem::take(&mut self.scratch.boxes);
+        boxes.clear();
+        let mut unbounded = Vec::new();
+        for (i, g) in self.geoms.iter().enumerate() {
+            match collision::aabb(&g.desc.shape, &g.pose) {
+                Some((lo, hi)) => boxes.push((lo, hi, i)),
+                None => unbounded.push(i),
+            }
+        }
+        boxes.sort_unstable_by(|a, b| a.0.x.total_cmp(&b.0.x).then(a.2.cmp(&b.2)));
+        for (k, &(lo_a, hi_a, ia)) in boxes.iter().enumerate() {
+            for &(lo_b, hi_b, ib) in &boxes[k + 1..] {
+                if lo_b.x > hi_a.x {
+                    break;
+                }
+                if lo_a.y > hi_b.y || lo_b.y > hi_a.y || lo_a.z > hi_b.z || lo_b.z > hi_a.z {
+                    continue;
+                }
+                let (i, j) = if ia < ib { (ia, ib) } else { (ib, ia) };
+                if self.may_collide(&self.geoms[i], &self.geoms[j]) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        for &u in &unbounded {
+            for &(_, _, ib) in &boxes {
+                let (i, j) = if u < ib { (u, ib) } else { (ib, u) };
+                if self.may_collide(&self.geoms[i], &self.geoms[j]) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        pairs.sort_unstable();
+        self.scratch.boxes = boxes;
+        pairs
     }
 
     fn auto_disable(&mut self, h: f64) {

@@ -64,3 +64,29 @@ fn commanded_knee_bend_moves_the_joint_at_the_commanded_rate() {
     let rate = (world.hinge_angle(elbow) - a0) / 0.2;
     assert!((rate - 1.0).abs() < 0.01, "elbow rate {rate}");
 }
+
+#[test]
+fn deep_mirror_symmetric_start_splits_the_load_evenly_between_the_feet() {
+    // Soles 2.2 cm inside the ground, deeper than the foot is thick: as in ODE's box-plane test only
+    // the bottom face's corners touch, so the contact sets are mirror images and the unique LCP
+    // solution loads both feet alike (the original: 69.67 N each for type 1 beamed at z = 0.4).
+    let mut world = World::new(awake_params());
+    add_ground(&mut world);
+    let robot = nao_like::build(&mut world, Vec3::new(0.0, 0.0, STANDING_TORSO_Z - 0.022), 1);
+    for _ in 0..3 {
+        world.step(0.02).unwrap();
+        let f: Vec<f64> = robot
+            .feet
+            .iter()
+            .map(|&g| world.geom_contacts(g).map(|c| c.force.z).sum())
+            .collect();
+        assert!(f[0] > 1.0, "feet pushed out: {f:?}");
+        assert!(
+            (f[0] - f[1]).abs() < 1e-6 * f[0].max(1.0),
+            "uneven split {f:?}"
+        );
+        for &g in &robot.feet {
+            assert_eq!(world.geom_contacts(g).count(), 4);
+        }
+    }
+}

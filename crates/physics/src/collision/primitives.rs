@@ -1,7 +1,7 @@
 //! Primitive contact tests: shape-plane, sphere-sphere, sphere-box, capsule-sphere, capsule-capsule and
 //! capsule-box. Normals point into the first shape.
 
-use super::{RawContact, reduce};
+use super::RawContact;
 use crate::{Iso3, Shape, Vec3};
 
 /// Contacts of any bounded shape with the half-space `n . p <= d` (plane pose `plane_pose` applied).
@@ -34,25 +34,47 @@ pub(crate) fn shape_plane(
             }
         }
         Shape::Box { half_extents } => {
+            // ODE's dCollideBoxPlane: the deepest corner, then the corners reached from it along the
+            // side with the smallest projection on the normal, along the next smallest, and along both:
+            // the four corners of the face turned most towards the plane, never the far face (a box
+            // deeper than its thickness still gets the bottom face only). Depths fall in that order, so
+            // the points with negative depth are dropped.
             let r = pose.rotation.to_rotation_matrix();
             let c = pose.translation.vector;
-            for i in 0..8 {
-                let s = Vec3::new(
-                    if i & 1 == 0 { -1.0 } else { 1.0 },
-                    if i & 2 == 0 { -1.0 } else { 1.0 },
-                    if i & 4 == 0 { -1.0 } else { 1.0 },
-                );
-                let corner = c + r * half_extents.component_mul(&s);
-                let depth = d - n.dot(&corner);
-                if depth >= 0.0 {
-                    out.push(RawContact {
-                        point: corner,
-                        normal: n,
-                        depth,
-                    });
+            let axes = [r * Vec3::x(), r * Vec3::y(), r * Vec3::z()];
+            let a: [f64; 3] = std::array::from_fn(|i| 2.0 * half_extents[i] * n.dot(&axes[i]));
+            let b: [f64; 3] = a.map(f64::abs);
+            let mut deepest = c;
+            for i in 0..3 {
+                let step = axes[i] * half_extents[i];
+                deepest += if a[i] > 0.0 { -step } else { step };
+            }
+            let depth = d - n.dot(&c) + 0.5 * (b[0] + b[1] + b[2]);
+            if depth >= 0.0 {
+                // Sides sorted by projected length (stable: ties keep axis order).
+                let mut order = [0usize, 1, 2];
+                order.sort_by(|&i, &j| b[i].total_cmp(&b[j]));
+                let along = |i: usize| -> Vec3 {
+                    let side = axes[i] * (2.0 * half_extents[i]);
+                    if a[i] > 0.0 { side } else { -side }
+                };
+                let (s1, s2) = (order[0], order[1]);
+                let candidates = [
+                    (deepest, depth),
+                    (deepest + along(s1), depth - b[s1]),
+                    (deepest + along(s2), depth - b[s2]),
+                    (deepest + along(s1) + along(s2), depth - b[s1] - b[s2]),
+                ];
+                for (point, depth) in candidates {
+                    if depth >= 0.0 {
+                        out.push(RawContact {
+                            point,
+                            normal: n,
+                            depth,
+                        });
+                    }
                 }
             }
-            out = reduce(out, 4);
         }
         Shape::Capsule {
             radius,
