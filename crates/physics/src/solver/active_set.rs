@@ -293,12 +293,12 @@ fn assemble_and_solve(
 ) -> bool {
     let structure = &ws.cache[structure_index].2;
     let n = nb + nodes.len();
-    let slots = structure.slot_node.len();
-    ws.factor.reset(n, slots);
+    ws.factor.reset(n, structure);
     ws.rhs.clear();
     ws.rhs.resize(n, V6::zeros());
     for (k, body) in bodies.iter().enumerate() {
         let d = &mut ws.factor.diag[k];
+        *d = M6::zeros();
         d[(0, 0)] = body.mass;
         d[(1, 1)] = body.mass;
         d[(2, 2)] = body.mass;
@@ -310,6 +310,7 @@ fn assemble_and_solve(
         let st = &states[ci];
         let clamped = (0..node.len).any(|r| st[r] != RowState::Free);
         let d = &mut ws.factor.diag[k];
+        *d = M6::zeros();
         let mut r_c = V6::zeros();
         for r in 0..6 {
             if r < node.len && st[r] == RowState::Free {

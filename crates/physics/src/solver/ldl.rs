@@ -34,6 +34,8 @@ pub(crate) struct Structure {
     update_span: Vec<(usize, usize)>,
     /// (slot of the left factor, slot of the right factor, target).
     updates: Vec<(usize, usize, Target)>,
+    /// Slots created by fill-in (not an edge of the input graph): they start at zero.
+    pub fill_slots: Vec<usize>,
 }
 
 impl Structure {
@@ -50,6 +52,7 @@ impl Structure {
             a.sort_unstable();
             a.dedup();
         }
+        let original = adj.clone();
         let mut eliminated = vec![false; n];
         let mut pos = vec![usize::MAX; n];
         self.order.clear();
@@ -93,6 +96,15 @@ impl Structure {
             later[k].sort_unstable_by_key(|&i| pos[i]);
             self.span[k] = (self.slot_node.len(), later[k].len());
             self.slot_node.extend_from_slice(&later[k]);
+        }
+        self.fill_slots.clear();
+        for k in 0..n {
+            let (s0, len) = self.span[k];
+            for slot in s0..s0 + len {
+                if original[k].binary_search(&self.slot_node[slot]).is_err() {
+                    self.fill_slots.push(slot);
+                }
+            }
         }
         self.update_span.clear();
         self.update_span.resize(n, (0, 0));
@@ -277,12 +289,14 @@ fn sub_outer(out: &mut M6, ga: &M6, gb: &M6, sign: f64, rows: usize) {
 }
 
 impl Factor {
-    /// Reset to `n` nodes and `slots` zero blocks.
-    pub fn reset(&mut self, n: usize, slots: usize) {
-        self.diag.clear();
+    /// Size for `n` nodes and the structure's slots; only fill-in slots are zeroed (the caller writes
+    /// every pivot block and every edge block).
+    pub fn reset(&mut self, n: usize, s: &Structure) {
         self.diag.resize(n, M6::zeros());
-        self.blocks.clear();
-        self.blocks.resize(slots, M6::zeros());
+        self.blocks.resize(s.slot_node.len(), M6::zeros());
+        for &slot in &s.fill_slots {
+            self.blocks[slot] = M6::zeros();
+        }
         self.sign.clear();
         self.sign.resize(n, 1.0);
         self.dim.clear();
@@ -401,8 +415,7 @@ mod tests {
         let mut s = Structure::default();
         s.build(n, &edges);
         let mut f = Factor::default();
-        let slots = s.slot_node.len();
-        f.reset(n, slots);
+        f.reset(n, &s);
         // Quasi-definite: nodes 0, 2 positive, 1, 3 negative.
         let mut dense = nalgebra::DMatrix::<f64>::zeros(24, 24);
         let val = |a: usize, b: usize, r: usize, c: usize| -> f64 {
