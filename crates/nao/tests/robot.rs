@@ -147,3 +147,35 @@ fn move_upright_keeps_joint_angles_and_zeroes_velocities() {
         assert_eq!(world.body_angvel(b), Vec3::zeros());
     }
 }
+
+/// Steps a robot under a fixed schedule of commands and returns all joint angles of every cycle.
+fn scripted_run(world: &mut World, robot: &mut Robot, cycles: usize) -> Vec<f64> {
+    let gravity = world.params().gravity;
+    let mut angles = Vec::new();
+    for step in 0..cycles {
+        robot.update_accelerometer(world, 0.02, gravity);
+        for j in 0..robot.joints().len() {
+            let v = 1.5 * (0.3 * step as f64 + j as f64).sin();
+            robot.command_joint_velocity(world, j, v);
+        }
+        world.step(0.02).unwrap();
+        robot.update_force_sensors(world);
+        angles.extend(robot.joint_angles_deg(world));
+        angles.extend(robot.accelerometer().iter());
+    }
+    angles
+}
+
+#[test]
+fn replays_are_bit_identical_and_clones_continue_identically() {
+    let (mut world_a, mut robot_a) = world_with_robot(4, 0.2, BEAM_HEIGHT);
+    let (mut world_b, mut robot_b) = world_with_robot(4, 0.2, BEAM_HEIGHT);
+    let a = scripted_run(&mut world_a, &mut robot_a, 60);
+    let b = scripted_run(&mut world_b, &mut robot_b, 60);
+    assert_eq!(a, b);
+    let (mut world_c, mut robot_c) = (world_a.clone(), robot_a.clone());
+    assert_eq!(
+        scripted_run(&mut world_a, &mut robot_a, 20),
+        scripted_run(&mut world_c, &mut robot_c, 20)
+    );
+}
