@@ -48,17 +48,23 @@ pub(crate) struct Body {
     pub force: Vec3,
     pub torque: Vec3,
     pub enabled: bool,
+    /// The inertia is finite, symmetric and positive definite (checked once at creation).
+    pub inertia_valid: bool,
     pub idle_steps: u32,
     pub idle_time: f64,
 }
 
 impl Body {
     pub fn from_desc(desc: &BodyDesc) -> Body {
-        // A singular inertia (e.g. a point mass) would poison the solve; fall back to a tiny isotropic one.
-        let inv_inertia = desc
-            .inertia
-            .try_inverse()
-            .unwrap_or_else(|| Mat3::from_diagonal_element(0.0));
+        let i = desc.inertia;
+        let symmetric = (i - i.transpose()).norm() <= 1e-12 * i.norm();
+        let inertia_valid = i.iter().all(|x| x.is_finite()) && symmetric && i.cholesky().is_some();
+        // An invalid inertia is reported by the first step; keep a harmless inverse until then.
+        let inv_inertia = if inertia_valid {
+            i.try_inverse().unwrap_or_else(Mat3::zeros)
+        } else {
+            Mat3::zeros()
+        };
         Body {
             pos: desc.pose.translation.vector,
             rot: desc.pose.rotation,
@@ -72,6 +78,7 @@ impl Body {
             force: Vec3::zeros(),
             torque: Vec3::zeros(),
             enabled: true,
+            inertia_valid,
             idle_steps: 0,
             idle_time: 0.0,
         }

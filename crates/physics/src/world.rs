@@ -434,11 +434,18 @@ impl World {
 
     fn validate(&mut self) -> Result<(), PhysicsError> {
         for (i, b) in self.bodies.iter().enumerate() {
-            if !(b.mass > 0.0 && b.mass.is_finite() && b.inertia.iter().all(|x| x.is_finite())) {
+            if !(b.mass > 0.0 && b.mass.is_finite()) {
                 self.poisoned = true;
                 return Err(PhysicsError::InvalidBody(format!(
                     "body {i} has mass {} (must be positive and finite)",
                     b.mass
+                )));
+            }
+            if !b.inertia_valid {
+                self.poisoned = true;
+                return Err(PhysicsError::InvalidBody(format!(
+                    "body {i} has an inertia that is not symmetric positive definite: {:?}",
+                    b.inertia
                 )));
             }
             let ok = if b.enabled {
