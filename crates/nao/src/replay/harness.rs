@@ -21,6 +21,11 @@ use std::collections::BTreeMap;
 /// Length of one simulation cycle (s).
 pub const CYCLE: f64 = 0.02;
 
+/// Half the field length (m), the beam clamp along x.
+const HALF_FIELD_LENGTH: f64 = 15.0;
+/// Half the field width (m), the beam clamp along y.
+const HALF_FIELD_WIDTH: f64 = 10.0;
+
 /// Cycles between the server message a command replies to and the first message that shows its effect.
 pub const COMMAND_LATENCY: u32 = 2;
 
@@ -53,10 +58,29 @@ impl BeamPose {
     /// The pose a left-team `(beam X Y ANGLE)` asks for without beam noise: the original adds -90 degrees to
     /// the angle (which counts from the attack direction +x) to get the robot frame's yaw.
     pub fn from_left_team_beam(x: f64, y: f64, angle_deg: f64) -> BeamPose {
-        BeamPose {
-            x,
-            y,
-            yaw: (angle_deg - 90.0).to_radians(),
+        Self::from_beam(x, y, angle_deg, false)
+    }
+
+    /// The pose `(beam X Y ANGLE)` asks for without beam noise, for either team: x is clamped to the own half
+    /// (-15..0) and y to the field (-10..10); a right-team robot's position is mirrored through the centre
+    /// and its angle gets +90 degrees instead of -90.
+    pub fn from_beam(x: f64, y: f64, angle_deg: f64, right_team: bool) -> BeamPose {
+        let (x, y) = (
+            x.clamp(-HALF_FIELD_LENGTH, 0.0),
+            y.clamp(-HALF_FIELD_WIDTH, HALF_FIELD_WIDTH),
+        );
+        if right_team {
+            BeamPose {
+                x: -x,
+                y: -y,
+                yaw: (angle_deg + 90.0).to_radians(),
+            }
+        } else {
+            BeamPose {
+                x,
+                y,
+                yaw: (angle_deg - 90.0).to_radians(),
+            }
         }
     }
 }
@@ -126,9 +150,9 @@ impl Replay {
     pub fn new(transcript: &Transcript, options: &ReplayOptions) -> Result<Replay, ReplayError> {
         let model = robot_model(transcript.robot_type())?;
         let (beam_reply, [bx, by, angle]) = transcript.beam().ok_or(ReplayError::NoBeam)?;
-        let pose = options
-            .beam_pose
-            .unwrap_or_else(|| BeamPose::from_left_team_beam(bx, by, angle));
+        let pose = options.beam_pose.unwrap_or_else(|| {
+            BeamPose::from_beam(bx, by, angle, transcript.team() == Some("right"))
+        });
         let params = options.world.clone().unwrap_or_default();
         let gravity = params.gravity;
         let mut world = World::new(params);
@@ -221,5 +245,22 @@ impl Replay {
             torso: self.robot.torso_pose(world),
             ball: self.ball.map(|b| b.position(world)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beam_poses_follow_the_team_rules() {
+        let left = BeamPose::from_beam(-3.0, 1.0, 0.0, false);
+        assert_eq!((left.x, left.y), (-3.0, 1.0));
+        assert!((left.yaw + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let right = BeamPose::from_beam(-2.0, 1.0, 90.0, true);
+        assert_eq!((right.x, right.y), (2.0, -1.0));
+        assert!((right.yaw - std::f64::consts::PI).abs() < 1e-12);
+        let clamped = BeamPose::from_beam(5.0, -30.0, 0.0, false);
+        assert_eq!((clamped.x, clamped.y), (0.0, -10.0));
     }
 }

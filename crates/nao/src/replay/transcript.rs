@@ -42,6 +42,8 @@ pub struct Percept {
     pub game_time: Option<f64>,
     /// Play mode from `GS (pm ...)`.
     pub play_mode: Option<String>,
+    /// Team side from `GS (team left|right)` (only in the first message after `init`).
+    pub team: Option<String>,
     /// `GYR (rt ...)`, deg/s in the torso frame.
     pub gyr: Option<[f64; 3]>,
     /// `ACC (a ...)`, m/s² in the torso frame.
@@ -127,6 +129,11 @@ impl Transcript {
         self.commands.iter().find_map(|c| c.scene_type).unwrap_or(0)
     }
 
+    /// The side the robot plays on (`left` or `right`), from the first `GS` that names it.
+    pub fn team(&self) -> Option<&str> {
+        self.percepts.iter().find_map(|p| p.team.as_deref())
+    }
+
     /// The first beam command and the message it replied to.
     pub fn beam(&self) -> Option<(u32, [f64; 3])> {
         self.commands
@@ -184,6 +191,10 @@ fn read_percept(index: u32, payload: &str) -> Percept {
                 percept.play_mode = node
                     .child("pm")
                     .and_then(|pm| pm.items()?.get(1)?.atom())
+                    .map(str::to_string);
+                percept.team = node
+                    .child("team")
+                    .and_then(|t| t.items()?.get(1)?.atom())
                     .map(str::to_string);
             }
             Some("GYR") => percept.gyr = triple(node.numbers("rt")),
@@ -252,7 +263,7 @@ mod tests {
     const SAMPLE: &str = "# cycle\tdir\tconn\tt_wall_s\tlen\tpayload(escaped)\n\
         0\tC>S\tA1\t0.0\t38\t(scene rsg/agent/nao/nao_hetero.rsg 4)\n\
         2\tC>S\tA1\t0.1\t18\t(beam -3 0 0)(syn)\n\
-        7\tS>C\tA1\t0.2\t10\t(time (now 1.00))(GS (t 0.00) (pm BeforeKickOff))(GYR (n torso) (rt 0.53 0.00 -0.00))\
+        7\tS>C\tA1\t0.2\t10\t(time (now 1.00))(GS (unum 1) (team right) (t 0.00) (pm BeforeKickOff))(GYR (n torso) (rt 0.53 0.00 -0.00))\
 (ACC (n torso) (a 0.00 -0.00 0.02))(HJ (n hj1) (ax -0.57))(FRP (n rf) (c -0.00 -0.02 -0.01) (f 0.00 -0.14 74.74))\n\
         7\tC>S\tA1\t0.3\t20\t(syn)(he1 0.5)(lle4 abc)(foo 1)\n\
         7\t--\tA1\t0.3\t-1\t#note\n\
@@ -262,6 +273,7 @@ mod tests {
     fn reads_percepts_and_commands() {
         let t = Transcript::parse(SAMPLE, "A1").unwrap();
         assert_eq!(t.robot_type(), 4);
+        assert_eq!(t.team(), Some("right"));
         assert_eq!(t.beam(), Some((2, [-3.0, 0.0, 0.0])));
         assert_eq!(t.percepts.len(), 1);
         let p = t.percept(7).unwrap();
