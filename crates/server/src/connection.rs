@@ -1,0 +1,167 @@
+//! One TCP connection: a reader task that cuts frames with [`sexp::FrameCodec`] and hands their
+//! payloads, unparsed, to the simulation task, and a writer task that drains the connection's
+//! bounded outbox into the socket.
+//!
+//! The two tasks end together: when the writer stops (the simulation dropped the connection, the
+//! peer reset it, or the peer read nothing for the stall timeout) it signals the reader, which
+//! stops and reports the close; when the reader stops, the simulation task removes the
+//! connection, which closes the outbox and so ends the writer.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::Duration;
+
+use bytes::{Bytes, BytesMut};
+use sexp::{FrameCodec, FrameError};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
+use tokio::sync::{Semaphore, mpsc, oneshot};
+use tokio_util::codec::Decoder;
+
+use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+
+/// Messages queued for one client before new ones are dropped (about 1.3 s of real-time percepts).
+pub const OUTBOX_CAPACITY: usize = 64;
+
+/// How one connection is run.
+#[derive(Clone, Copy, Debug)]
+pub struct ConnectionLimits {
+    /// Largest accepted frame payload; a larger announced length closes the connection.
+    pub max_frame: usize,
+    /// A write that makes no progress for this long closes the connection.
+    pub write_timeout: Duration,
+}
+
+impl ConnectionLimits {
+    /// The inbound bytes one client may have in flight before its reader waits for the
+    /// simulation to consume them: room for two maximal frames, at least 1 MiB.
+    pub fn inbound_budget(&self) -> usize {
+        (2 * self.max_frame).max(1 << 20)
+    }
+}
+
+/// Sets up the tasks of an accepted connection and announces it to the simulation task.
+pub fn spawn(
+    stream: TcpStream,
+    peer: SocketAddr,
+    key: ConnKey,
+    kind: ClientKind,
+    limits: ConnectionLimits,
+    events: &mpsc::UnboundedSender<Event>,
+) {
+    // Percepts are small and latency matters in sync mode.
+    if let Err(e) = stream.set_nodelay(true) {
+        tracing::debug!(%key, "TCP_NODELAY failed: {e}");
+    }
+    let (read, write) = stream.into_split();
+    let (outbox_tx, outbox_rx) = mpsc::channel(OUTBOX_CAPACITY);
+    let budget = Arc::new(Semaphore::new(limits.inbound_budget()));
+    let handle = ClientHandle {
+        key,
+        kind,
+        peer,
+        outbox: outbox_tx,
+        budget: budget.clone(),
+    };
+    if events.send(Event::Connected(handle)).is_err() {
+        return; // the simulation has ended; the connection just closes
+    }
+    let (stop_tx, stop_rx) = oneshot::channel();
+    tokio::spawn(write_frames(
+        write,
+        outbox_rx,
+        limits.write_timeout,
+        stop_tx,
+    ));
+    tokio::spawn(read_frames(
+        read,
+        key,
+        FrameCodec::with_max_frame(limits.max_frame),
+        budget,
+        events.clone(),
+        stop_rx,
+    ));
+}
+
+/// Reads frames until the peer closes, a fault, or the writer's stop signal; then reports the close.
+async fn read_frames(
+    mut read: OwnedReadHalf,
+    key: ConnKey,
+    mut codec: FrameCodec,
+    budget: Arc<Semaphore>,
+    events: mpsc::UnboundedSender<Event>,
+    mut stop: oneshot::Receiver<CloseReason>,
+) {
+    let mut buf = BytesMut::with_capacity(8 * 1024);
+    let reason = 'connection: loop {
+        loop {
+            match codec.decode(&mut buf) {
+                Ok(Some(payload)) => {
+                    // Each frame costs at least one permit so empty-ish floods are bounded too.
+                    let cost = u32::try_from(payload.len().max(1)).unwrap_or(u32::MAX);
+                    match budget.acquire_many(cost).await {
+                        Ok(permits) => permits.forget(),
+                        Err(_) => return,
+                    }
+                    if events.send(Event::Frame { key, payload }).is_err() {
+                        return;
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => break 'connection frame_fault(e),
+            }
+        }
+        tokio::select! {
+            result = read.read_buf(&mut buf) => match result {
+                Ok(0) => break match codec.decode_eof(&mut buf) {
+                    Ok(_) => CloseReason::Eof,
+                    Err(e) => frame_fault(e),
+                },
+                Ok(_) => {}
+                Err(e) => break CloseReason::Io(e),
+            },
+            reason = &mut stop => break reason.unwrap_or(CloseReason::ServerClosed),
+        }
+    };
+    let _ = events.send(Event::Closed { key, reason });
+}
+
+fn frame_fault(error: FrameError) -> CloseReason {
+    match error {
+        FrameError::FrameTooLarge { len, max } => CloseReason::FrameTooLarge { len, max },
+        FrameError::Truncated { have, need } => CloseReason::Truncated { have, need },
+        FrameError::Io(e) => CloseReason::Io(e),
+    }
+}
+
+/// Writes queued messages (already framed) until the outbox closes or the socket fails.
+async fn write_frames(
+    mut write: OwnedWriteHalf,
+    mut outbox: mpsc::Receiver<Bytes>,
+    write_timeout: Duration,
+    stop: oneshot::Sender<CloseReason>,
+) {
+    let reason = loop {
+        let Some(message) = outbox.recv().await else {
+            break CloseReason::ServerClosed;
+        };
+        match tokio::time::timeout(write_timeout, write.write_all(&message)).await {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => break CloseReason::WriteFailed(e),
+            Err(_) => break CloseReason::NotReading,
+        }
+    };
+    let _ = stop.send(reason);
+    let _ = write.shutdown().await;
+}
+
+/// The framed form of a message (4-byte big-endian length, then the payload), ready for a writer.
+pub fn framed(payload: &[u8]) -> Bytes {
+    let mut out = Vec::with_capacity(sexp::framing::PREFIX_LEN + payload.len());
+    // Payloads come from the simulation and are far below 4 GiB; a larger one would be a bug.
+    let len = u32::try_from(payload.len()).unwrap_or(u32::MAX);
+    out.extend_from_slice(&len.to_be_bytes());
+    out.extend_from_slice(payload);
+    Bytes::from(out)
+}

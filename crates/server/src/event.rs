@@ -1,0 +1,127 @@
+//! What connection tasks tell the simulation task. Sockets only ever send these; they never
+//! touch game state.
+
+use std::fmt;
+use std::net::SocketAddr;
+use std::sync::Arc;
+
+use bytes::{Bytes, BytesMut};
+use tokio::sync::{Semaphore, mpsc};
+
+/// The server's own number for a connection (unique over the server's lifetime, both ports).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ConnKey(pub u64);
+
+impl fmt::Display for ConnKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "#{}", self.0)
+    }
+}
+
+/// Which port a connection came in on.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum ClientKind {
+    /// The agent port (3100): a robot.
+    Agent,
+    /// The monitor port (3200): a monitor or trainer.
+    Monitor,
+}
+
+impl fmt::Display for ClientKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ClientKind::Agent => "agent",
+            ClientKind::Monitor => "monitor",
+        })
+    }
+}
+
+/// The simulation task's end of one connection.
+#[derive(Debug)]
+pub struct ClientHandle {
+    /// The connection.
+    pub key: ConnKey,
+    /// Agent or monitor port.
+    pub kind: ClientKind,
+    /// The peer's address, for log lines.
+    pub peer: SocketAddr,
+    /// Bounded queue of framed-to-be messages to the writer task.
+    pub outbox: mpsc::Sender<Bytes>,
+    /// Inbound byte budget: the reader takes permits per frame, the simulation returns them
+    /// once the frame has been consumed by a step, so a flooding client only slows itself.
+    pub budget: Arc<Semaphore>,
+}
+
+/// Why a connection ended.
+#[derive(Debug)]
+pub enum CloseReason {
+    /// The peer closed the connection between frames.
+    Eof,
+    /// The peer closed the connection inside a frame.
+    Truncated {
+        /// Bytes of the unfinished frame that arrived.
+        have: usize,
+        /// Bytes that frame needed.
+        need: usize,
+    },
+    /// The peer announced a frame above the maximum; the server closed the connection.
+    FrameTooLarge {
+        /// Announced payload length.
+        len: u64,
+        /// The maximum.
+        max: usize,
+    },
+    /// A socket error while reading.
+    Io(std::io::Error),
+    /// Writing to the peer failed (it reset the connection).
+    WriteFailed(std::io::Error),
+    /// The peer took none of our bytes for the stall timeout while messages were waiting.
+    NotReading,
+    /// The server dropped the connection (shutdown).
+    ServerClosed,
+}
+
+impl fmt::Display for CloseReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CloseReason::Eof => f.write_str("closed by the peer"),
+            CloseReason::Truncated { have, need } => write!(
+                f,
+                "closed by the peer inside a frame ({have} of {need} bytes received)"
+            ),
+            CloseReason::FrameTooLarge { len, max } => write!(
+                f,
+                "frame of {len} bytes announced, more than the maximum of {max} bytes (--max-frame): connection closed"
+            ),
+            CloseReason::Io(e) => write!(f, "socket error: {e}"),
+            CloseReason::WriteFailed(e) => write!(f, "sending failed: {e}"),
+            CloseReason::NotReading => f.write_str(
+                "the peer read nothing for the stall timeout while messages waited: connection closed",
+            ),
+            CloseReason::ServerClosed => f.write_str("closed by the server"),
+        }
+    }
+}
+
+/// A message to the simulation task.
+#[derive(Debug)]
+pub enum Event {
+    /// A connection was accepted.
+    Connected(ClientHandle),
+    /// A complete frame arrived (payload without its prefix, unparsed).
+    Frame {
+        /// From which connection.
+        key: ConnKey,
+        /// The payload.
+        payload: BytesMut,
+    },
+    /// The connection's reader ended.
+    Closed {
+        /// Which connection.
+        key: ConnKey,
+        /// Why.
+        reason: CloseReason,
+    },
+    /// Stop the server (Ctrl-C).
+    Shutdown,
+}

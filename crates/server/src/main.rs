@@ -1,0 +1,2 @@
+//! `spark-server`: placeholder until the soccer crate lands.
+fn main() {}

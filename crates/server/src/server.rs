@@ -1,0 +1,129 @@
+//! The server as a whole: configuration, the bound ports, and the run that ties the accept loops,
+//! the connection tasks and the simulation task together.
+
+use std::future::Future;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::sync::Arc;
+use std::sync::atomic::AtomicU64;
+use std::time::Duration;
+
+use tokio::net::TcpListener;
+use tokio::sync::mpsc;
+
+use crate::connection::ConnectionLimits;
+use crate::engine::Engine;
+use crate::event::{ClientKind, Event};
+use crate::listener::{self, BindError};
+use crate::sim_loop::{LoopConfig, LoopStats, SimLoop};
+
+/// Everything the network front needs to know (the game's own settings live in `soccer`).
+#[derive(Clone, Debug)]
+pub struct ServerConfig {
+    /// The address both ports listen on.
+    pub bind: IpAddr,
+    /// The agent port (rcssserver3d: 3100). 0 picks a free port.
+    pub agent_port: u16,
+    /// The monitor port (rcssserver3d: 3200). 0 picks a free port.
+    pub monitor_port: u16,
+    /// Sync mode (step when every agent has sent `(syn)`), instead of real time.
+    pub sync: bool,
+    /// Sync mode: an agent that does not sync for this long is no longer waited for.
+    pub stall_timeout: Duration,
+    /// Largest accepted frame payload in bytes.
+    pub max_frame: usize,
+}
+
+impl Default for ServerConfig {
+    fn default() -> Self {
+        ServerConfig {
+            bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+            agent_port: 3100,
+            monitor_port: 3200,
+            sync: false,
+            stall_timeout: Duration::from_secs(5),
+            max_frame: sexp::DEFAULT_MAX_FRAME,
+        }
+    }
+}
+
+/// A server with both ports open, ready to [`run`](Server::run).
+#[derive(Debug)]
+pub struct Server {
+    config: ServerConfig,
+    agents: TcpListener,
+    monitors: TcpListener,
+}
+
+impl Server {
+    /// Opens both ports.
+    pub async fn bind(config: ServerConfig) -> Result<Server, BindError> {
+        let agent_addr = SocketAddr::new(config.bind, config.agent_port);
+        let monitor_addr = SocketAddr::new(config.bind, config.monitor_port);
+        let agents = listener::bind(agent_addr, ClientKind::Agent, "--agent-port").await?;
+        let monitors = listener::bind(monitor_addr, ClientKind::Monitor, "--server-port").await?;
+        Ok(Server {
+            config,
+            agents,
+            monitors,
+        })
+    }
+
+    /// The address agents connect to (the real port when 0 was asked for).
+    pub fn agent_addr(&self) -> SocketAddr {
+        self.agents
+            .local_addr()
+            .unwrap_or_else(|_| SocketAddr::new(self.config.bind, self.config.agent_port))
+    }
+
+    /// The address monitors and trainers connect to.
+    pub fn monitor_addr(&self) -> SocketAddr {
+        self.monitors
+            .local_addr()
+            .unwrap_or_else(|_| SocketAddr::new(self.config.bind, self.config.monitor_port))
+    }
+
+    /// Serves `engine` until `shutdown` completes or a trainer sends `(killsim)`; returns the
+    /// engine and the loop's counters.
+    pub async fn run<E: Engine>(
+        self,
+        engine: E,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+    ) -> (E, LoopStats) {
+        let (events_tx, events_rx) = mpsc::unbounded_channel();
+        let limits = ConnectionLimits {
+            max_frame: self.config.max_frame,
+            write_timeout: self.config.stall_timeout,
+        };
+        let next_key = Arc::new(AtomicU64::new(1));
+        let accept_agents = tokio::spawn(listener::accept_loop(
+            self.agents,
+            ClientKind::Agent,
+            limits,
+            next_key.clone(),
+            events_tx.clone(),
+        ));
+        let accept_monitors = tokio::spawn(listener::accept_loop(
+            self.monitors,
+            ClientKind::Monitor,
+            limits,
+            next_key,
+            events_tx.clone(),
+        ));
+        let watcher = tokio::spawn(async move {
+            shutdown.await;
+            let _ = events_tx.send(Event::Shutdown);
+        });
+        let sim = SimLoop::new(
+            engine,
+            LoopConfig {
+                sync: self.config.sync,
+                stall_timeout: self.config.stall_timeout,
+            },
+        );
+        let result = sim.run(events_rx).await;
+        accept_agents.abort();
+        accept_monitors.abort();
+        watcher.abort();
+        result
+    }
+}

@@ -1,0 +1,372 @@
+//! The simulation task: the only owner of the game. It takes events from the connection tasks,
+//! pushes frames into the [`Engine`], steps it (paced by the real-time clock, or in sync mode as
+//! soon as every awaited agent has sent `(syn)`), and queues each client's next message.
+//!
+//! Slow clients never slow it down: every send is a `try_send` into a bounded outbox; when the
+//! outbox is full the new message is dropped (as rcssserver3d drops a message while a partial send
+//! is pending) and counted. In sync mode an agent that has not synced within the stall timeout of
+//! its last percept is logged and no longer waited for; it rejoins as soon as a frame from it
+//! arrives.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use tokio::sync::mpsc;
+use tokio::time::{Instant, MissedTickBehavior};
+
+use crate::connection::framed;
+use crate::engine::Engine;
+use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+
+/// The length of one simulation cycle in real time (rcssserver3d's `SimStep`).
+pub const CYCLE: Duration = Duration::from_millis(20);
+
+/// How the simulation task paces the game.
+#[derive(Clone, Copy, Debug)]
+pub struct LoopConfig {
+    /// Sync mode: step as soon as every (non-stalled) agent has synced; no real-time timer.
+    pub sync: bool,
+    /// Sync mode: how long an agent may take to sync before it is no longer waited for.
+    pub stall_timeout: Duration,
+}
+
+/// Counters the loop keeps, for logs and benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoopStats {
+    /// Cycles stepped.
+    pub cycles: u64,
+    /// Messages not sent because a client's outbox was full.
+    pub dropped_messages: u64,
+    /// Times an agent was declared stalled.
+    pub stalls: u64,
+}
+
+/// Whether the loop goes on after an event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Flow {
+    /// Keep running.
+    Continue,
+    /// Shut down (Ctrl-C, or every sender gone).
+    Stop,
+}
+
+/// The simulation's side of one connection.
+#[derive(Debug)]
+struct Peer {
+    handle: ClientHandle,
+    /// Inbound bytes pushed into the engine since the last step (permits to return).
+    held: usize,
+    /// Messages dropped because the outbox was full.
+    dropped: u64,
+}
+
+impl Peer {
+    fn new(handle: ClientHandle) -> Self {
+        Peer {
+            handle,
+            held: 0,
+            dropped: 0,
+        }
+    }
+
+    /// Queues `payload` without waiting; counts and logs a drop when the outbox is full.
+    fn send(&mut self, payload: &[u8]) -> bool {
+        match self.handle.outbox.try_send(framed(payload)) {
+            Ok(()) => true,
+            Err(mpsc::error::TrySendError::Full(_)) => {
+                self.dropped += 1;
+                if self.dropped.is_power_of_two() {
+                    tracing::warn!(
+                        key = %self.handle.key,
+                        peer = %self.handle.peer,
+                        dropped = self.dropped,
+                        "{} is not reading its messages: outbox full, message dropped",
+                        self.handle.kind
+                    );
+                }
+                false
+            }
+            // The writer has ended; the reader's Closed event is on its way.
+            Err(mpsc::error::TrySendError::Closed(_)) => true,
+        }
+    }
+
+    /// Gives the reader back the inbound budget of the frames consumed by the last step.
+    fn release(&mut self) {
+        if self.held > 0 {
+            self.handle.budget.add_permits(self.held);
+            self.held = 0;
+        }
+    }
+}
+
+#[derive(Debug)]
+struct AgentSlot<A> {
+    id: A,
+    peer: Peer,
+    /// No longer waited for in sync mode, until it speaks again.
+    stalled: bool,
+    /// When the current wait for its `(syn)` began (its last percept, or its rejoining).
+    waiting_since: Instant,
+}
+
+#[derive(Debug)]
+struct MonitorSlot<M> {
+    id: M,
+    peer: Peer,
+}
+
+/// The simulation task's state: the engine and the connections.
+pub struct SimLoop<E: Engine> {
+    engine: E,
+    config: LoopConfig,
+    agents: BTreeMap<ConnKey, AgentSlot<E::Agent>>,
+    monitors: BTreeMap<ConnKey, MonitorSlot<E::Monitor>>,
+    stats: LoopStats,
+}
+
+impl<E: Engine> SimLoop<E> {
+    /// A loop around `engine`.
+    pub fn new(engine: E, config: LoopConfig) -> Self {
+        SimLoop {
+            engine,
+            config,
+            agents: BTreeMap::new(),
+            monitors: BTreeMap::new(),
+            stats: LoopStats::default(),
+        }
+    }
+
+    /// The engine.
+    pub fn engine(&self) -> &E {
+        &self.engine
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> LoopStats {
+        self.stats
+    }
+
+    /// Connected agents.
+    pub fn agent_count(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Connected monitors.
+    pub fn monitor_count(&self) -> usize {
+        self.monitors.len()
+    }
+
+    /// Whether the agent on this connection is currently not waited for.
+    pub fn is_stalled(&self, key: ConnKey) -> bool {
+        self.agents.get(&key).is_some_and(|slot| slot.stalled)
+    }
+
+    /// Applies one event from the connection tasks.
+    pub fn handle(&mut self, event: Event) -> Flow {
+        match event {
+            Event::Connected(handle) => self.connected(handle),
+            Event::Frame { key, payload } => self.frame(key, &payload),
+            Event::Closed { key, reason } => self.closed(key, reason),
+            Event::Shutdown => return Flow::Stop,
+        }
+        Flow::Continue
+    }
+
+    fn connected(&mut self, handle: ClientHandle) {
+        let key = handle.key;
+        tracing::info!(%key, peer = %handle.peer, "{} connected", handle.kind);
+        match handle.kind {
+            ClientKind::Agent => {
+                let id = self.engine.connect_agent();
+                let slot = AgentSlot {
+                    id,
+                    peer: Peer::new(handle),
+                    stalled: false,
+                    waiting_since: Instant::now(),
+                };
+                self.agents.insert(key, slot);
+            }
+            ClientKind::Monitor => {
+                let id = self.engine.connect_monitor();
+                // A monitor may be owed a message at once (the header); the engine says.
+                let mut peer = Peer::new(handle);
+                if let Some(message) = self.engine.monitor_message(id) {
+                    peer.send(message);
+                }
+                self.monitors.insert(key, MonitorSlot { id, peer });
+            }
+        }
+    }
+
+    fn frame(&mut self, key: ConnKey, payload: &[u8]) {
+        if let Some(slot) = self.agents.get_mut(&key) {
+            self.engine.push_agent_message(slot.id, payload);
+            slot.peer.held += payload.len().max(1);
+            if slot.stalled {
+                slot.stalled = false;
+                slot.waiting_since = Instant::now();
+                tracing::info!(%key, peer = %slot.peer.handle.peer, "stalled agent spoke again: waited for again");
+            }
+        } else if let Some(slot) = self.monitors.get_mut(&key) {
+            self.engine.push_monitor_message(slot.id, payload);
+            slot.peer.held += payload.len().max(1);
+        }
+    }
+
+    fn closed(&mut self, key: ConnKey, reason: CloseReason) {
+        let (kind, peer) = if let Some(slot) = self.agents.remove(&key) {
+            self.engine.disconnect_agent(slot.id);
+            (ClientKind::Agent, slot.peer.handle.peer)
+        } else if let Some(slot) = self.monitors.remove(&key) {
+            self.engine.disconnect_monitor(slot.id);
+            (ClientKind::Monitor, slot.peer.handle.peer)
+        } else {
+            return;
+        };
+        match reason {
+            CloseReason::Eof | CloseReason::ServerClosed => {
+                tracing::info!(%key, %peer, "{kind} left: {reason}")
+            }
+            _ => tracing::warn!(%key, %peer, "{kind} dropped: {reason}"),
+        }
+    }
+
+    /// Applies every event that is already waiting, without blocking.
+    pub fn drain(&mut self, events: &mut mpsc::UnboundedReceiver<Event>) -> Flow {
+        loop {
+            match events.try_recv() {
+                Ok(event) => {
+                    if self.handle(event) == Flow::Stop {
+                        return Flow::Stop;
+                    }
+                }
+                Err(mpsc::error::TryRecvError::Empty) => return Flow::Continue,
+                Err(mpsc::error::TryRecvError::Disconnected) => return Flow::Stop,
+            }
+        }
+    }
+
+    /// Sync mode: marks every awaited agent whose wait passed the stall timeout as stalled, and
+    /// returns the earliest deadline among those still awaited (`None`: nobody is awaited).
+    pub fn check_sync(&mut self, now: Instant) -> Option<Instant> {
+        let timeout = self.config.stall_timeout;
+        let mut earliest: Option<Instant> = None;
+        for (key, slot) in &mut self.agents {
+            if slot.stalled || self.engine.agent_synced(slot.id) {
+                continue;
+            }
+            let deadline = slot.waiting_since + timeout;
+            if deadline <= now {
+                slot.stalled = true;
+                self.stats.stalls += 1;
+                tracing::warn!(
+                    %key,
+                    peer = %slot.peer.handle.peer,
+                    cycle = self.engine.cycle(),
+                    "agent sent no (syn) for {:.2} s: no longer waited for until it speaks again",
+                    timeout.as_secs_f64()
+                );
+            } else {
+                earliest = Some(earliest.map_or(deadline, |e| e.min(deadline)));
+            }
+        }
+        earliest
+    }
+
+    /// Sync mode: handles events until every agent is synced or stalled.
+    pub async fn wait_for_sync(&mut self, events: &mut mpsc::UnboundedReceiver<Event>) -> Flow {
+        loop {
+            if self.drain(events) == Flow::Stop {
+                return Flow::Stop;
+            }
+            let Some(deadline) = self.check_sync(Instant::now()) else {
+                return Flow::Continue;
+            };
+            tokio::select! {
+                biased;
+                event = events.recv() => match event {
+                    Some(event) => if self.handle(event) == Flow::Stop { return Flow::Stop },
+                    None => return Flow::Stop,
+                },
+                _ = tokio::time::sleep_until(deadline) => {}
+            }
+        }
+    }
+
+    /// Steps the engine once and queues every client's message.
+    pub fn step_and_send(&mut self) {
+        self.engine.step();
+        self.stats.cycles += 1;
+        let now = Instant::now();
+        for slot in self.agents.values_mut() {
+            slot.peer.release();
+            if let Some(percept) = self.engine.percept(slot.id) {
+                if !slot.peer.send(percept) {
+                    self.stats.dropped_messages += 1;
+                }
+            }
+            slot.waiting_since = now;
+        }
+        for slot in self.monitors.values_mut() {
+            slot.peer.release();
+            if let Some(message) = self.engine.monitor_message(slot.id) {
+                if !slot.peer.send(message) {
+                    self.stats.dropped_messages += 1;
+                }
+            }
+        }
+    }
+
+    /// Runs until Ctrl-C (an [`Event::Shutdown`]), a `(killsim)`, or every event sender gone;
+    /// returns the engine.
+    ///
+    /// Real time: one step every 20 ms; when a step runs late the missed ticks are skipped, not
+    /// caught up (the original's lag dropping). Sync mode: steps as soon as the agents have synced;
+    /// with no agent connected it idles at the real-time pace instead of spinning.
+    pub async fn run(mut self, mut events: mpsc::UnboundedReceiver<Event>) -> (E, LoopStats) {
+        let mut ticker = tokio::time::interval(CYCLE);
+        ticker.set_missed_tick_behavior(MissedTickBehavior::Skip);
+        loop {
+            let flow = if self.config.sync && !self.agents.is_empty() {
+                self.wait_for_sync(&mut events).await
+            } else {
+                self.wait_for_tick(&mut ticker, &mut events).await
+            };
+            if flow == Flow::Stop || self.drain(&mut events) == Flow::Stop {
+                tracing::info!(cycle = self.engine.cycle(), "shutting down");
+                break;
+            }
+            self.step_and_send();
+            if self.engine.quit_requested() {
+                tracing::info!(
+                    cycle = self.engine.cycle(),
+                    "a trainer sent (killsim): shutting down"
+                );
+                break;
+            }
+        }
+        (self.engine, self.stats)
+    }
+
+    async fn wait_for_tick(
+        &mut self,
+        ticker: &mut tokio::time::Interval,
+        events: &mut mpsc::UnboundedReceiver<Event>,
+    ) -> Flow {
+        loop {
+            tokio::select! {
+                biased;
+                _ = ticker.tick() => return Flow::Continue,
+                event = events.recv() => match event {
+                    Some(event) => if self.handle(event) == Flow::Stop { return Flow::Stop },
+                    None => return Flow::Stop,
+                },
+            }
+            // An agent connecting in sync mode ends the idle pacing.
+            if self.config.sync && !self.agents.is_empty() {
+                return Flow::Continue;
+            }
+        }
+    }
+}

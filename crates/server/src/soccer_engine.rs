@@ -1,0 +1,1 @@
+//! `soccer::Simulation` as the server's [`Engine`](crate::Engine).

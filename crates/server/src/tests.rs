@@ -1,0 +1,317 @@
+//! Tests of the simulation loop against a small scripted engine, with tokio's clock paused so
+//! timeouts are exact and instant.
+
+use std::collections::BTreeMap;
+use std::net::{Ipv4Addr, SocketAddr};
+use std::sync::Arc;
+use std::time::Duration;
+
+use bytes::{Bytes, BytesMut};
+use tokio::sync::{Semaphore, mpsc};
+
+use crate::engine::Engine;
+use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+use crate::sim_loop::{Flow, LoopConfig, SimLoop};
+
+/// Free percept cycles before an agent must sync, as in the original.
+const FREE_CYCLES: u32 = 5;
+
+#[derive(Default)]
+struct ScriptedAgent {
+    synced: bool,
+    percepts: u32,
+    frames: Vec<Vec<u8>>,
+    message: Vec<u8>,
+}
+
+/// Syncs on any frame containing `(syn)`; its percept is `(time (now T))`.
+#[derive(Default)]
+struct ScriptedEngine {
+    next: u32,
+    agents: BTreeMap<u32, ScriptedAgent>,
+    disconnected: Vec<u32>,
+    monitor_frames: Vec<Vec<u8>>,
+    cycle: u64,
+    quit: bool,
+}
+
+impl Engine for ScriptedEngine {
+    type Agent = u32;
+    type Monitor = u32;
+
+    fn connect_agent(&mut self) -> u32 {
+        self.next += 1;
+        self.agents.insert(self.next, ScriptedAgent::default());
+        self.next
+    }
+    fn disconnect_agent(&mut self, id: u32) {
+        self.agents.remove(&id);
+        self.disconnected.push(id);
+    }
+    fn push_agent_message(&mut self, id: u32, payload: &[u8]) {
+        if let Some(agent) = self.agents.get_mut(&id) {
+            agent.synced |= payload.windows(5).any(|w| w == b"(syn)");
+            agent.frames.push(payload.to_vec());
+        }
+    }
+    fn connect_monitor(&mut self) -> u32 {
+        self.next += 1;
+        self.next
+    }
+    fn disconnect_monitor(&mut self, _id: u32) {}
+    fn push_monitor_message(&mut self, _id: u32, payload: &[u8]) {
+        self.quit |= payload == b"(killsim)";
+        self.monitor_frames.push(payload.to_vec());
+    }
+    fn step(&mut self) {
+        self.cycle += 1;
+        let time = self.time();
+        for agent in self.agents.values_mut() {
+            agent.percepts += 1;
+            agent.synced = false;
+            agent.message = format!("(time (now {time:.2}))").into_bytes();
+        }
+    }
+    fn percept(&self, id: u32) -> Option<&[u8]> {
+        self.agents.get(&id).map(|a| a.message.as_slice())
+    }
+    fn monitor_message(&self, _id: u32) -> Option<&[u8]> {
+        None
+    }
+    fn agent_synced(&self, id: u32) -> bool {
+        self.agents
+            .get(&id)
+            .is_some_and(|a| a.synced || a.percepts < FREE_CYCLES)
+    }
+    fn time(&self) -> f64 {
+        self.cycle as f64 * 0.02
+    }
+    fn cycle(&self) -> u64 {
+        self.cycle
+    }
+    fn quit_requested(&self) -> bool {
+        self.quit
+    }
+}
+
+/// The test's end of a fake connection: what the writer task would have received.
+struct FakeClient {
+    key: ConnKey,
+    outbox: mpsc::Receiver<Bytes>,
+}
+
+fn connect(
+    events: &mpsc::UnboundedSender<Event>,
+    key: u64,
+    kind: ClientKind,
+    capacity: usize,
+) -> FakeClient {
+    let (tx, rx) = mpsc::channel(capacity);
+    let key = ConnKey(key);
+    let handle = ClientHandle {
+        key,
+        kind,
+        peer: SocketAddr::from((Ipv4Addr::LOCALHOST, 40000 + key.0 as u16)),
+        outbox: tx,
+        budget: Arc::new(Semaphore::new(1 << 20)),
+    };
+    events.send(Event::Connected(handle)).unwrap();
+    FakeClient { key, outbox: rx }
+}
+
+fn send(events: &mpsc::UnboundedSender<Event>, client: &FakeClient, payload: &[u8]) {
+    events
+        .send(Event::Frame {
+            key: client.key,
+            payload: BytesMut::from(payload),
+        })
+        .unwrap();
+}
+
+const STALL: Duration = Duration::from_millis(500);
+
+fn sync_loop() -> SimLoop<ScriptedEngine> {
+    SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync: true,
+            stall_timeout: STALL,
+        },
+    )
+}
+
+/// Steps past the free cycles with both agents syncing at once.
+async fn warm_up(
+    sim: &mut SimLoop<ScriptedEngine>,
+    events: &mpsc::UnboundedSender<Event>,
+    rx: &mut mpsc::UnboundedReceiver<Event>,
+    clients: &[&FakeClient],
+) {
+    for _ in 0..FREE_CYCLES {
+        assert_eq!(sim.wait_for_sync(rx).await, Flow::Continue);
+        sim.step_and_send();
+        for client in clients {
+            send(events, client, b"(syn)");
+        }
+    }
+}
+
+#[tokio::test(start_paused = true)]
+async fn sync_mode_waits_for_every_agent() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = sync_loop();
+    let a = connect(&events, 1, ClientKind::Agent, 64);
+    let b = connect(&events, 2, ClientKind::Agent, 64);
+    warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
+    sim.wait_for_sync(&mut rx).await;
+    sim.step_and_send();
+
+    // Only A answers: the wait must not end before the stall timeout.
+    send(&events, &a, b"(syn)");
+    let early = tokio::time::timeout(STALL / 2, sim.wait_for_sync(&mut rx)).await;
+    assert!(early.is_err(), "stepped without B's (syn)");
+    // B answers late but within the timeout: the wait ends and nobody is stalled.
+    send(&events, &b, b"(he1 0.5)(syn)");
+    let done = tokio::time::timeout(STALL / 4, sim.wait_for_sync(&mut rx)).await;
+    assert_eq!(done.ok(), Some(Flow::Continue));
+    assert!(!sim.is_stalled(a.key) && !sim.is_stalled(b.key));
+    assert_eq!(sim.stats().stalls, 0);
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_silent_agent_is_skipped_after_the_stall_timeout_and_rejoins() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = sync_loop();
+    let a = connect(&events, 1, ClientKind::Agent, 64);
+    let b = connect(&events, 2, ClientKind::Agent, 64);
+    warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
+    sim.wait_for_sync(&mut rx).await;
+    sim.step_and_send();
+
+    // B goes silent. The wait ends at the stall timeout, not before, and B is marked.
+    send(&events, &a, b"(syn)");
+    let start = tokio::time::Instant::now();
+    assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
+    let waited = start.elapsed();
+    assert!(
+        waited >= STALL && waited < STALL + Duration::from_millis(50),
+        "{waited:?}"
+    );
+    assert!(sim.is_stalled(b.key) && !sim.is_stalled(a.key));
+    assert_eq!(sim.stats().stalls, 1);
+
+    // While B is stalled the loop runs at A's pace: no waiting at all.
+    for _ in 0..10 {
+        sim.step_and_send();
+        send(&events, &a, b"(syn)");
+        let start = tokio::time::Instant::now();
+        sim.wait_for_sync(&mut rx).await;
+        assert!(start.elapsed() < Duration::from_millis(1));
+    }
+
+    // B speaks again: it is waited for again from then on.
+    sim.step_and_send();
+    send(&events, &b, b"(syn)");
+    send(&events, &a, b"(syn)");
+    sim.wait_for_sync(&mut rx).await;
+    assert!(!sim.is_stalled(b.key));
+    sim.step_and_send();
+    send(&events, &a, b"(syn)");
+    let early = tokio::time::timeout(STALL / 2, sim.wait_for_sync(&mut rx)).await;
+    assert!(early.is_err(), "the rejoined agent was not waited for");
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync: false,
+            stall_timeout: STALL,
+        },
+    );
+    let mut reader = connect(&events, 1, ClientKind::Agent, 8);
+    let _sleeper = connect(&events, 2, ClientKind::Agent, 8);
+    sim.drain(&mut rx);
+    for _ in 0..100 {
+        sim.step_and_send();
+        // The reader takes every message; the sleeper takes none.
+        while reader.outbox.try_recv().is_ok() {}
+    }
+    assert_eq!(sim.stats().cycles, 100);
+    assert_eq!(sim.stats().dropped_messages, 100 - 8);
+    // Messages are framed: 4-byte big-endian length, then the payload.
+    sim.step_and_send();
+    let message = reader.outbox.try_recv().unwrap();
+    assert_eq!(&message[..4], &(message.len() as u32 - 4).to_be_bytes());
+    assert_eq!(&message[4..], b"(time (now 2.02))");
+}
+
+#[tokio::test(start_paused = true)]
+async fn agents_joining_and_leaving_in_the_same_cycle() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = sync_loop();
+    let clients: Vec<FakeClient> = (1..=50)
+        .map(|k| connect(&events, k, ClientKind::Agent, 64))
+        .collect();
+    let _monitor = connect(&events, 100, ClientKind::Monitor, 64);
+    for client in clients.iter().step_by(2) {
+        events
+            .send(Event::Closed {
+                key: client.key,
+                reason: CloseReason::Eof,
+            })
+            .unwrap();
+    }
+    // A close for a connection that never existed is ignored.
+    events
+        .send(Event::Closed {
+            key: ConnKey(999),
+            reason: CloseReason::ServerClosed,
+        })
+        .unwrap();
+    assert_eq!(sim.drain(&mut rx), Flow::Continue);
+    assert_eq!(sim.agent_count(), 25);
+    assert_eq!(sim.monitor_count(), 1);
+    assert_eq!(sim.engine().disconnected.len(), 25);
+    sim.step_and_send();
+    assert_eq!(sim.engine().agents.len(), 25);
+}
+
+#[tokio::test(start_paused = true)]
+async fn real_time_mode_steps_fifty_times_a_second_and_stops_on_killsim() {
+    let (events, rx) = mpsc::unbounded_channel();
+    let sim = SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync: false,
+            stall_timeout: STALL,
+        },
+    );
+    let monitor = connect(&events, 1, ClientKind::Monitor, 64);
+    let feeder = {
+        let events = events.clone();
+        tokio::spawn(async move {
+            tokio::time::sleep(Duration::from_millis(1010)).await;
+            send(&events, &monitor, b"(killsim)");
+        })
+    };
+    let (engine, stats) = sim.run(rx).await;
+    feeder.await.unwrap();
+    // Ticks at 0, 20, ..., 1000 ms, then the killsim is realised by the step at 1020 ms.
+    assert_eq!(stats.cycles, 52);
+    assert_eq!(engine.monitor_frames, vec![b"(killsim)".to_vec()]);
+}
+
+#[tokio::test(start_paused = true)]
+async fn shutdown_event_stops_the_loop() {
+    let (events, rx) = mpsc::unbounded_channel();
+    let sim = sync_loop();
+    let _a = connect(&events, 1, ClientKind::Agent, 64);
+    events.send(Event::Shutdown).unwrap();
+    let (_, stats) = tokio::time::timeout(Duration::from_secs(1), sim.run(rx))
+        .await
+        .expect("the loop did not stop");
+    assert_eq!(stats.cycles, 0);
+}
