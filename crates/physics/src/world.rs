@@ -70,6 +70,7 @@ struct Scratch {
     island: IslandScratch,
     pairs: Vec<(usize, usize)>,
     boxes: Vec<(Vec3, Vec3, usize)>,
+    attached: Vec<bool>,
 }
 
 /// Buffers of one island's step, reused across islands and steps.
@@ -625,8 +626,27 @@ impl World {
         };
         let lin2 = ad.linear_threshold * ad.linear_threshold;
         let ang2 = ad.angular_threshold * ad.angular_threshold;
-        for b in self.bodies.iter_mut() {
-            if !b.enabled {
+        // ODE never freezes a body in mid-air: only bodies attached to a joint or touching something
+        // this step are considered.
+        let mut attached = std::mem::take(&mut self.scratch.attached);
+        attached.clear();
+        attached.resize(self.bodies.len(), false);
+        for j in &self.joints {
+            if j.body_a != usize::MAX {
+                attached[j.body_a] = true;
+                if let Some(b) = j.body_b {
+                    attached[b] = true;
+                }
+            }
+        }
+        for ci in 0..self.contacts.len() {
+            let (a, b) = self.contact_bodies(ci);
+            for body in [a, b].into_iter().flatten() {
+                attached[body] = true;
+            }
+        }
+        for (b, &attached) in self.bodies.iter_mut().zip(attached.iter()) {
+            if !b.enabled || !attached {
                 continue;
             }
             let idle = b.lin_vel.norm_squared() <= lin2 && b.ang_vel.norm_squared() <= ang2;
@@ -643,6 +663,7 @@ impl World {
                 b.ang_vel = Vec3::zeros();
             }
         }
+        self.scratch.attached = attached;
     }
 
     fn contact_bodies(&self, ci: usize) -> (Option<usize>, Option<usize>) {

@@ -184,3 +184,32 @@ fn ball_dropped_from_one_metre_bounces_like_the_original() {
         "softer than the configured restitution"
     );
 }
+
+#[test]
+fn auto_disable_freezes_a_resting_ball_but_never_one_in_mid_air() {
+    // On the ground: idle for ten steps -> asleep, velocities zeroed; a push wakes it.
+    let mut world = World::new(WorldParams::default());
+    add_ground(&mut world);
+    let (ball, _) = add_ball(&mut world, Vec3::new(0.0, 0.0, BALL_RADIUS));
+    for _ in 0..40 {
+        world.step(0.02).unwrap();
+    }
+    assert!(!world.body_enabled(ball), "resting ball sleeps");
+    world.set_body_velocity(ball, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
+    assert!(world.body_enabled(ball));
+    world.step(0.02).unwrap();
+    assert!(world.body_pose(ball).translation.x > 0.01);
+    // Without gravity and without contact, a still body floats awake (ODE's mid-air rule).
+    let mut world = World::new(WorldParams {
+        gravity: Vec3::zeros(),
+        ..WorldParams::default()
+    });
+    let (ball, _) = add_ball(&mut world, Vec3::new(0.0, 0.0, 1.0));
+    for _ in 0..40 {
+        world.step(0.02).unwrap();
+    }
+    assert!(
+        world.body_enabled(ball),
+        "a body touching nothing is never frozen"
+    );
+}
