@@ -2,8 +2,11 @@
 //!
 //! `cargo run --release -p nao --example step_bench -- --robots N --steps M [--chirp]`
 //!
-//! Prints `step_bench robots=N steps=M us_per_robot_step=X`. With `--with-one` it first runs the same
-//! configuration with one robot and also prints the ratio of the two per-step costs (both from this run).
+//! Prints `step_bench robots=N steps=M us_per_robot_step=X`, where X is the stepping thread's CPU time per
+//! robot and step (Linux `/proc/thread-self/schedstat`; wall time where that is unavailable), so that other
+//! work on a shared machine disturbs it less; the wall time goes to stderr. With `--with-one` it first runs
+//! the same configuration with one robot and also prints the ratio of the two per-step costs (both from this
+//! run).
 
 use clap::Parser;
 use nao::replay::{Ball, add_ground};
@@ -40,6 +43,13 @@ fn chirp(t: f64, r: usize, j: usize) -> f64 {
     let sweep = 0.2 + 1.8 * (t % 20.0) / 20.0;
     let phase = 0.7 * j as f64 + 1.3 * r as f64;
     1.5 * (std::f64::consts::TAU * sweep * t + phase).sin()
+}
+
+/// CPU time of this thread in seconds, if the system reports it.
+fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let nanos: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(nanos * 1e-9)
 }
 
 /// Runs [`run_once`] `--repeat` times, prints the result line with the fastest run and returns it.
@@ -89,6 +99,7 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
     );
     let gravity = world.params().gravity;
     let started = Instant::now();
+    let cpu_started = thread_cpu_seconds();
     for step in 0..args.steps {
         let t = step as f64 * 0.02;
         for (r, robot) in team.iter_mut().enumerate() {
@@ -104,7 +115,11 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
             robot.update_force_sensors(&world);
         }
     }
-    let elapsed = started.elapsed().as_secs_f64();
+    let wall = started.elapsed().as_secs_f64();
+    let elapsed = match (cpu_started, thread_cpu_seconds()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall,
+    };
     let awake: usize = team
         .iter()
         .map(|r| {
@@ -118,7 +133,12 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
         .iter()
         .filter(|r| r.torso_pose(&world).translation.z < 0.25)
         .count();
-    eprintln!("(robots={robots}: {awake} robot bodies awake at the end, {fallen} robots fallen)");
+    let per_step = 1e6 / (args.steps as f64 * robots as f64);
+    eprintln!(
+        "(robots={robots}: cpu {:.2} us, wall {:.2} us per robot step; {awake} robot bodies awake at the end, {fallen} robots fallen)",
+        elapsed * per_step,
+        wall * per_step
+    );
     Ok(elapsed * 1e6 / (args.steps as f64 * robots as f64))
 }
 

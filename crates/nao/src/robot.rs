@@ -21,6 +21,44 @@ pub struct FrpValue {
     pub force: Vec3,
 }
 
+/// The contacts of one foot during a step, summed up for its FRP.
+#[derive(Debug, Clone, Copy, Default)]
+struct ContactSum {
+    force: Vec3,
+    weighted_points: Vec3,
+    weight: f64,
+    points: Vec3,
+    count: usize,
+}
+
+impl ContactSum {
+    fn add(&mut self, point: Vec3, force: Vec3) {
+        let magnitude = force.norm();
+        self.force += force;
+        self.weighted_points += point * magnitude;
+        self.weight += magnitude;
+        self.points += point;
+        self.count += 1;
+    }
+
+    /// The FRP value in the frame of the foot at `foot`: force-weighted centre (the plain mean if every force is
+    /// zero) and total force; `None` without contacts.
+    fn value(&self, foot: &Iso3) -> Option<FrpValue> {
+        if self.count == 0 {
+            return None;
+        }
+        let centre = if self.weight > 0.0 {
+            self.weighted_points / self.weight
+        } else {
+            self.points / self.count as f64
+        };
+        Some(FrpValue {
+            centre: foot.inverse_transform_point(&Point3::from(centre)).coords,
+            force: foot.rotation.inverse() * self.force,
+        })
+    }
+}
+
 /// One robot in a world: body, geom and joint handles in model order, plus the effector and sensor state.
 #[derive(Debug, Clone)]
 pub struct Robot {
@@ -250,9 +288,26 @@ impl Robot {
     /// contact forces are not recomputed; the original then reports the last forces it computed (ODE leaves the
     /// joint feedback untouched), and so do we.
     pub fn update_force_sensors(&mut self, world: &World) {
-        for index in 0..self.frp_values.len() {
-            let body = self.bodies[self.model.frps()[index].body];
-            let fresh = self.frp_from_contacts(world, index);
+        let frps = self.model.frps();
+        let sensor_geoms: Vec<Option<GeomId>> = frps.iter().map(|f| self.geoms[f.body]).collect();
+        let mut sums = vec![ContactSum::default(); frps.len()];
+        // One pass over the step's contacts for all of this robot's force sensors.
+        for contact in world.contacts() {
+            for (sum, geom) in sums.iter_mut().zip(&sensor_geoms) {
+                match *geom {
+                    Some(g) if contact.geom_a == g => {
+                        sum.add(contact.point.coords, contact.force_on_a)
+                    }
+                    Some(g) if contact.geom_b == g => {
+                        sum.add(contact.point.coords, -contact.force_on_a)
+                    }
+                    _ => {}
+                }
+            }
+        }
+        for (index, sum) in sums.iter().enumerate() {
+            let body = self.bodies[frps[index].body];
+            let fresh = sum.value(&world.body_pose(body));
             self.frp_values[index] = match (fresh, self.frp_values[index]) {
                 (Some(_), Some(stale)) if !world.body_enabled(body) => Some(stale),
                 (fresh, _) => fresh,
@@ -265,37 +320,6 @@ impl Robot {
     /// foot, in the foot frame; `None` when the foot touches nothing (the original then sends no `FRP`).
     pub fn frp(&self, index: usize) -> Option<FrpValue> {
         self.frp_values.get(index).copied().flatten()
-    }
-
-    fn frp_from_contacts(&self, world: &World, index: usize) -> Option<FrpValue> {
-        let body = self.model.frps().get(index)?.body;
-        let geom = self.geoms[body]?;
-        let mut force = Vec3::zeros();
-        let mut weighted = Vec3::zeros();
-        let mut weight = 0.0;
-        let mut plain = Vec3::zeros();
-        let mut count = 0usize;
-        for contact in world.geom_contacts(geom) {
-            force += contact.force;
-            let magnitude = contact.force.norm();
-            weighted += contact.point.coords * magnitude;
-            weight += magnitude;
-            plain += contact.point.coords;
-            count += 1;
-        }
-        if count == 0 {
-            return None;
-        }
-        let centre = if weight > 0.0 {
-            weighted / weight
-        } else {
-            plain / count as f64
-        };
-        let foot = world.body_pose(self.bodies[body]);
-        Some(FrpValue {
-            centre: foot.inverse_transform_point(&Point3::from(centre)).coords,
-            force: foot.rotation.inverse() * force,
-        })
     }
 
     /// Total mass of the robot's bodies in the world (kg).
