@@ -809,19 +809,25 @@ impl World {
             let joint = &self.joints[ji];
             let a = &self.bodies[joint.body_a];
             let b = joint.body_b.map(|b| &self.bodies[b]);
-            let mut node = ConstraintNode::new(local[joint.body_a], joint.body_b.map(|b| local[b]));
+            // Built in place: a node is 800 bytes.
+            nodes.push(ConstraintNode::new(
+                local[joint.body_a],
+                joint.body_b.map(|b| local[b]),
+            ));
+            let Some(node) = nodes.last_mut() else {
+                continue;
+            };
             match &joint.kind {
                 JointKind::Hinge(hinge) => {
-                    if let Some(t) = hinge.rows(a, b, fps, erp, cfm, &mut node) {
+                    if let Some(t) = hinge.rows(a, b, fps, erp, cfm, node) {
                         extra_torque[local[joint.body_a]] += t;
                         if let Some(bb) = joint.body_b {
                             extra_torque[local[bb]] -= t;
                         }
                     }
                 }
-                JointKind::Fixed(fixed) => fixed.rows(a, b, fps, erp, cfm, &mut node),
+                JointKind::Fixed(fixed) => fixed.rows(a, b, fps, erp, cfm, node),
             }
-            nodes.push(node);
             origins.push(NodeOrigin::Joint(ji));
         }
         for &ci in contacts {
@@ -834,9 +840,11 @@ impl World {
                 (None, None) => continue,
             };
             let surface = &self.contact_surfaces[ci];
-            let mut node = ConstraintNode::new(local[na], nbody.map(|b| local[b]));
-            self.contact_rows(c, surface, na, nbody, &normal, fps, &mut node);
-            nodes.push(node);
+            nodes.push(ConstraintNode::new(local[na], nbody.map(|b| local[b])));
+            let Some(node) = nodes.last_mut() else {
+                continue;
+            };
+            self.contact_rows(c, surface, na, nbody, &normal, fps, node);
             origins.push(NodeOrigin::Contact(ci, a_is_geom_a));
         }
         // External forces: user forces, gravity, drag, gyroscopic torque, motor-at-stop torques.

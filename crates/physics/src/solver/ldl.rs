@@ -273,17 +273,22 @@ fn sub_outer(out: &mut M6, ga: &M6, gb: &M6, sign: f64, rows: usize) {
     let ga: &Cols = &ga.data.0;
     let gb: &Cols = &gb.data.0;
     let o: &mut Cols = &mut out.data.0;
+    if rows == 0 {
+        return;
+    }
     for j in 0..6 {
-        let mut acc = [0.0f64; 6];
-        for r in 0..rows {
-            let f = gb[r][j];
+        // Start from the first product (no add of zero) with the sign folded into the factor.
+        let f = sign * gb[0][j];
+        let mut acc = ga[0].map(|a| f * a);
+        for r in 1..rows {
+            let f = sign * gb[r][j];
             let a = &ga[r];
             for i in 0..6 {
                 acc[i] += f * a[i];
             }
         }
         for i in 0..6 {
-            o[j][i] -= sign * acc[i];
+            o[j][i] -= acc[i];
         }
     }
 }
