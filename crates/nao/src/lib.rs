@@ -5,6 +5,27 @@
 //! once into an immutable [`RobotModel`] (model apart from state, DESIGN rule 2). [`Robot::build`] turns a
 //! model into bodies, colliders and hinges; the [`Robot`] view reads the sensors (HJ, ACC, GYR, FRP) and takes
 //! the hinge commands with the original's rules. [`replay`] re-runs recorded sessions of the original server.
+//!
+//! ```
+//! use nao::{BEAM_HEIGHT, Robot, robot_model, upright};
+//! use physics::{CollisionGroup, Iso3, Vec3, World, WorldParams};
+//!
+//! let mut world = World::new(WorldParams::default());
+//! nao::replay::add_ground(&mut world);
+//! let model = robot_model(4).unwrap();
+//! let pose = Iso3::from_parts(Vec3::new(-3.0, 0.0, BEAM_HEIGHT).into(), upright(-std::f64::consts::FRAC_PI_2));
+//! let mut robot = Robot::build(&mut world, model, pose, CollisionGroup(1));
+//! let gravity = world.params().gravity;
+//! for _ in 0..50 {
+//!     robot.update_accelerometer(&world, 0.02, gravity); // before the effectors, as the original
+//!     robot.command_effector(&mut world, "he1", 0.5); // turn the head at 0.5 rad/s
+//!     world.step(0.02).unwrap();
+//!     robot.update_force_sensors(&world);
+//! }
+//! let hj1 = model.joint_by_perceptor("hj1").unwrap();
+//! assert!((robot.joint_angle_deg(&world, hj1) - 50.0 * 0.573).abs() < 1.0);
+//! assert!(robot.frp(0).is_some(), "the right foot stands on the ground");
+//! ```
 
 pub mod model;
 pub mod replay;
