@@ -170,7 +170,7 @@ impl Replay {
         for command in &transcript.commands {
             if !command.joint_velocities.is_empty() {
                 schedule
-                    .entry(command.reply_to + COMMAND_LATENCY)
+                    .entry(command.reply_to.saturating_add(COMMAND_LATENCY))
                     .or_default()
                     .extend(command.joint_velocities.iter().cloned());
             }
@@ -182,8 +182,8 @@ impl Replay {
             ball_placement: options.ball,
             gravity,
             schedule,
-            beam: (beam_reply + COMMAND_LATENCY, pose),
-            next_message: beam_reply + COMMAND_LATENCY - 1,
+            beam: (beam_reply.saturating_add(COMMAND_LATENCY), pose),
+            next_message: beam_reply.saturating_add(COMMAND_LATENCY - 1),
         })
     }
 
@@ -219,14 +219,14 @@ impl Replay {
         }
         self.world.step(CYCLE)?;
         self.robot.update_force_sensors(&self.world);
-        self.next_message += 1;
+        self.next_message = self.next_message.saturating_add(1);
         Ok(self.percept(index))
     }
 
     /// Runs until message `last` (inclusive) and returns our values for every message produced.
     pub fn run_until(&mut self, last: u32) -> Result<Vec<SimPercept>, ReplayError> {
         let mut out = Vec::new();
-        while self.next_message <= last {
+        while self.next_message <= last && self.next_message < u32::MAX {
             out.push(self.step()?);
         }
         Ok(out)

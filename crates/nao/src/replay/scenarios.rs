@@ -191,7 +191,7 @@ fn csv(dir: &Path, name: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), ScenarioE
         .split(',')
         .map(str::to_string)
         .collect();
-    let rows = lines
+    let rows: Vec<Vec<f64>> = lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
             l.split(',')
@@ -199,6 +199,15 @@ fn csv(dir: &Path, name: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), ScenarioE
                 .collect()
         })
         .collect();
+    // Every row has a value for every column, so column indices from the header are safe to use.
+    if rows.iter().any(|r| r.len() < header.len()) {
+        return Err(ScenarioError::Data(format!(
+            "{name}: a row has fewer columns than the header"
+        )));
+    }
+    if rows.len() < 2 {
+        return Err(ScenarioError::Data(format!("{name}: fewer than two rows")));
+    }
     Ok((header, rows))
 }
 
@@ -534,7 +543,7 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
         .collect();
     let mut ours = Vec::new();
     let mut foot_touches = 0;
-    while replay.next_message() <= last_message {
+    while replay.next_message() <= last_message && replay.next_message() < u32::MAX {
         ours.push(replay.step()?);
         let touching = replay.world.contacts().iter().any(|c| {
             (c.geom_a == ball.geom && feet.contains(&c.geom_b))

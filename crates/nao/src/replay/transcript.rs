@@ -251,9 +251,10 @@ fn read_command(reply_to: u32, payload: &str) -> Command {
 
 /// Hinge effector names of the NAO: he1, he2, rae1..4, lae1..4, rle1..7, lle1..7.
 fn is_hinge_effector(name: &str) -> bool {
-    let (prefix, digit) = name.split_at(name.len().saturating_sub(1));
-    digit.chars().all(|c| c.is_ascii_digit())
-        && matches!(prefix, "he" | "rae" | "lae" | "rle" | "lle")
+    let Some(prefix) = name.strip_suffix(|c: char| c.is_ascii_digit()) else {
+        return false;
+    };
+    matches!(prefix, "he" | "rae" | "lae" | "rle" | "lle")
 }
 
 #[cfg(test)]
@@ -293,5 +294,6 @@ mod tests {
         assert!(Transcript::parse("1\tS>C\n", "A1").is_err());
         assert!(Transcript::parse("x\tS>C\tA1\t0\t0\t()\n", "A1").is_err());
         assert_eq!(unescape(r"a\\b\x41\t"), "a\\bA\t");
+        assert!(!is_hinge_effector("hé") && !is_hinge_effector("") && is_hinge_effector("lle7"));
     }
 }
