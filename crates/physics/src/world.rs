@@ -490,8 +490,9 @@ impl World {
             self.update_geom_pose(gi);
         }
         self.time += h;
+        // Sleeping bodies were not stepped (and were checked before the step).
         for (i, b) in self.bodies.iter().enumerate() {
-            if !b.is_finite() {
+            if b.enabled && !b.is_finite() {
                 let what = format!("body {i} after the step");
                 return Err(self.poison(what));
             }
