@@ -1,0 +1,103 @@
+//! One connected agent: its robot (once the scene is imported), team, uniform number, the actions
+//! waiting for the next step, and its outgoing messages.
+
+use nao::Robot;
+use physics::Vec3;
+
+use crate::ids::AgentId;
+use crate::play_mode::Side;
+
+/// Perceptor cycles after the TCP connect during which an agent counts as synced without `(syn)`.
+pub const FREE_SYNC_CYCLES: u64 = 5;
+
+/// Actions realised in the step's pre-physics phase; the last one of each kind in a cycle wins.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DeferredActions {
+    /// `(scene ...)`: the robot type to build.
+    pub scene: Option<u8>,
+    /// `(init ...)`: uniform number (0 = any) and team name.
+    pub init: Option<(u32, String)>,
+    /// `(beam x y angle)`.
+    pub beam: Option<[f64; 3]>,
+    /// `(pass)`.
+    pub pass: bool,
+}
+
+/// A message the agent said, waiting for the hearing phase.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Utterance {
+    /// The message text (printable ASCII, no spaces or parentheses, at most 20 characters).
+    pub text: String,
+}
+
+/// The robot of an agent, with what its perceptors remember.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// The robot in the physics world.
+    pub robot: Robot,
+    /// The fixed calibration error of this agent's camera (head frame, m).
+    pub calibration: Vec3,
+}
+
+/// An agent connection and everything the game knows of it.
+#[derive(Clone, Debug)]
+pub struct AgentSlot {
+    /// Its handle.
+    pub id: AgentId,
+    /// The robot, once `(scene ...)` was realised.
+    pub body: Option<Body>,
+    /// The team side, once `init` succeeded.
+    pub side: Option<Side>,
+    /// The uniform number, once `init` succeeded (1..=11).
+    pub unum: u32,
+    /// `GS` announces unum and team in the next message.
+    pub announce_team: bool,
+    /// Steps since the TCP connect.
+    pub cycles_since_connect: u64,
+    /// Perceptor cycles since the scene was imported (vision is sent when this is a multiple of 3).
+    pub perceptor_cycle: u64,
+    /// `(syn)` arrived since the last percept.
+    pub synced: bool,
+    /// Frames received, not yet realised.
+    pub inbox: Vec<Vec<u8>>,
+    /// Actions for the next pre-physics phase.
+    pub deferred: DeferredActions,
+    /// What it said this cycle.
+    pub said: Option<Utterance>,
+    /// Hearing budgets for teammates and opponents (each starts at 2, costs 2, regains 1 a cycle).
+    pub hear_capacity: [u32; 2],
+    /// The message to send now (built in the previous step, as the original sends it).
+    pub outbox: Vec<u8>,
+    /// The message built at the end of this step, sent after the next one.
+    pub next_outbox: Vec<u8>,
+    /// The connection closed; the slot goes away in the next step.
+    pub disconnected: bool,
+}
+
+impl AgentSlot {
+    /// A fresh connection with no robot yet.
+    pub fn new(id: AgentId) -> AgentSlot {
+        AgentSlot {
+            id,
+            body: None,
+            side: None,
+            unum: 0,
+            announce_team: false,
+            cycles_since_connect: 0,
+            perceptor_cycle: 0,
+            synced: false,
+            inbox: Vec::new(),
+            deferred: DeferredActions::default(),
+            said: None,
+            hear_capacity: [2, 2],
+            outbox: Vec::new(),
+            next_outbox: Vec::new(),
+            disconnected: false,
+        }
+    }
+
+    /// Whether sync mode may go on without waiting for this agent (as `AgentAspect::IsSynced`).
+    pub fn is_synced(&self) -> bool {
+        self.synced || self.cycles_since_connect < FREE_SYNC_CYCLES
+    }
+}

@@ -1,0 +1,36 @@
+//! The RoboCup 3D soccer game of rcssserver3d, pure and synchronous: field, ball, play modes,
+//! effectors, perceptors and trainer commands, over the `physics` engine and the `nao` robots.
+//!
+//! [`Simulation`] is the only place where the game happens; it has no sockets, clocks or
+//! threads, and it is deterministic given [`SimConfig::seed`]. Feed it the frames agents and
+//! trainers send ([`Simulation::push_agent_message`], [`Simulation::push_monitor_message`]), call
+//! [`Simulation::step`] once per cycle, and send each agent [`Simulation::percept`]: the same
+//! bytes rcssserver3d would send.
+//!
+//! ```
+//! use soccer::{SimConfig, Simulation};
+//! let mut sim = Simulation::new(SimConfig::default());
+//! let agent = sim.connect_agent();
+//! sim.push_agent_message(agent, b"(scene rsg/agent/nao/nao_hetero.rsg 4)");
+//! sim.step(); // the robot is imported, its first percept is written
+//! sim.step(); // ... and becomes the message to send now (built after the first step)
+//! let message = sim.percept(agent).unwrap();
+//! assert!(message.starts_with(b"(time (now 0.02))(GS (sl 0) (sr 0) (t 0.00) (pm BeforeKickOff))"));
+//! ```
+
+pub mod agent;
+pub mod config;
+pub mod effectors;
+pub mod field;
+pub mod game;
+pub mod ids;
+pub mod perceptors;
+pub mod play_mode;
+pub mod simulation;
+pub mod trainer;
+
+pub use config::SimConfig;
+pub use game::GameState;
+pub use ids::{AgentId, MonitorId};
+pub use play_mode::{PlayMode, Side};
+pub use simulation::{CYCLE, SimModel, SimState, Simulation};

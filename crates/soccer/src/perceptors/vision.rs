@@ -1,0 +1,257 @@
+//! `(See ...)`: the restricted vision of the NAO's head camera, with the 2020 noise model.
+//!
+//! Vectors from the head to each object are turned into the head frame, a fixed per-agent
+//! calibration error is added, and an object is seen when its horizontal angle (0 straight ahead,
+//! counter-clockwise positive) and vertical angle are both within +-60 degrees. Then distance
+//! (sigma 0.0965 % of the distance), horizontal (0.1225 degrees) and vertical (0.1480 degrees)
+//! Gaussian noise is added. No occlusion; own body parts can be seen. Lines are clipped to the view.
+
+use physics::{Iso3, Vec3};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use sexp::Writer;
+
+use super::WorldView;
+use crate::agent::Body;
+use crate::ids::AgentId;
+
+/// Half the view cone, horizontally and vertically (degrees).
+pub const HALF_VIEW_ANGLE: f64 = 60.0;
+/// Objects this close to the head are not reported (the own head among them).
+pub const MIN_DISTANCE: f64 = 0.1;
+
+/// The noise of the vision perceptor (`SetNoiseParams` defaults).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VisionNoise {
+    /// Distance noise: sigma as a percentage of the distance.
+    pub distance_percent: f64,
+    /// Horizontal angle noise sigma (degrees).
+    pub theta_deg: f64,
+    /// Vertical angle noise sigma (degrees).
+    pub phi_deg: f64,
+    /// Calibration error per axis: U(-e, e) m, drawn once per agent.
+    pub calibration: f64,
+}
+
+impl Default for VisionNoise {
+    fn default() -> Self {
+        VisionNoise {
+            distance_percent: 0.0965,
+            theta_deg: 0.1225,
+            phi_deg: 0.1480,
+            calibration: 0.005,
+        }
+    }
+}
+
+impl VisionNoise {
+    /// Draws an agent's fixed calibration error.
+    pub fn draw_calibration(&self, rng: &mut ChaCha8Rng) -> Vec3 {
+        let e = self.calibration;
+        Vec3::new(
+            rng.random_range(-e..=e),
+            rng.random_range(-e..=e),
+            rng.random_range(-e..=e),
+        )
+    }
+}
+
+/// A player as others see it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlayerView {
+    /// The agent.
+    pub agent: AgentId,
+    /// Its team name.
+    pub team: String,
+    /// Its uniform number.
+    pub unum: u32,
+    /// The parts others see (`head`, `rlowerarm`, ...) and their world positions.
+    pub parts: Vec<(&'static str, Vec3)>,
+}
+
+/// Distance, horizontal and vertical angle (degrees) of a head-frame vector.
+fn polar(v: Vec3) -> [f64; 3] {
+    let distance = v.norm();
+    let mut theta = v.y.atan2(v.x).to_degrees() - 90.0;
+    if theta <= -180.0 {
+        theta += 360.0;
+    }
+    let phi = v.z.atan2(v.x.hypot(v.y)).to_degrees();
+    [distance, theta, phi]
+}
+
+/// What the camera does with one head-frame vector: `None` if it is not seen.
+struct Camera<'r> {
+    head_inverse: Iso3,
+    calibration: Vec3,
+    noise: Option<(Normal<f64>, Normal<f64>, Normal<f64>)>,
+    rng: &'r mut ChaCha8Rng,
+}
+
+impl Camera<'_> {
+    fn local(&self, world_point: Vec3) -> Vec3 {
+        self.head_inverse
+            .transform_point(&world_point.into())
+            .coords
+            + self.calibration
+    }
+
+    fn visible(local: Vec3) -> bool {
+        let [distance, theta, phi] = polar(local);
+        distance > MIN_DISTANCE && theta.abs() <= HALF_VIEW_ANGLE && phi.abs() <= HALF_VIEW_ANGLE
+    }
+
+    fn measure(&mut self, local: Vec3) -> [f64; 3] {
+        let [mut d, mut theta, mut phi] = polar(local);
+        if let Some((nd, nt, np)) = &self.noise {
+            d += nd.sample(self.rng) * d / 100.0;
+            theta += nt.sample(self.rng);
+            phi += np.sample(self.rng);
+        }
+        [d, theta, phi]
+    }
+
+    /// The point as seen, or `None`.
+    fn observe(&mut self, world_point: Vec3) -> Option<[f64; 3]> {
+        let local = self.local(world_point);
+        Self::visible(local).then(|| self.measure(local))
+    }
+}
+
+/// The normals of the four planes of the view frustum in the head frame (inside: n·p <= 0).
+fn frustum_planes() -> [Vec3; 4] {
+    let (s, c) = HALF_VIEW_ANGLE.to_radians().sin_cos();
+    [
+        Vec3::new(c, -s, 0.0),
+        Vec3::new(-c, -s, 0.0),
+        Vec3::new(0.0, -s, c),
+        Vec3::new(0.0, -s, -c),
+    ]
+}
+
+/// Clips the segment a-b to the frustum; `None` if nothing of it is inside.
+fn clip(mut a: Vec3, mut b: Vec3) -> Option<(Vec3, Vec3)> {
+    for n in frustum_planes() {
+        let (da, db) = (n.dot(&a), n.dot(&b));
+        match (da <= 0.0, db <= 0.0) {
+            (true, true) => {}
+            (false, false) => return None,
+            (true, false) => b = a + (b - a) * (da / (da - db)),
+            (false, true) => a = a + (b - a) * (da / (da - db)),
+        }
+    }
+    Some((a, b))
+}
+
+fn write_pol(out: &mut Writer, [d, theta, phi]: [f64; 3]) {
+    out.child("pol")
+        .fixed2(d as f32)
+        .fixed2(theta as f32)
+        .fixed2(phi as f32)
+        .close();
+}
+
+/// Writes the `See` predicate of the agent `me` with body `body`.
+pub fn write(
+    out: &mut Writer,
+    view: &WorldView<'_>,
+    me: AgentId,
+    body: &Body,
+    rng: &mut ChaCha8Rng,
+) {
+    let robot = &body.robot;
+    let Some(head) = robot.model().body_index("head") else {
+        return;
+    };
+    let noise = VisionNoise::default();
+    let mut camera = Camera {
+        head_inverse: view.world.body_pose(robot.bodies()[head]).inverse(),
+        calibration: if view.config.vision_noise {
+            body.calibration
+        } else {
+            Vec3::zeros()
+        },
+        noise: view.config.vision_noise.then(|| {
+            (
+                Normal::new(0.0, noise.distance_percent).expect("finite sigma"),
+                Normal::new(0.0, noise.theta_deg).expect("finite sigma"),
+                Normal::new(0.0, noise.phi_deg).expect("finite sigma"),
+            )
+        }),
+        rng,
+    };
+    let _ = me; // own parts are seen like any other player's
+    out.open("See");
+    for landmark in &view.marks.landmarks {
+        if let Some(pol) = camera.observe(landmark.position) {
+            out.child(landmark.name);
+            write_pol(out, pol);
+            out.close();
+        }
+    }
+    if let Some(pol) = camera.observe(view.ball) {
+        out.child("B");
+        write_pol(out, pol);
+        out.close();
+    }
+    for player in view.players {
+        let seen: Vec<(&str, [f64; 3])> = player
+            .parts
+            .iter()
+            .filter_map(|(name, position)| camera.observe(*position).map(|pol| (*name, pol)))
+            .collect();
+        if seen.is_empty() {
+            continue;
+        }
+        out.child("P").child("team").atom(&player.team).close();
+        out.child("id").int(player.unum as i64).close();
+        for (name, pol) in seen {
+            out.child(name);
+            write_pol(out, pol);
+            out.close();
+        }
+        out.close();
+    }
+    for line in &view.marks.lines {
+        let (a, b) = (camera.local(line.begin), camera.local(line.end));
+        if let Some((a, b)) = clip(a, b) {
+            let (pa, pb) = (camera.measure(a), camera.measure(b));
+            out.child("L");
+            write_pol(out, pa);
+            write_pol(out, pb);
+            out.close();
+        }
+    }
+    out.close();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polar_angles_follow_the_head_frame() {
+        let [d, theta, phi] = polar(Vec3::new(0.0, 2.0, 0.0));
+        assert!((d - 2.0).abs() < 1e-12 && theta.abs() < 1e-12 && phi.abs() < 1e-12);
+        let [_, theta, _] = polar(Vec3::new(-1.0, 1.0, 0.0));
+        assert!((theta - 45.0).abs() < 1e-9, "left is positive");
+        let [_, theta, _] = polar(Vec3::new(0.0, -1.0, 0.0));
+        assert!((theta - 180.0).abs() < 1e-9);
+        let [_, _, phi] = polar(Vec3::new(0.0, 1.0, -1.0));
+        assert!((phi + 45.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn lines_are_clipped_to_the_view() {
+        // A line across the view from far left to far right, 5 m ahead.
+        let (a, b) = clip(Vec3::new(-100.0, 5.0, -0.5), Vec3::new(100.0, 5.0, -0.5)).unwrap();
+        let [_, ta, _] = polar(a);
+        let [_, tb, _] = polar(b);
+        assert!(
+            (ta - 60.0).abs() < 1e-6 && (tb + 60.0).abs() < 1e-6,
+            "{ta} {tb}"
+        );
+        assert!(clip(Vec3::new(-1.0, -5.0, 0.0), Vec3::new(1.0, -5.0, 0.0)).is_none());
+    }
+}
