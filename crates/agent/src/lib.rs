@@ -1,0 +1,29 @@
+//! A client for SimSpark-compatible soccer servers (sparkrl's `spark-server` or rcssserver3d).
+//!
+//! - [`Connection`]: a blocking TCP connection to the agent port, with the length-prefix framing.
+//! - [`Commands`]: effector commands (`scene`, `init`, `beam`, joint velocities, `say`, `syn`).
+//! - [`Percept`]: a server message decoded into typed values (time, GS, GYR, ACC, HJ, FRP, See,
+//!   hear) with `sexp`'s layout-aware cursor.
+//! - [`WorldModel`]: what the agent knows (joint angles by name, sensors, the ball on the field
+//!   via [`localise`]).
+//! - [`Trainer`]: trainer commands on the monitor port (play mode, ball, robots, quit).
+//! - [`demo`]: the demo agent of `spark-agent demo`.
+//!
+//! The in-process door to `soccer::Simulation` sits behind the `in-process` cargo feature, so a
+//! client that only talks TCP builds without the simulator.
+
+pub mod commands;
+pub mod connection;
+pub mod demo;
+pub mod error;
+pub mod localise;
+pub mod percept;
+pub mod trainer;
+pub mod world;
+
+pub use commands::Commands;
+pub use connection::Connection;
+pub use error::ClientError;
+pub use percept::Percept;
+pub use trainer::{Team, Trainer};
+pub use world::WorldModel;
