@@ -46,7 +46,8 @@ pub struct GeomDesc {
     pub group: CollisionGroup,
     /// ODE-style category bits of this geom.
     pub category_bits: u32,
-    /// ODE-style collide bits: a pair is tested only if each one's category meets the other's collide bits.
+    /// ODE-style collide bits: a pair is tested if either geom's category meets the other's collide bits
+    /// (ODE's rule).
     pub collide_bits: u32,
 }
 

@@ -511,7 +511,8 @@ impl World {
         if da.group != crate::CollisionGroup::NONE && da.group == db.group {
             return false;
         }
-        if da.category_bits & db.collide_bits == 0 || db.category_bits & da.collide_bits == 0 {
+        // ODE's test: skip only if neither category meets the other's collide bits.
+        if da.category_bits & db.collide_bits == 0 && db.category_bits & da.collide_bits == 0 {
             return false;
         }
         if let (Some(a), Some(b)) = (da.body, db.body) {
@@ -593,13 +594,28 @@ impl World {
                 None => unbounded.push(i),
             }
         }
-        boxes.sort_unstable_by(|a, b| a.0.x.total_cmp(&b.0.x).then(a.2.cmp(&b.2)));
+        // Sweep along the horizontal axis with the larger spread (robots standing in a row share x).
+        let spread = |k: usize| {
+            let (lo, hi) = boxes
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
+                    (lo.min(b.0[k]), hi.max(b.0[k]))
+                });
+            hi - lo
+        };
+        let axis = if spread(1) > spread(0) { 1 } else { 0 };
+        let (o1, o2) = if axis == 0 { (1, 2) } else { (0, 2) };
+        boxes.sort_unstable_by(|a, b| a.0[axis].total_cmp(&b.0[axis]).then(a.2.cmp(&b.2)));
         for (k, &(lo_a, hi_a, ia)) in boxes.iter().enumerate() {
             for &(lo_b, hi_b, ib) in &boxes[k + 1..] {
-                if lo_b.x > hi_a.x {
+                if lo_b[axis] > hi_a[axis] {
                     break;
                 }
-                if lo_a.y > hi_b.y || lo_b.y > hi_a.y || lo_a.z > hi_b.z || lo_b.z > hi_a.z {
+                if lo_a[o1] > hi_b[o1]
+                    || lo_b[o1] > hi_a[o1]
+                    || lo_a[o2] > hi_b[o2]
+                    || lo_b[o2] > hi_a[o2]
+                {
                     continue;
                 }
                 let (i, j) = if ia < ib { (ia, ib) } else { (ib, ia) };
