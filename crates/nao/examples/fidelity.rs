@@ -51,7 +51,7 @@ fn main() -> anyhow::Result<()> {
         };
         println!(
             "| {} | {} | {} | {} | {} | {} | {} |",
-            r.scenario.name(),
+            r.scenario.label(),
             r.cycles,
             joint,
             frp,
@@ -67,7 +67,7 @@ fn main() -> anyhow::Result<()> {
         for c in &r.checks {
             println!(
                 "| {} | {} | {:.4} | {} | {} |",
-                r.scenario.name(),
+                r.scenario.label(),
                 c.what,
                 c.measured,
                 c.limit,

@@ -76,3 +76,8 @@ fn a1_ball_drop() {
 fn a4_kick3_seed42() {
     check(Scenario::Kick);
 }
+
+#[test]
+fn d_two_teams_right_team_robot() {
+    check(Scenario::IdleRightTeam);
+}

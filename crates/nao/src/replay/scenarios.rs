@@ -20,6 +20,8 @@ pub enum Scenario {
     IdleType4,
     /// `b_type0_idle`: type 0 stands for 300 cycles.
     IdleType0,
+    /// `d_two_teams`, connection R1: a right-team type 0 (beamed to -2, 1, 90, i.e. (2, -1) facing -x) stands.
+    IdleRightTeam,
     /// `c_type4_joints`: type 4 moves head, knee, shoulder (and toe) at constant speeds.
     JointsType4,
     /// `A3_type1_joints_agent`: type 1 on the same schedule without the toe.
@@ -36,9 +38,10 @@ pub enum Scenario {
 
 impl Scenario {
     /// All scenarios in report order.
-    pub const ALL: [Scenario; 8] = [
+    pub const ALL: [Scenario; 9] = [
         Scenario::IdleType4,
         Scenario::IdleType0,
+        Scenario::IdleRightTeam,
         Scenario::JointsType4,
         Scenario::JointsType1,
         Scenario::FallType0,
@@ -52,12 +55,31 @@ impl Scenario {
         match self {
             Scenario::IdleType4 => "a_type4_idle",
             Scenario::IdleType0 => "b_type0_idle",
+            Scenario::IdleRightTeam => "d_two_teams",
             Scenario::JointsType4 => "c_type4_joints",
             Scenario::JointsType1 => "A3_type1_joints_agent",
             Scenario::FallType0 => "A2_fall_type0_agent",
             Scenario::BallRoll => "A1_v2",
             Scenario::BallDrop => "A1_drop1m",
             Scenario::Kick => "A4_kick3_seed42",
+        }
+    }
+}
+
+impl Scenario {
+    /// The name for reports: the transcript, with the connection when it is not the only agent.
+    pub fn label(self) -> String {
+        match self.connection() {
+            "A1" => self.name().to_string(),
+            connection => format!("{} ({connection})", self.name()),
+        }
+    }
+
+    /// The connection of the transcript that holds the replayed robot.
+    pub fn connection(self) -> &'static str {
+        match self {
+            Scenario::IdleRightTeam => "R1",
+            _ => "A1",
         }
     }
 }
@@ -175,9 +197,13 @@ fn read(path: PathBuf) -> Result<String, ScenarioError> {
 }
 
 fn transcript(dir: &Path, name: &str) -> Result<Transcript, ScenarioError> {
+    transcript_of(dir, name, "A1")
+}
+
+fn transcript_of(dir: &Path, name: &str, connection: &str) -> Result<Transcript, ScenarioError> {
     Ok(Transcript::parse(
         &read(dir.join(format!("{name}.txt")))?,
-        "A1",
+        connection,
     )?)
 }
 
@@ -221,7 +247,7 @@ fn column(header: &[String], name: &str) -> Result<usize, ScenarioError> {
 /// Runs one scenario against the recordings in `dir`.
 pub fn run(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
     match scenario {
-        Scenario::IdleType4 | Scenario::IdleType0 => idle(scenario, dir),
+        Scenario::IdleType4 | Scenario::IdleType0 | Scenario::IdleRightTeam => idle(scenario, dir),
         Scenario::JointsType4 | Scenario::JointsType1 => joints(scenario, dir),
         Scenario::FallType0 => fall(dir),
         Scenario::BallRoll => ball_roll(dir),
@@ -252,7 +278,7 @@ fn first_after_beam(t: &Transcript) -> u32 {
 }
 
 fn idle(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
-    let t = transcript(dir, scenario.name())?;
+    let t = transcript_of(dir, scenario.name(), scenario.connection())?;
     let (replay, ours) = replay(&t, &ReplayOptions::default(), LAST_MESSAGE)?;
     let model = replay.robot.model();
     let start = first_after_beam(&t);
