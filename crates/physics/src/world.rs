@@ -26,6 +26,8 @@ type V6 = Vector6<f64>;
 struct Geom {
     desc: GeomDesc,
     pose: Iso3,
+    /// ODE's `dGeomEnable`/`dGeomDisable`: a disabled geom collides with nothing.
+    enabled: bool,
 }
 
 /// What a constraint node stands for, to route its forces back.
@@ -175,6 +177,7 @@ impl World {
         self.geoms.push(Geom {
             desc,
             pose: desc.offset,
+            enabled: true,
         });
         self.update_geom_pose(self.geoms.len() - 1);
         GeomId((self.geoms.len() - 1) as u32)
@@ -377,6 +380,27 @@ impl World {
         self.body(b).is_some_and(|x| x.enabled)
     }
 
+    /// Put a body to sleep (ODE's `dBodyDisable`): it is not stepped until something wakes it (an awake
+    /// body joining its island, a pose, a velocity or a non-zero hinge command). Velocities are kept.
+    pub fn disable_body(&mut self, b: BodyId) {
+        if let Some(body) = self.bodies.get_mut(b.index()) {
+            body.enabled = false;
+        }
+    }
+
+    /// Switch a geom's collisions on or off (ODE's `dGeomEnable`/`dGeomDisable`); with the bodies put to
+    /// sleep this takes a robot out of the game without removing anything.
+    pub fn set_geom_enabled(&mut self, g: GeomId, enabled: bool) {
+        if let Some(geom) = self.geoms.get_mut(g.index()) {
+            geom.enabled = enabled;
+        }
+    }
+
+    /// Whether a geom takes part in collisions.
+    pub fn geom_enabled(&self, g: GeomId) -> bool {
+        self.geoms.get(g.index()).is_some_and(|x| x.enabled)
+    }
+
     /// Wake a body up.
     pub fn enable_body(&mut self, b: BodyId) {
         if let Some(body) = self.bodies.get_mut(b.index()) {
@@ -501,6 +525,9 @@ impl World {
     }
 
     fn may_collide(&self, ga: &Geom, gb: &Geom) -> bool {
+        if !ga.enabled || !gb.enabled {
+            return false;
+        }
         let (da, db) = (&ga.desc, &gb.desc);
         if da.body.is_none() && db.body.is_none() {
             return false;

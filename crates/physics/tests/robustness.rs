@@ -211,3 +211,48 @@ fn sphere_on_a_static_box_and_capsule_on_the_plane() {
     let zc = world.body_pose(capsule).translation.z;
     assert!((zc - 0.015).abs() < 0.002, "capsule rests at {zc}");
 }
+
+#[test]
+fn disabled_geoms_and_sleeping_bodies_take_a_robot_out_of_the_game() {
+    let (mut world, robot, ball) = scene();
+    for _ in 0..5 {
+        world.step(0.02).unwrap();
+    }
+    // Park the robot: no collisions, not stepped.
+    for g in 0..world.geom_count() {
+        let g = physics::GeomId::from_index(g);
+        if world
+            .geom_body(g)
+            .is_some_and(|b| robot.bodies.contains(&b))
+        {
+            world.set_geom_enabled(g, false);
+        }
+    }
+    for &b in &robot.bodies {
+        world.disable_body(b);
+    }
+    let torso = world.body_pose(robot.bodies[0]);
+    // Drop the ball onto the parked robot's head: it must fall through to the ground.
+    world.set_body_pose(ball, na::Isometry3::translation(0.0, 0.0, 0.7));
+    world.set_body_velocity(ball, Vec3::zeros(), Vec3::zeros());
+    for _ in 0..100 {
+        world.step(0.02).unwrap();
+    }
+    assert_eq!(
+        world.body_pose(robot.bodies[0]),
+        torso,
+        "a parked robot does not move"
+    );
+    assert!(
+        world
+            .contacts()
+            .iter()
+            .all(|c| world.geom_enabled(c.geom_a) && world.geom_enabled(c.geom_b))
+    );
+    let z = world.body_pose(ball).translation.z;
+    assert!(
+        z < 0.05,
+        "the ball reached the ground: z {z}, awake {}",
+        world.body_enabled(ball)
+    );
+}
