@@ -58,6 +58,7 @@ fn main() {
     }
     let mut factorizations = 0usize;
     let mut islands = 0usize;
+    let mut worst_step = 0usize;
     let start = Instant::now();
     let cpu_start = cpu_seconds();
     for s in 0..steps {
@@ -74,6 +75,7 @@ fn main() {
         }
         world.step(0.02).expect("finite");
         factorizations += world.stats().factorizations;
+        worst_step = worst_step.max(world.stats().factorizations);
         islands += world.stats().islands;
     }
     let wall = start.elapsed().as_secs_f64();
@@ -85,7 +87,7 @@ fn main() {
     let us_wall = wall * 1e6 / (steps * robots) as f64;
     let torso_z = world.body_pose(bots[0].bodies[0]).translation.z;
     println!(
-        "chain_bench robots={robots} steps={steps} chirp={chirp} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} torso0_z={torso_z:.4}",
+        "chain_bench robots={robots} steps={steps} chirp={chirp} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} most_in_one_step={worst_step} torso0_z={torso_z:.4}",
         factorizations as f64 / islands.max(1) as f64
     );
 }
