@@ -6,10 +6,12 @@ use super::EffectorContext;
 use crate::config::SimConfig;
 use crate::play_mode::Side;
 
-/// Queues the beam for the next pre-physics phase; bad arguments cancel it, as the original.
+/// Queues the beam for the next pre-physics phase. An argument that is there but is not a number
+/// reads as 0, as on the original (`e_malformed`: `(beam x y z)` beams to the centre, like
+/// `(he1 abc)` acts as `(he1 0)`); fewer than three arguments cancel the beam.
 pub fn realise(ctx: &mut EffectorContext<'_>, list: &List<'_, '_>) {
     let values: Vec<Option<f32>> = (0..3)
-        .map(|i| list.atom_arg(i).and_then(|a| a.as_f32()))
+        .map(|i| list.atom_arg(i).map(|a| a.as_f32().unwrap_or(0.0)))
         .collect();
     match values[..] {
         [Some(x), Some(y), Some(angle)] => {
@@ -17,7 +19,7 @@ pub fn realise(ctx: &mut EffectorContext<'_>, list: &List<'_, '_>) {
         }
         _ => tracing::error!(
             agent = ctx.agent.id.0,
-            "beam needs three numbers (x y angle); ignored"
+            "beam needs three values (x y angle); ignored"
         ),
     }
 }

@@ -1,0 +1,247 @@
+//! Rules of the game on hand-built situations (no reference data needed).
+
+use sexp::parse;
+use soccer::{AgentId, PlayMode, SimConfig, Simulation};
+
+fn join(sim: &mut Simulation, robot_type: u8, team: &str, unum: u32) -> AgentId {
+    let agent = sim.connect_agent();
+    sim.push_agent_message(
+        agent,
+        format!("(scene rsg/agent/nao/nao_hetero.rsg {robot_type})").as_bytes(),
+    );
+    sim.step();
+    sim.push_agent_message(
+        agent,
+        format!("(init (unum {unum})(teamname {team}))(syn)").as_bytes(),
+    );
+    sim.step();
+    agent
+}
+
+/// Steps until the percept written after this step is out, and returns it.
+fn next_message(sim: &mut Simulation, agent: AgentId) -> Vec<u8> {
+    sim.step();
+    sim.step();
+    sim.percept(agent).expect("a robot gets messages").to_vec()
+}
+
+fn gs_value(message: &[u8], key: &str) -> Option<String> {
+    let parsed = parse(message);
+    let gs = parsed.doc.find("GS")?;
+    gs.value_of(key)?.as_str().map(str::to_string)
+}
+
+#[test]
+fn init_takes_sides_by_arrival_and_numbers_from_one() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let a = sim.connect_agent();
+    let b = sim.connect_agent();
+    let c = sim.connect_agent();
+    for agent in [a, b, c] {
+        sim.push_agent_message(agent, b"(scene rsg/agent/nao/nao.rsg)");
+    }
+    sim.step();
+    sim.push_agent_message(a, b"(init (unum 0)(teamname Alpha))");
+    sim.push_agent_message(b, b"(init (teamname Beta)(unum 7))");
+    sim.push_agent_message(c, b"(init (unum 0)(teamname Alpha))");
+    sim.step();
+    let announcements: Vec<(Option<String>, Option<String>)> = {
+        sim.step();
+        [a, b, c]
+            .iter()
+            .map(|id| {
+                let m = sim.percept(*id).unwrap().to_vec();
+                (gs_value(&m, "unum"), gs_value(&m, "team"))
+            })
+            .collect()
+    };
+    assert_eq!(
+        announcements,
+        vec![
+            (Some("1".into()), Some("left".into())),
+            (Some("7".into()), Some("right".into())),
+            (Some("2".into()), Some("left".into())),
+        ]
+    );
+    // Announced once only.
+    let later = next_message(&mut sim, a);
+    assert_eq!(gs_value(&later, "unum"), None);
+    // Both teams' robots start at the automatic positions facing the opponents.
+    let torso_a = sim
+        .robot(a)
+        .unwrap()
+        .torso_pose(sim.world())
+        .translation
+        .vector;
+    let torso_b = sim
+        .robot(b)
+        .unwrap()
+        .torso_pose(sim.world())
+        .translation
+        .vector;
+    assert!(
+        (torso_a.x + 14.2).abs() < 0.1 && (torso_a.y - 9.2).abs() < 0.1,
+        "{torso_a:?}"
+    );
+    assert!((torso_b.x - 14.2).abs() < 0.1, "{torso_b:?}");
+}
+
+#[test]
+fn a_third_team_and_a_taken_number_are_refused() {
+    let mut sim = Simulation::new(SimConfig::default());
+    join(&mut sim, 0, "A", 3);
+    join(&mut sim, 0, "B", 0);
+    let third = join(&mut sim, 0, "C", 0);
+    let taken = join(&mut sim, 0, "A", 3);
+    for agent in [third, taken] {
+        let m = next_message(&mut sim, agent);
+        assert_eq!(gs_value(&m, "team"), None, "no team announced");
+        let z = sim
+            .robot(agent)
+            .unwrap()
+            .torso_pose(sim.world())
+            .translation
+            .vector
+            .z;
+        assert!(z > 5.0, "a refused agent waits at (0, 0, 10): z = {z}");
+    }
+}
+
+#[test]
+fn robot_type_limits_apply_per_team() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let mut last = None;
+    for _ in 0..8 {
+        last = Some(join(&mut sim, 2, "Many", 0));
+    }
+    // The eighth robot of type 2 breaks MaxRobotTypeCount 7.
+    let m = next_message(&mut sim, last.unwrap());
+    assert_eq!(gs_value(&m, "team"), None);
+}
+
+#[test]
+fn beam_acts_only_before_kick_off_and_after_goals() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let agent = join(&mut sim, 0, "T", 1);
+    sim.push_agent_message(agent, b"(beam -5 3 0)");
+    sim.step();
+    let torso = sim
+        .robot(agent)
+        .unwrap()
+        .torso_pose(sim.world())
+        .translation
+        .vector;
+    assert!(
+        (torso.x + 5.0).abs() < 0.06 && (torso.y - 3.0).abs() < 0.06,
+        "{torso:?}"
+    );
+    let monitor = sim.connect_monitor();
+    sim.push_monitor_message(monitor, b"(playMode PlayOn)");
+    sim.step();
+    sim.push_agent_message(agent, b"(beam -10 -3 0)");
+    sim.step();
+    let torso = sim
+        .robot(agent)
+        .unwrap()
+        .torso_pose(sim.world())
+        .translation
+        .vector;
+    assert!((torso.x + 5.0).abs() < 0.2, "no beam in PlayOn: {torso:?}");
+}
+
+#[test]
+fn hearing_respects_capacity_and_message_length() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let a = join(&mut sim, 0, "T", 1);
+    let b = join(&mut sim, 0, "T", 2);
+    let c = join(&mut sim, 0, "T", 3);
+    sim.push_agent_message(a, b"(beam -2 0 0)");
+    sim.push_agent_message(b, b"(beam -4 0 0)");
+    sim.push_agent_message(c, b"(beam -6 0 0)");
+    sim.step();
+    // Two teammates speak in the same cycle: a listener hears one teammate per cycle.
+    sim.push_agent_message(a, b"(say first)");
+    sim.push_agent_message(b, b"(say second)");
+    let m = next_message(&mut sim, c);
+    let heard: Vec<String> = parse(&m)
+        .doc
+        .lists()
+        .filter(|l| l.name() == Some("hear"))
+        .map(|l| l.atom_arg(3).unwrap().as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(heard, vec!["first".to_string()]);
+    // The speaker hears itself.
+    let m = sim.percept(a).unwrap().to_vec();
+    assert!(String::from_utf8_lossy(&m).contains("(hear T 0.00 self first)"));
+    // Over 20 characters: dropped, echo included.
+    sim.push_agent_message(a, b"(say abcdefghijklmnopqrstu)");
+    let m = next_message(&mut sim, a);
+    assert!(!String::from_utf8_lossy(&m).contains("hear"));
+}
+
+#[test]
+fn kick_off_turns_into_play_on_when_a_robot_touches_the_ball() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let agent = join(&mut sim, 0, "T", 1);
+    sim.push_agent_message(agent, b"(beam -0.25 0 0)");
+    for _ in 0..30 {
+        sim.step();
+    }
+    let monitor = sim.connect_monitor();
+    sim.push_monitor_message(monitor, b"(kickOff Left)");
+    sim.step();
+    assert_eq!(sim.game().play_mode, PlayMode::KickOffLeft);
+    // Roll the ball into the robot's feet.
+    sim.push_monitor_message(monitor, b"(ball (pos 0.3 0 0.042) (vel -1 0 0))");
+    for _ in 0..100 {
+        sim.step();
+        if sim.game().play_mode == PlayMode::PlayOn {
+            return;
+        }
+    }
+    panic!(
+        "the touch never started play; ball at {:?}",
+        sim.ball_position()
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_messages() {
+    let run = |seed: u64| {
+        let mut sim = Simulation::new(SimConfig {
+            seed,
+            ..SimConfig::default()
+        });
+        let a = join(&mut sim, 4, "T", 1);
+        let b = join(&mut sim, 1, "U", 1);
+        sim.push_agent_message(a, b"(beam -3 0 0)(he1 0.5)");
+        sim.push_agent_message(b, b"(beam -3 1 0)(lle3 -1)");
+        let mut all = Vec::new();
+        for _ in 0..60 {
+            sim.step();
+            all.extend_from_slice(sim.percept(a).unwrap_or_default());
+            all.extend_from_slice(sim.percept(b).unwrap_or_default());
+        }
+        all
+    };
+    assert_eq!(run(7), run(7));
+    assert_ne!(run(7), run(8), "the seed drives the noise");
+}
+
+#[test]
+fn disconnected_robots_are_recycled() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let first = join(&mut sim, 3, "T", 1);
+    let bodies_before = sim.world().body_count();
+    sim.disconnect_agent(first);
+    sim.step();
+    assert_eq!(sim.agents().count(), 0);
+    let second = join(&mut sim, 3, "T", 0);
+    assert_eq!(
+        sim.world().body_count(),
+        bodies_before,
+        "the parked robot was reused"
+    );
+    let m = next_message(&mut sim, second);
+    assert!(m.starts_with(b"(time"));
+}
