@@ -13,7 +13,9 @@
 use crate::body::Body;
 use crate::collision::{self, Contact, ContactFeedback, RawContact};
 use crate::joint::{Fixed, Hinge, Joint, JointKind, plane_space};
-use crate::solver::{ConstraintNode, IslandBody, Row, RowState, SolverStats, solve_island};
+use crate::solver::{
+    ConstraintNode, IslandBody, Row, RowState, SolverStats, constraint_accelerations, solve_island,
+};
 use crate::{
     BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId, PhysicsError, Quat,
     SurfaceParams, Vec3, WorldParams,
@@ -951,18 +953,25 @@ impl World {
             self.stats.rows += nodes.iter().map(|n| n.len).sum::<usize>();
             self.stats.factorizations += outcome.factorizations;
             self.stats.capped += usize::from(outcome.capped);
+            constraint_accelerations(
+                island_bodies,
+                nodes,
+                lambda,
+                &self.scratch.ws,
+                &outcome,
+                constraint_force,
+            );
             for (k, node) in nodes.iter().enumerate() {
-                let lam = V6::from_column_slice(&lambda[k]);
-                let fa = node.ja.tr_mul(&lam);
-                let fb = node.jb.tr_mul(&lam);
-                constraint_force[node.a] += fa;
-                if let Some(b) = node.b {
-                    constraint_force[b] += fb;
-                }
                 match origins[k] {
                     NodeOrigin::Joint(ji) => self.joint_states[ji] = states[k],
                     NodeOrigin::Contact(ci, a_is_geom_a) => {
-                        let lin = Vec3::new(fa[0], fa[1], fa[2]);
+                        // Linear part of J_a^T lambda: the force this contact puts on body a.
+                        let mut lin = Vec3::zeros();
+                        for r in 0..node.len {
+                            for j in 0..3 {
+                                lin[j] += node.ja[(r, j)] * lambda[k][r];
+                            }
+                        }
                         self.contacts[ci].force_on_a = if a_is_geom_a { lin } else { -lin };
                         new_contact_states.push((self.contact_keys[ci], states[k]));
                     }
@@ -972,7 +981,8 @@ impl World {
         // Semi-implicit Euler: velocities first, then positions with the new velocities.
         for (k, &bi) in bodies.iter().enumerate() {
             let ib = &island_bodies[k];
-            let acc = ib.inv_mass_times(&(ib.force + constraint_force[k]));
+            // v += h M^-1 (f_ext + J^T lambda), the constraint part as the solver computed it.
+            let acc = ib.inv_mass_times(&ib.force) + constraint_force[k];
             let b = &mut self.bodies[bi];
             b.lin_vel += Vec3::new(acc[0], acc[1], acc[2]) * h;
             b.ang_vel += Vec3::new(acc[3], acc[4], acc[5]) * h;

@@ -93,6 +93,35 @@ pub(crate) struct Outcome {
     pub capped: bool,
 }
 
+/// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case), else
+/// recomputed from `lambda` (after hitting the iteration cap).
+pub(crate) fn constraint_accelerations(
+    bodies: &[IslandBody],
+    nodes: &[ConstraintNode],
+    lambda: &[[f64; 6]],
+    ws: &Workspace,
+    outcome: &Outcome,
+    out: &mut Vec<V6>,
+) {
+    out.clear();
+    if !outcome.capped && ws.rhs.len() >= bodies.len() {
+        out.extend_from_slice(&ws.rhs[..bodies.len()]);
+        return;
+    }
+    out.resize(bodies.len(), V6::zeros());
+    let mut force = vec![V6::zeros(); bodies.len()];
+    for (k, node) in nodes.iter().enumerate() {
+        let lam = V6::from_column_slice(&lambda[k]);
+        force[node.a] += node.ja.tr_mul(&lam);
+        if let Some(b) = node.b {
+            force[b] += node.jb.tr_mul(&lam);
+        }
+    }
+    for (k, body) in bodies.iter().enumerate() {
+        out[k] = body.inv_mass_times(&force[k]);
+    }
+}
+
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
     match state {
         RowState::Free => 0.0,

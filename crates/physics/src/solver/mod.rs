@@ -11,7 +11,9 @@
 mod active_set;
 mod ldl;
 
-pub(crate) use active_set::{IslandBody, RowState, Workspace, solve_island};
+pub(crate) use active_set::{
+    IslandBody, RowState, Workspace, constraint_accelerations, solve_island,
+};
 
 /// Counters of the last step, for benchmarks and diagnostics.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
