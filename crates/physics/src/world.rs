@@ -967,9 +967,9 @@ impl World {
                     NodeOrigin::Contact(ci, a_is_geom_a) => {
                         // Linear part of J_a^T lambda: the force this contact puts on body a.
                         let mut lin = Vec3::zeros();
-                        for r in 0..node.len {
+                        for (r, lam) in lambda[k].iter().enumerate().take(node.len) {
                             for j in 0..3 {
-                                lin[j] += node.ja[(r, j)] * lambda[k][r];
+                                lin[j] += node.ja[(r, j)] * lam;
                             }
                         }
                         self.contacts[ci].force_on_a = if a_is_geom_a { lin } else { -lin };
