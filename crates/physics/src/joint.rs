@@ -180,12 +180,15 @@ impl Hinge {
         axis.dot(&w)
     }
 
-    /// Fill the constraint rows for one step (ODE's hinge `getInfo2` plus `addLimot`). Returns the torque
-    /// to add to body a (body b gets its negative) when the motor pushes away from a stop.
+    /// Fill the constraint rows for one step (ODE's hinge `getInfo2` plus `addLimot`) given the current
+    /// hinge angle. Returns the torque to add to body a (body b gets its negative) when the motor pushes
+    /// away from a stop.
+    #[allow(clippy::too_many_arguments)]
     pub fn rows(
         &self,
         a: &Body,
         b: Option<&Body>,
+        angle: f64,
         fps: f64,
         erp: f64,
         world_cfm: f64,
@@ -223,19 +226,19 @@ impl Hinge {
             row.c = k * u.dot(&dir);
             node.push(row);
         }
-        self.limot_row(a, b, &ax1, fps, node)
+        self.limot_row(a, b, angle, &ax1, fps, node)
     }
 
     fn limot_row(
         &self,
         a: &Body,
         b: Option<&Body>,
+        angle: f64,
         ax1: &Vec3,
         fps: f64,
         node: &mut ConstraintNode,
     ) -> Option<Vec3> {
         let d = &self.desc;
-        let angle = self.angle(a, b);
         // 0: free, 1: at or below the low stop, 2: at or above the high stop.
         let (limit, limit_err) = if d.lo_stop <= d.hi_stop {
             if angle <= d.lo_stop {

@@ -56,6 +56,9 @@ pub struct World {
     contact_keys: Vec<ContactKey>,
     contact_surfaces: Vec<SurfaceParams>,
     joint_states: Vec<[RowState; 6]>,
+    /// Hinge angles at the current poses (0 for fixed joints), refreshed after every step and every
+    /// teleport: the step's stop test and `hinge_angle` share one computation.
+    hinge_angles: Vec<f64>,
     contact_states: Vec<(ContactKey, [RowState; 6])>,
     poisoned: bool,
     time: f64,
@@ -121,6 +124,7 @@ impl World {
             contact_keys: Vec::new(),
             contact_surfaces: Vec::new(),
             joint_states: Vec::new(),
+            hinge_angles: Vec::new(),
             contact_states: Vec::new(),
             poisoned: false,
             time: 0.0,
@@ -247,6 +251,8 @@ impl World {
             kind,
         });
         self.joint_states.push([RowState::Free; 6]);
+        self.hinge_angles.push(0.0);
+        self.refresh_hinge_angle(self.joints.len() - 1);
         JointId((self.joints.len() - 1) as u32)
     }
 
@@ -287,7 +293,42 @@ impl World {
 
     /// The hinge angle in radians like `dJointGetHingeAngle` (0 for unknown joints).
     pub fn hinge_angle(&self, j: JointId) -> f64 {
-        self.hinge(j).map_or(0.0, |(h, a, b)| h.angle(a, b))
+        self.hinge_angles.get(j.index()).copied().unwrap_or(0.0)
+    }
+
+    fn refresh_hinge_angle(&mut self, ji: usize) {
+        let angle = match self.joints.get(ji) {
+            Some(Joint {
+                body_a,
+                body_b,
+                kind: JointKind::Hinge(h),
+            }) => match self.bodies.get(*body_a) {
+                Some(a) => h.angle(a, body_b.and_then(|b| self.bodies.get(b))),
+                None => 0.0,
+            },
+            _ => 0.0,
+        };
+        if let Some(slot) = self.hinge_angles.get_mut(ji) {
+            *slot = angle;
+        }
+    }
+
+    /// Refresh the angles of all hinges (after a teleport).
+    fn refresh_hinge_angles(&mut self) {
+        for ji in 0..self.joints.len() {
+            self.refresh_hinge_angle(ji);
+        }
+    }
+
+    /// Refresh the angles of hinges with an awake body (sleeping bodies did not move this step).
+    fn refresh_moving_hinge_angles(&mut self) {
+        for ji in 0..self.joints.len() {
+            let j = &self.joints[ji];
+            let awake = |b: usize| self.bodies.get(b).is_some_and(|x| x.enabled);
+            if awake(j.body_a) || j.body_b.is_some_and(awake) {
+                self.refresh_hinge_angle(ji);
+            }
+        }
     }
 
     /// The hinge angle rate in rad/s like `dJointGetHingeAngleRate` (0 for unknown joints).
@@ -328,6 +369,7 @@ impl World {
             body.pos = pose.translation.vector;
             body.rot = pose.rotation;
             wake(body);
+            self.refresh_hinge_angles();
         }
     }
 
@@ -515,6 +557,7 @@ impl World {
         for gi in 0..self.geoms.len() {
             self.update_geom_pose(gi);
         }
+        self.refresh_moving_hinge_angles();
         self.time += h;
         // Sleeping bodies were not stepped (and were checked before the step).
         for (i, b) in self.bodies.iter().enumerate() {
@@ -865,7 +908,8 @@ impl World {
             };
             match &joint.kind {
                 JointKind::Hinge(hinge) => {
-                    if let Some(t) = hinge.rows(a, b, fps, erp, cfm, node) {
+                    let angle = self.hinge_angles[ji];
+                    if let Some(t) = hinge.rows(a, b, angle, fps, erp, cfm, node) {
                         extra_torque[local[joint.body_a]] += t;
                         if let Some(bb) = joint.body_b {
                             extra_torque[local[bb]] -= t;
