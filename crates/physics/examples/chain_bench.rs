@@ -86,8 +86,16 @@ fn main() {
     let us = cpu * 1e6 / (steps * robots) as f64;
     let us_wall = wall * 1e6 / (steps * robots) as f64;
     let torso_z = world.body_pose(bots[0].bodies[0]).translation.z;
+    // FNV-1a over every body's pose bits: equal hashes mean bit-identical runs.
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for i in 0..world.body_count() {
+        let p = world.body_pose(physics::BodyId::from_index(i));
+        for x in p.translation.vector.iter().chain(p.rotation.coords.iter()) {
+            hash = (hash ^ x.to_bits()).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
     println!(
-        "chain_bench robots={robots} steps={steps} chirp={chirp} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} most_in_one_step={worst_step} torso0_z={torso_z:.4}",
+        "chain_bench robots={robots} steps={steps} chirp={chirp} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} most_in_one_step={worst_step} torso0_z={torso_z:.4} state_hash={hash:016x}",
         factorizations as f64 / islands.max(1) as f64
     );
 }

@@ -50,6 +50,7 @@ pub(crate) struct Workspace {
     rhs: Vec<V6>,
     trial: Vec<[f64; 6]>,
     edges: Vec<(usize, usize)>,
+    dirty: Vec<usize>,
     /// Recently used structures keyed by node count and edge list (a robot standing on the same
     /// contacts reuses its elimination order from step to step).
     cache: Vec<CachedStructure>,
@@ -196,6 +197,7 @@ pub(crate) fn solve_island(
     let tol_w = 1e-10 * (1.0 + bmax);
     let max_iter = 4 * 6 * nc + 20;
     let mut factorizations = 0;
+    let mut changed: Option<usize> = None;
     ws.trial.clear();
     ws.trial.resize(nc, [0.0; 6]);
     loop {
@@ -206,7 +208,8 @@ pub(crate) fn solve_island(
             });
         }
         factorizations += 1;
-        if !assemble_and_solve(bodies, nodes, states, ws, nb, structure_index) {
+        let incremental = if factorizations > 1 { changed } else { None };
+        if !assemble_and_solve(bodies, nodes, states, ws, nb, structure_index, incremental) {
             return None;
         }
         // Newton point of the free rows.
@@ -250,6 +253,7 @@ pub(crate) fn solve_island(
             }
             states[bc][br] = bstate;
             lambda[bc][br] = bound_of(&nodes[bc], br, bstate);
+            changed = Some(bc);
             continue;
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
@@ -298,7 +302,10 @@ pub(crate) fn solve_island(
             }
         }
         match release {
-            Some((ci, r)) => states[ci][r] = RowState::Free,
+            Some((ci, r)) => {
+                states[ci][r] = RowState::Free;
+                changed = Some(ci);
+            }
             None => {
                 return Some(Outcome {
                     factorizations,
@@ -311,7 +318,9 @@ pub(crate) fn solve_island(
 
 /// Build the augmented system `[[M, -J^T], [-J, -C/h]]` for the current clamped set, factorise and
 /// solve it. On return `ws.rhs` holds, per body, `x = M^-1 J^T lambda` (all rows) and, per constraint
-/// node, the free rows' forces.
+/// node, the free rows' forces. With `changed = Some(node)` after an earlier factorisation of the same
+/// island, and a tree structure, only the changed constraint node, its children and its ancestors are
+/// refactorised (bit-identical to a full factorisation: same operations in the same order).
 fn assemble_and_solve(
     bodies: &[IslandBody],
     nodes: &[ConstraintNode],
@@ -319,71 +328,156 @@ fn assemble_and_solve(
     ws: &mut Workspace,
     nb: usize,
     structure_index: usize,
+    changed: Option<usize>,
 ) -> bool {
     let structure = &ws.cache[structure_index].2;
     let n = nb + nodes.len();
-    ws.factor.reset(n, structure);
-    ws.rhs.clear();
-    ws.rhs.resize(n, V6::zeros());
-    for (k, body) in bodies.iter().enumerate() {
-        let d = &mut ws.factor.diag[k];
-        *d = M6::zeros();
-        d[(0, 0)] = body.mass;
-        d[(1, 1)] = body.mass;
-        d[(2, 2)] = body.mass;
-        d.fixed_view_mut::<3, 3>(3, 3).copy_from(&body.inertia);
-        ws.factor.sign[k] = 1.0;
-    }
-    for (ci, node) in nodes.iter().enumerate() {
-        let k = nb + ci;
-        let st = &states[ci];
-        let clamped = (0..node.len).any(|r| st[r] != RowState::Free);
-        let d = &mut ws.factor.diag[k];
-        *d = M6::zeros();
-        let mut r_c = V6::zeros();
-        for r in 0..6 {
-            if r < node.len && st[r] == RowState::Free {
-                d[(r, r)] = -ws.cfm_h[ci][r];
-                r_c[r] = -ws.b[ci][r];
-            } else {
-                d[(r, r)] = -1.0;
+    match changed {
+        Some(ci) if structure.tree => {
+            // Dirty: the node, the nodes eliminated into it, and its ancestors.
+            let k = nb + ci;
+            let mut dirty = std::mem::take(&mut ws.dirty);
+            dirty.clear();
+            let (c0, clen) = structure.child_span[k];
+            dirty.extend_from_slice(&structure.child_nodes[c0..c0 + clen]);
+            let mut at = k;
+            loop {
+                dirty.push(at);
+                let (s0, len) = structure.span[at];
+                if len == 0 {
+                    break;
+                }
+                at = structure.slot_node[s0];
             }
-        }
-        ws.factor.sign[k] = -1.0;
-        ws.factor.dim[k] = node.len;
-        ws.rhs[k] = r_c;
-        if clamped {
-            // Clamped rows leave the system; their known forces go to the bodies' right-hand side.
-            let mut ja = node.ja;
-            let mut jb = node.jb;
-            let mut lam = V6::zeros();
-            for r in 0..node.len {
-                if st[r] != RowState::Free {
-                    lam[r] = bound_of(node, r, st[r]);
-                    for j in 0..6 {
-                        ja[(r, j)] = 0.0;
-                        jb[(r, j)] = 0.0;
+            dirty.sort_unstable_by_key(|&d| structure.pos[d]);
+            for &d in &dirty {
+                if d < nb {
+                    pivot_body(&mut ws.factor, d, &bodies[d]);
+                    let (s0, len) = structure.span[d];
+                    if len == 1 {
+                        let p = structure.slot_node[s0] - nb;
+                        edge_block(structure, &mut ws.factor, &nodes[p], &states[p], nb + p, d);
+                    }
+                } else {
+                    let c = d - nb;
+                    pivot_constraint(&mut ws.factor, d, &nodes[c], &states[c], &ws.cfm_h[c]);
+                    let (s0, len) = structure.span[d];
+                    if len == 1 {
+                        let body = structure.slot_node[s0];
+                        edge_block(structure, &mut ws.factor, &nodes[c], &states[c], d, body);
                     }
                 }
             }
-            ws.rhs[node.a] += node.ja.tr_mul(&lam);
-            place_block(structure, &mut ws.factor, k, node.a, &ja);
-            if let Some(bi) = node.b {
-                ws.rhs[bi] += node.jb.tr_mul(&lam);
-                place_block(structure, &mut ws.factor, k, bi, &jb);
+            let ok = ws.factor.refactor(structure, &dirty);
+            ws.dirty = dirty;
+            if !ok {
+                return false;
             }
-        } else {
-            place_block(structure, &mut ws.factor, k, node.a, &node.ja);
-            if let Some(bi) = node.b {
-                place_block(structure, &mut ws.factor, k, bi, &node.jb);
+        }
+        _ => {
+            ws.factor.reset(n, structure);
+            for (k, body) in bodies.iter().enumerate() {
+                pivot_body(&mut ws.factor, k, body);
+            }
+            for (ci, node) in nodes.iter().enumerate() {
+                let k = nb + ci;
+                pivot_constraint(&mut ws.factor, k, node, &states[ci], &ws.cfm_h[ci]);
+                edge_block(structure, &mut ws.factor, node, &states[ci], k, node.a);
+                if let Some(bi) = node.b {
+                    edge_block(structure, &mut ws.factor, node, &states[ci], k, bi);
+                }
+            }
+            if !ws.factor.factorize(structure) {
+                return false;
             }
         }
     }
-    if !ws.factor.factorize(structure) {
-        return false;
+    // Right-hand side: -b on free rows; clamped rows' known forces on the bodies.
+    ws.rhs.clear();
+    ws.rhs.resize(n, V6::zeros());
+    for (ci, node) in nodes.iter().enumerate() {
+        let st = &states[ci];
+        let mut r_c = V6::zeros();
+        let mut lam = V6::zeros();
+        let mut clamped = false;
+        for r in 0..node.len {
+            if st[r] == RowState::Free {
+                r_c[r] = -ws.b[ci][r];
+            } else {
+                lam[r] = bound_of(node, r, st[r]);
+                clamped = true;
+            }
+        }
+        ws.rhs[nb + ci] = r_c;
+        if clamped {
+            ws.rhs[node.a] += node.ja.tr_mul(&lam);
+            if let Some(bi) = node.b {
+                ws.rhs[bi] += node.jb.tr_mul(&lam);
+            }
+        }
     }
     ws.factor.solve(structure, &mut ws.rhs);
     true
+}
+
+/// The pivot block of body node `k`: its mass matrix in world axes.
+fn pivot_body(factor: &mut Factor, k: usize, body: &IslandBody) {
+    let d = &mut factor.diag[k];
+    *d = M6::zeros();
+    d[(0, 0)] = body.mass;
+    d[(1, 1)] = body.mass;
+    d[(2, 2)] = body.mass;
+    d.fixed_view_mut::<3, 3>(3, 3).copy_from(&body.inertia);
+    factor.sign[k] = 1.0;
+    factor.dim[k] = 6;
+}
+
+/// The pivot block of constraint node `k`: `-CFM/h` on free rows, a decoupled `-1` on clamped and
+/// padding rows.
+fn pivot_constraint(
+    factor: &mut Factor,
+    k: usize,
+    node: &ConstraintNode,
+    st: &[RowState; 6],
+    cfm_h: &V6,
+) {
+    let d = &mut factor.diag[k];
+    *d = M6::zeros();
+    for r in 0..6 {
+        d[(r, r)] = if r < node.len && st[r] == RowState::Free {
+            -cfm_h[r]
+        } else {
+            -1.0
+        };
+    }
+    factor.sign[k] = -1.0;
+    factor.dim[k] = node.len;
+}
+
+/// The coupling block between constraint node `node` (augmented index `k`) and `body`, with the
+/// clamped rows left out.
+fn edge_block(
+    structure: &Structure,
+    factor: &mut Factor,
+    node: &ConstraintNode,
+    st: &[RowState; 6],
+    k: usize,
+    body: usize,
+) {
+    let j = if body == node.a { &node.ja } else { &node.jb };
+    if (0..node.len).any(|r| st[r] != RowState::Free) {
+        let mut jz = *j;
+        for r in 0..node.len {
+            if st[r] != RowState::Free {
+                for c in 0..6 {
+                    jz[(r, c)] = 0.0;
+                }
+            }
+        }
+        place_block(structure, factor, k, body, &jz);
+    } else {
+        place_block(structure, factor, k, body, j);
+    }
 }
 
 /// Put the coupling between constraint node `k` and body `body` into its slot. The slot stores the

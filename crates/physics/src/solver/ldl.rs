@@ -36,6 +36,15 @@ pub(crate) struct Structure {
     updates: Vec<(usize, usize, Target)>,
     /// Slots created by fill-in (not an edge of the input graph): they start at zero.
     pub fill_slots: Vec<usize>,
+    /// True when every node has at most one later neighbour and there is no fill: the elimination
+    /// tree is the graph itself and a change in one node only touches its children and ancestors.
+    pub tree: bool,
+    /// Elimination position of each node.
+    pub pos: Vec<usize>,
+    /// For each node: range into `child_nodes` of the nodes eliminated into it (tree case).
+    pub child_span: Vec<(usize, usize)>,
+    /// Children, grouped per parent.
+    pub child_nodes: Vec<usize>,
 }
 
 impl Structure {
@@ -105,6 +114,21 @@ impl Structure {
                     self.fill_slots.push(slot);
                 }
             }
+        }
+        self.pos = pos.clone();
+        self.tree = self.fill_slots.is_empty() && self.span.iter().all(|&(_, len)| len <= 1);
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &k in &self.order {
+            let (s0, len) = self.span[k];
+            if len == 1 {
+                children[self.slot_node[s0]].push(k);
+            }
+        }
+        self.child_span.clear();
+        self.child_nodes.clear();
+        for c in &children {
+            self.child_span.push((self.child_nodes.len(), c.len()));
+            self.child_nodes.extend_from_slice(c);
         }
         self.update_span.clear();
         self.update_span.resize(n, (0, 0));
@@ -313,34 +337,8 @@ impl Factor {
         for &k in &s.order {
             let sign = self.sign[k];
             let rows = self.dim[k];
-            let (s0, len) = s.span[k];
-            if is_diagonal(&self.diag[k]) {
-                // Diagonal pivot (a contact or clamped rows eliminated first): scale rows.
-                let d = &mut self.diag[k];
-                let mut f = [0.0; 6];
-                for (r, fr) in f.iter_mut().enumerate() {
-                    let v = d[(r, r)] * sign;
-                    if !positive_finite(v) {
-                        return false;
-                    }
-                    *fr = 1.0 / v.sqrt();
-                    d[(r, r)] = *fr;
-                }
-                for block in &mut self.blocks[s0..s0 + len] {
-                    for (row, fr) in block.data.0.iter_mut().zip(f.iter()) {
-                        for v in row.iter_mut() {
-                            *v *= fr;
-                        }
-                    }
-                }
-            } else {
-                if !definite_factor(&mut self.diag[k], sign) {
-                    return false;
-                }
-                let l = &self.diag[k];
-                for block in &mut self.blocks[s0..s0 + len] {
-                    lower_solve_rows(l, block, rows);
-                }
+            if !self.factor_node(s, k) {
+                return false;
             }
             let (u0, ulen) = s.update_span[k];
             for &(left, right, target) in &s.updates[u0..u0 + ulen] {
@@ -358,6 +356,65 @@ impl Factor {
                         sub_outer(&mut self.blocks[slot], &b, &a, sign, rows);
                     }
                 }
+            }
+        }
+        true
+    }
+
+    /// Refactorise only `dirty` (sorted by elimination position; tree structures only), whose pivot and
+    /// parent blocks the caller has re-assembled: each pulls the Schur updates of all its children
+    /// (clean children keep their factors from the last factorisation), then is factorised.
+    pub fn refactor(&mut self, s: &Structure, dirty: &[usize]) -> bool {
+        for &k in dirty {
+            let (c0, clen) = s.child_span[k];
+            for &ch in &s.child_nodes[c0..c0 + clen] {
+                let (slot, _) = s.span[ch];
+                let (sign, rows) = (self.sign[ch], self.dim[ch]);
+                sub_outer(
+                    &mut self.diag[k],
+                    &self.blocks[slot],
+                    &self.blocks[slot],
+                    sign,
+                    rows,
+                );
+            }
+            if !self.factor_node(s, k) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Factorise node k's (fully updated) pivot and scale its blocks to later neighbours.
+    fn factor_node(&mut self, s: &Structure, k: usize) -> bool {
+        let sign = self.sign[k];
+        let rows = self.dim[k];
+        let (s0, len) = s.span[k];
+        if is_diagonal(&self.diag[k]) {
+            let d = &mut self.diag[k];
+            let mut f = [0.0; 6];
+            for (r, fr) in f.iter_mut().enumerate() {
+                let v = d[(r, r)] * sign;
+                if !positive_finite(v) {
+                    return false;
+                }
+                *fr = 1.0 / v.sqrt();
+                d[(r, r)] = *fr;
+            }
+            for block in &mut self.blocks[s0..s0 + len] {
+                for (row, fr) in block.data.0.iter_mut().zip(f.iter()) {
+                    for v in row.iter_mut() {
+                        *v *= fr;
+                    }
+                }
+            }
+        } else {
+            if !definite_factor(&mut self.diag[k], sign) {
+                return false;
+            }
+            let l = &self.diag[k];
+            for block in &mut self.blocks[s0..s0 + len] {
+                lower_solve_rows(l, block, rows);
             }
         }
         true
