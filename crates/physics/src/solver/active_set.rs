@@ -392,7 +392,21 @@ fn assemble_and_solve(
             }
         }
     }
-    // Right-hand side: -b on free rows; clamped rows' known forces on the bodies.
+    assemble_rhs(nodes, states, ws, nb, n);
+    let structure = &ws.cache[structure_index].2;
+    ws.factor.solve(structure, &mut ws.rhs);
+    true
+}
+
+/// Right-hand side of the augmented system: `-b` on free rows; the clamped rows' known forces
+/// `J^T lambda` on the bodies.
+fn assemble_rhs(
+    nodes: &[ConstraintNode],
+    states: &[[RowState; 6]],
+    ws: &mut Workspace,
+    nb: usize,
+    n: usize,
+) {
     ws.rhs.clear();
     ws.rhs.resize(n, V6::zeros());
     for (ci, node) in nodes.iter().enumerate() {
@@ -416,8 +430,6 @@ fn assemble_and_solve(
             }
         }
     }
-    ws.factor.solve(structure, &mut ws.rhs);
-    true
 }
 
 /// The pivot block of body node `k`: its mass matrix in world axes.
