@@ -242,11 +242,16 @@ impl Ppo {
         ppo.obs_norm = state.obs_norm;
         ppo.reward_scaler = state.reward_scaler;
         ppo.recent = state.recent_returns.into_iter().zip(state.recent_lengths).collect();
-        let raw = ppo.envs.reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
+        let mut obs = ppo.envs.reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
         if let Some(scaler) = &mut ppo.reward_scaler {
             scaler.returns.iter_mut().for_each(|r| *r = 0.0);
         }
-        ppo.obs = ppo.observe(raw);
+        // Normalise with the restored statistics without adding these first observations to them, so that a
+        // checkpoint loaded and saved again carries the same statistics.
+        if let Some(norm) = &ppo.obs_norm {
+            norm.normalize(&mut obs);
+        }
+        ppo.obs = obs;
         Ok(ppo)
     }
 
@@ -578,8 +583,8 @@ impl Ppo {
 
         // Gradients to the host, global-norm clipping, Adam.
         let grad_store = loss.backward()?;
-        for (e, var) in self.net.entries().iter().zip(self.net.vars()) {
-            let slot = &mut grads[e.offset..e.offset + e.len()];
+        for (b, var) in self.net.blocks().iter().zip(self.net.vars()) {
+            let slot = &mut grads[b.offset..b.offset + b.len()];
             match grad_store.get(var.as_tensor()) {
                 Some(g) => slot.copy_from_slice(&g.flatten_all()?.to_vec1::<f32>()?),
                 None => slot.fill(0.0),

@@ -9,6 +9,7 @@
 //! * [`log`]: the per-run CSV; [`run`]: a training loop with a progress bar, logs and checkpoints.
 //! * [`envs`]: CartPole-v1 and Pendulum-v1 as Gymnasium defines them.
 
+pub mod activation;
 pub mod checkpoint;
 pub mod config;
 pub mod distribution;

@@ -6,6 +6,7 @@
 //! host copy: for these small networks it is many times faster than candle's per-op dispatch, and it reads
 //! exactly the same numbers.
 
+use crate::activation::{append_ones, tanh_in_place, tanh_tensor};
 use crate::init::orthogonal;
 use candle_core::{Device, Result, Tensor, Var};
 use rand::Rng;
@@ -62,6 +63,29 @@ struct Layer {
     bias: usize,
     inputs: usize,
     outputs: usize,
+    /// Index of the candle variable holding weight and bias together as `[inputs + 1, outputs]`.
+    block: usize,
+}
+
+/// A contiguous range of the flat parameters mirrored by one candle variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Block {
+    /// Offset into the flat vector.
+    pub offset: usize,
+    /// Shape of the variable.
+    pub shape: Vec<usize>,
+}
+
+impl Block {
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.shape.iter().product()
+    }
+
+    /// Whether the block is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }
 
 /// Policy and value networks with their weights.
@@ -70,7 +94,9 @@ pub struct ActorCritic {
     entries: Vec<ParamEntry>,
     actor: Vec<Layer>,
     critic: Vec<Layer>,
+    /// Index of the log-std block.
     log_std: Option<usize>,
+    blocks: Vec<Block>,
     /// The master copy of every parameter, concatenated in `entries` order.
     params: Vec<f32>,
     vars: Vec<Var>,
@@ -101,13 +127,13 @@ impl ActorCritic {
                 }
                 let weight = push(entries, params, format!("{prefix}.{i}.weight"), vec![inputs, outputs], &w);
                 let bias = push(entries, params, format!("{prefix}.{i}.bias"), vec![outputs], &vec![0.0; outputs]);
-                layers.push(Layer { weight, bias, inputs, outputs });
+                layers.push(Layer { weight, bias, inputs, outputs, block: 0 });
             }
             layers
         };
         let actor = build("actor", spec.outputs, 0.01, &mut entries, &mut params);
         let critic = build("critic", 1, 1.0, &mut entries, &mut params);
-        let log_std = match spec.head {
+        let log_std_entry = match spec.head {
             Head::Gaussian => Some(push(
                 &mut entries,
                 &mut params,
@@ -117,11 +143,24 @@ impl ActorCritic {
             )),
             Head::Categorical => None,
         };
-        let vars = entries
+        // Each layer's bias is stored right after its weight, so `[inputs + 1, outputs]` covers both: the
+        // forward appends a ones column to its input and needs no separate bias addition (whose backward,
+        // a reduction over the batch, was a large share of candle's time).
+        let mut blocks = Vec::new();
+        let (mut actor, mut critic) = (actor, critic);
+        for layer in actor.iter_mut().chain(critic.iter_mut()) {
+            layer.block = blocks.len();
+            blocks.push(Block { offset: entries[layer.weight].offset, shape: vec![layer.inputs + 1, layer.outputs] });
+        }
+        let log_std = log_std_entry.map(|e| {
+            blocks.push(Block { offset: entries[e].offset, shape: entries[e].shape.clone() });
+            blocks.len() - 1
+        });
+        let vars = blocks
             .iter()
-            .map(|e| Var::from_slice(&params[e.offset..e.offset + e.len()], e.shape.as_slice(), &Device::Cpu))
+            .map(|b| Var::from_slice(&params[b.offset..b.offset + b.len()], b.shape.as_slice(), &Device::Cpu))
             .collect::<Result<Vec<_>>>()?;
-        Ok(Self { spec, entries, actor, critic, log_std, params, vars })
+        Ok(Self { spec, entries, actor, critic, log_std, blocks, params, vars })
     }
 
     /// The network shape.
@@ -155,16 +194,21 @@ impl ActorCritic {
 
     /// Copies the host parameters into the candle variables.
     pub fn sync_vars(&self) -> Result<()> {
-        for (e, var) in self.entries.iter().zip(&self.vars) {
-            let t = Tensor::from_slice(&self.params[e.offset..e.offset + e.len()], e.shape.as_slice(), &Device::Cpu)?;
+        for (b, var) in self.blocks.iter().zip(&self.vars) {
+            let t = Tensor::from_slice(&self.params[b.offset..b.offset + b.len()], b.shape.as_slice(), &Device::Cpu)?;
             var.set(&t)?;
         }
         Ok(())
     }
 
-    /// The candle variables, in `entries` order (what gradients are taken with respect to).
+    /// The candle variables (what gradients are taken with respect to), one per [`Block`].
     pub fn vars(&self) -> &[Var] {
         &self.vars
+    }
+
+    /// Where each candle variable sits in the flat parameters (same order as [`ActorCritic::vars`]).
+    pub fn blocks(&self) -> &[Block] {
+        &self.blocks
     }
 
     /// The log-std variable of a Gaussian head.
@@ -196,9 +240,9 @@ impl ActorCritic {
     fn mlp_forward(&self, layers: &[Layer], obs: &Tensor) -> Result<Tensor> {
         let mut x = obs.clone();
         for (i, layer) in layers.iter().enumerate() {
-            x = x.matmul(self.vars[layer.weight].as_tensor())?.broadcast_add(self.vars[layer.bias].as_tensor())?;
+            x = append_ones(&x)?.matmul(self.vars[layer.block].as_tensor())?;
             if i + 1 < layers.len() {
-                x = x.tanh()?;
+                x = tanh_tensor(&x)?;
             }
         }
         Ok(x)
@@ -222,6 +266,7 @@ impl ActorCritic {
         for (i, layer) in layers.iter().enumerate() {
             let w = &self.params[self.entries[layer.weight].offset..][..layer.inputs * layer.outputs];
             let b = &self.params[self.entries[layer.bias].offset..][..layer.outputs];
+            debug_assert_eq!(self.entries[layer.bias].offset, self.entries[layer.weight].offset + w.len());
             output.clear();
             output.resize(rows * layer.outputs, 0.0);
             for (x, y) in input.chunks_exact(layer.inputs).zip(output.chunks_exact_mut(layer.outputs)) {
@@ -232,9 +277,7 @@ impl ActorCritic {
                     }
                 }
                 if i + 1 < layers.len() {
-                    for yj in y.iter_mut() {
-                        *yj = yj.tanh();
-                    }
+                    tanh_in_place(y);
                 }
             }
             std::mem::swap(&mut input, &mut output);
