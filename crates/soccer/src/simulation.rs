@@ -297,13 +297,14 @@ impl Simulation {
             }
             let agent = state.agents.remove(k);
             if let Some(body) = agent.body {
-                // Park the robot far outside the field, at rest, for reuse.
+                // Park the robot far outside the field, switched off (no collisions, not stepped).
                 let spot = state.parked.len() as f64;
                 body.robot.move_upright(
                     &mut state.world,
                     Vec3::new(-1000.0 - 5.0 * spot, 1000.0, nao::BEAM_HEIGHT),
                     0.0,
                 );
+                set_robot_active(&mut state.world, &body.robot, false);
                 state.parked.push(ParkedRobot { robot: body.robot });
             }
             if state.selected == Some(agent.id) {
@@ -490,6 +491,7 @@ fn import_scene(state: &mut SimState, index: usize, robot_type: u8) {
         Some(k) => {
             let parked = state.parked.swap_remove(k).robot;
             reset_to_zero_pose(&mut state.world, &parked, spot);
+            set_robot_active(&mut state.world, &parked, true);
             parked
         }
         None => {
@@ -504,6 +506,20 @@ fn import_scene(state: &mut SimState, index: usize, robot_type: u8) {
     agent.body = Some(Body { robot, calibration });
     agent.perceptor_cycle = 0;
     tracing::info!(agent = id.0, robot_type, "robot imported");
+}
+
+/// Switches a robot's bodies and collisions on or off (a parked robot costs nothing per step).
+fn set_robot_active(world: &mut World, robot: &Robot, active: bool) {
+    for &body in robot.bodies() {
+        if active {
+            world.enable_body(body);
+        } else {
+            world.disable_body(body);
+        }
+    }
+    for geom in robot.geoms().iter().flatten() {
+        world.set_geom_enabled(*geom, active);
+    }
 }
 
 /// Puts a recycled robot back in its construction pose (all joint angles zero) at `torso`, at rest.
