@@ -289,6 +289,14 @@ impl Robot {
     /// joint feedback untouched), and so do we.
     pub fn update_force_sensors(&mut self, world: &World) {
         let frps = self.model.frps();
+        // A sleeping foot neither moves nor is touched by anything awake (that would wake it), so while every
+        // foot sleeps all readings stay as they are and the contact list need not be scanned.
+        if frps
+            .iter()
+            .all(|f| !world.body_enabled(self.bodies[f.body]))
+        {
+            return;
+        }
         let sensor_geoms: Vec<Option<GeomId>> = frps.iter().map(|f| self.geoms[f.body]).collect();
         let mut sums = vec![ContactSum::default(); frps.len()];
         // One pass over the step's contacts for all of this robot's force sensors.
