@@ -52,6 +52,22 @@ fn main() {
         .min_by_key(|m| m.len().abs_diff(1500))
         .expect("at least one message");
     let mut percept = percept_decoder::Percept::default();
+    // The three decoders must agree on every message before their speed means anything.
+    for m in &messages {
+        let parsed = sexp::parse(m);
+        let (mut a, mut b, mut c) = Default::default();
+        percept_decoder::decode(&parsed.doc, &mut a);
+        percept_decoder::decode_tokens(m, &mut b);
+        percept_decoder::decode_cursor(m, &mut c);
+        let key = |p: &percept_decoder::Percept<'_>| {
+            format!(
+                "{:?}{:?}{:?}{:?}{:?}{:?}",
+                p.time, p.acc, p.gyr, p.joints, p.seen, p.lines
+            )
+        };
+        assert_eq!(key(&a), key(&b), "tree and pull reader disagree");
+        assert_eq!(key(&a), key(&c), "tree and cursor disagree");
+    }
 
     let (mut best_tree, mut best_pull) = (f64::INFINITY, f64::INFINITY);
     let mut best_parse = f64::INFINITY;

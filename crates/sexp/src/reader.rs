@@ -453,6 +453,30 @@ impl<'a> Cursor<'a> {
         })
     }
 
+    /// Consumes `literal` if the input continues with exactly these bytes (after white space);
+    /// otherwise reads nothing. Parentheses in `literal` count towards the depth, so
+    /// `c.expect(b"(HJ (n ")` enters two lists. The fastest way through a fixed layout.
+    #[inline]
+    pub fn expect(&mut self, literal: &[u8]) -> bool {
+        if self.peek().is_none() {
+            return false;
+        }
+        let end = self.pos + literal.len();
+        if self.src.get(self.pos..end) != Some(literal) {
+            return false;
+        }
+        for &byte in literal {
+            if byte == b'(' {
+                self.depth += 1;
+            } else if byte == b')' {
+                // A literal never closes more than it is inside of; saturate to stay safe.
+                self.depth = self.depth.saturating_sub(1);
+            }
+        }
+        self.pos = end;
+        true
+    }
+
     /// Reads the next atom of the current list, or `None` if a list or the list's end comes next.
     #[inline]
     pub fn atom(&mut self) -> Option<Atom<'a>> {
@@ -1005,6 +1029,18 @@ mod tests {
         assert_eq!(values, expected);
         assert_eq!(numbers.f32(), None);
         assert!(numbers.leave());
+
+        let mut layout = Cursor::new(b"(HJ (n hj1) (ax -1.50))(HJ (x 1))");
+        assert!(layout.expect(b"(HJ (n "));
+        assert_eq!(layout.depth(), 2);
+        assert_eq!(layout.atom().unwrap().as_bytes(), b"hj1");
+        assert!(layout.expect(b") (ax "));
+        assert_eq!(layout.f32(), Some(-1.5));
+        assert!(layout.expect(b"))"));
+        assert_eq!(layout.depth(), 0);
+        assert!(layout.expect(b"(HJ "));
+        assert!(!layout.expect(b"(n "), "a different layout reads nothing");
+        assert_eq!(layout.enter().unwrap().as_bytes(), b"x");
 
         let mut stray = Cursor::new(b"(syn))(he1 1)");
         assert!(stray.enter().is_some());

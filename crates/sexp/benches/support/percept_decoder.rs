@@ -287,7 +287,22 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
     p.seen.clear();
     p.lines.clear();
     let mut c = Cursor::new(src);
-    while let Some(head) = c.enter() {
+    loop {
+        // The joint layout the server writes, `(HJ (n NAME) (ax DEG))`, read by template; anything
+        // else goes through the general path below.
+        if c.expect(b"(HJ (n ") {
+            let name = c.atom().and_then(|a| a.as_str()).unwrap_or("");
+            let mut angle = 0.0;
+            if c.expect(b") (ax ") {
+                angle = c.f32().unwrap_or(0.0);
+            }
+            while c.depth() > 0 && c.leave() {}
+            p.joints.push((name, angle));
+            continue;
+        }
+        let Some(head) = c.enter() else {
+            break;
+        };
         match head.as_bytes() {
             b"HJ" => {
                 let (mut name, mut angle) = ("", 0.0);
