@@ -4,8 +4,8 @@
 //! `../shared` (a synthetic percept written by our own writer stands in when it is absent) and
 //! measures:
 //! - `tree_only/a_type4_idle`: building the tree of every message (throughput in bytes/s);
-//! - `typed_decode/nao_percept_1.5kB[_pull|_cursor]`: a full typed decode of one NAO percept with
-//!   `See`, from the tree, from the pull reader, and from the cursor;
+//! - `typed_decode/nao_percept_1.5kB[_cursor]`: a full typed decode of one NAO percept with `See`,
+//!   from the tree and with the cursor;
 //! - `write/nao_percept`: writing a percept of the same shape with the two-decimal writer.
 
 // criterion_group! generates an undocumented public function.
@@ -16,7 +16,7 @@ use sexp::{Document, Node, Writer};
 
 #[path = "support/percept_decoder.rs"]
 mod percept_decoder;
-use percept_decoder::{Percept, decode, decode_cursor, decode_tokens};
+use percept_decoder::{Percept, decode, decode_cursor};
 use std::hint::black_box;
 
 /// The recorded server-to-agent messages, or one synthetic percept when `../shared` is absent.
@@ -144,14 +144,6 @@ fn benches(c: &mut Criterion) {
             buffer = parsed.doc.into_buffer();
         })
     });
-    group.bench_function("nao_percept_1.5kB_pull", |b| {
-        let mut percept = Percept::default();
-        b.iter(|| {
-            decode_tokens(black_box(sample), &mut percept);
-            let checksum = percept.joints.len() + percept.seen.len() + percept.lines.len();
-            black_box((percept.time, percept.acc, checksum));
-        })
-    });
     group.bench_function("nao_percept_1.5kB_cursor", |b| {
         let mut percept = Percept::default();
         b.iter(|| {
@@ -164,20 +156,15 @@ fn benches(c: &mut Criterion) {
 
     // All decoders read the same values.
     let parsed = sexp::parse(sample);
-    let (mut from_tree, mut from_tokens) = (Percept::default(), Percept::default());
-    let mut from_cursor = Percept::default();
+    let (mut from_tree, mut from_cursor) = (Percept::default(), Percept::default());
     decode(&parsed.doc, &mut from_tree);
-    decode_tokens(sample, &mut from_tokens);
     decode_cursor(sample, &mut from_cursor);
     assert_eq!(from_tree.joints, from_cursor.joints);
     assert_eq!(from_tree.seen, from_cursor.seen);
     assert_eq!(from_tree.lines, from_cursor.lines);
-    assert_eq!(from_tree.joints, from_tokens.joints);
-    assert_eq!(from_tree.seen, from_tokens.seen);
-    assert_eq!(from_tree.lines, from_tokens.lines);
     assert_eq!(
         (from_tree.time, from_tree.acc, from_tree.gyr),
-        (from_tokens.time, from_tokens.acc, from_tokens.gyr)
+        (from_cursor.time, from_cursor.acc, from_cursor.gyr)
     );
     eprintln!(
         "typed decode sample: {} bytes, {} joints, {} objects, {} lines",

@@ -2,7 +2,7 @@
 //!
 //! Prints the tree-only throughput over every server message, and for the message closest to
 //! 1.5 kB the time of the tree alone, of the tree plus a typed decode, and of the typed decode
-//! straight from the pull reader and from the cursor.
+//! with the cursor.
 //!
 //! `cargo run --release -p sexp --example parse_speed [-- PATH_TO_TRANSCRIPT.txt]`
 
@@ -52,12 +52,11 @@ fn main() {
         .min_by_key(|m| m.len().abs_diff(1500))
         .expect("at least one message");
     let mut percept = percept_decoder::Percept::default();
-    // The three decoders must agree on every message before their speed means anything.
+    // The two decoders must agree on every message before their speed means anything.
     for m in &messages {
         let parsed = sexp::parse(m);
-        let (mut a, mut b, mut c) = Default::default();
+        let (mut a, mut c) = Default::default();
         percept_decoder::decode(&parsed.doc, &mut a);
-        percept_decoder::decode_tokens(m, &mut b);
         percept_decoder::decode_cursor(m, &mut c);
         let key = |p: &percept_decoder::Percept<'_>| {
             format!(
@@ -65,11 +64,10 @@ fn main() {
                 p.time, p.acc, p.gyr, p.joints, p.seen, p.lines
             )
         };
-        assert_eq!(key(&a), key(&b), "tree and pull reader disagree");
         assert_eq!(key(&a), key(&c), "tree and cursor disagree");
     }
 
-    let (mut best_tree, mut best_pull) = (f64::INFINITY, f64::INFINITY);
+    let mut best_tree = f64::INFINITY;
     let mut best_parse = f64::INFINITY;
     let mut best_cursor = f64::INFINITY;
     for _ in 0..REPS {
@@ -89,11 +87,7 @@ fn main() {
             buffer = parsed.doc.into_buffer();
         }
         best_tree = best_tree.min(start.elapsed().as_secs_f64() / 10.0);
-        let start = Instant::now();
-        for _ in 0..10 {
-            percept_decoder::decode_tokens(std::hint::black_box(sample), &mut percept);
-        }
-        best_pull = best_pull.min(start.elapsed().as_secs_f64() / 10.0);
+
         let start = Instant::now();
         for _ in 0..10 {
             percept_decoder::decode_cursor(std::hint::black_box(sample), &mut percept);
@@ -101,12 +95,11 @@ fn main() {
         best_cursor = best_cursor.min(start.elapsed().as_secs_f64() / 10.0);
     }
     println!(
-        "typed_decode bytes={} joints={} best_us_parse_only={:.2} best_us_tree={:.2} best_us_pull={:.2} best_us_cursor={:.2}",
+        "typed_decode bytes={} joints={} best_us_parse_only={:.2} best_us_tree={:.2} best_us_cursor={:.2}",
         sample.len(),
         percept.joints.len(),
         best_parse * 1e6,
         best_tree * 1e6,
-        best_pull * 1e6,
         best_cursor * 1e6
     );
     println!(

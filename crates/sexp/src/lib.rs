@@ -2,6 +2,7 @@
 //!
 //! - [`parse`] / [`Document`]: a zero-copy reader for a message (a sequence of top-level lists
 //!   with no enclosing list), with rcssserver3d's handling of malformed input and typed errors.
+//! - [`Cursor`]: a reader for decoders that know the layout they expect (the fastest typed decode).
 //! - [`Writer`]: builds messages into a reused buffer with the two number formats of the original
 //!   ([`number::write_fixed2`] for agents, [`number::write_g6`] for monitors).
 //! - [`FrameReader`], [`FrameWriter`], [`FrameCodec`]: the 4-byte big-endian length prefix, blocking
@@ -19,7 +20,5 @@ pub mod writer;
 pub use codec::FrameCodec;
 pub use error::{FrameError, ParseError, ParseErrorKind};
 pub use framing::{DEFAULT_MAX_FRAME, FrameReader, FrameWriter, encode_frame};
-pub use reader::{
-    Atom, Children, Cursor, Document, Element, List, Lists, Node, Parsed, Token, Tokens, parse,
-};
+pub use reader::{Atom, Children, Cursor, Document, Element, List, Lists, Node, Parsed, parse};
 pub use writer::Writer;

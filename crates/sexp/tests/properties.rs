@@ -2,7 +2,7 @@
 
 use bytes::BytesMut;
 use proptest::prelude::*;
-use sexp::{Cursor, Element, FrameCodec, FrameReader, List, Tokens, Writer, encode_frame, parse};
+use sexp::{Cursor, Element, FrameCodec, FrameReader, List, Writer, encode_frame, parse};
 use tokio_util::codec::Decoder;
 
 /// A generated tree: an atom or a named list of children.
@@ -98,7 +98,7 @@ proptest! {
     }
 
     #[test]
-    fn the_cursor_and_tokens_never_panic_and_always_advance(
+    fn the_cursor_never_panics(
         bytes in prop::collection::vec(prop::sample::select(vec![b'(', b')', b' ', b'a', b'1', b'.', b'-']), 0..200),
         moves in prop::collection::vec(0u8..4, 0..400),
     ) {
@@ -111,7 +111,7 @@ proptest! {
                 _ => { cursor.leave(); }
             }
         }
-        prop_assert!(Tokens::new(&bytes).count() <= bytes.len());
+        prop_assert!(cursor.depth() <= bytes.len());
     }
 
     #[test]

@@ -1,10 +1,10 @@
-//! A typed decoder of NAO percepts, two ways (from the tree and from the pull reader), shared by
+//! A typed decoder of NAO percepts, two ways (from the tree and with the cursor), shared by
 //! the `parse` benchmark and the `parse_speed` example. The agent crate owns the real percept
 //! types; this one exists to measure the reader on the work an agent does.
 
 #![allow(dead_code)]
 
-use sexp::{Atom, Cursor, Document, List, Token, Tokens};
+use sexp::{Cursor, Document, List};
 
 /// Everything an agent reads from one percept, as typed values.
 #[derive(Default)]
@@ -117,144 +117,6 @@ pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
                 }
             }
             _ => {}
-        }
-    }
-}
-
-/// Reads the atoms of the current list into `out` (up to its length) and consumes its `)`.
-fn read_floats(tokens: &mut Tokens<'_>, out: &mut [f32]) {
-    let mut n = 0;
-    while let Some(token) = tokens.next() {
-        match token {
-            Token::Atom(a) => {
-                if let Some(slot) = out.get_mut(n) {
-                    *slot = a.as_f32().unwrap_or(0.0);
-                }
-                n += 1;
-            }
-            Token::Close => return,
-            Token::Open(_) => skip_list(tokens),
-        }
-    }
-}
-
-/// The first atom of the current list, consuming the list.
-fn read_atom<'a>(tokens: &mut Tokens<'a>) -> Option<Atom<'a>> {
-    let mut first = None;
-    while let Some(token) = tokens.next() {
-        match token {
-            Token::Atom(a) => {
-                first.get_or_insert(a);
-            }
-            Token::Close => break,
-            Token::Open(_) => skip_list(tokens),
-        }
-    }
-    first
-}
-
-/// Consumes the rest of the current list.
-fn skip_list(tokens: &mut Tokens<'_>) {
-    let target = tokens.depth() - 1;
-    while let Some(token) = tokens.next() {
-        if matches!(token, Token::Close) && tokens.depth() == target {
-            return;
-        }
-    }
-}
-
-/// Calls `each(tokens, child_name)` for every child list `(child_name ...)` of the current list,
-/// which must consume that child; consumes the current list's `)`.
-fn children<'a>(tokens: &mut Tokens<'a>, mut each: impl FnMut(&mut Tokens<'a>, &'a [u8])) {
-    while let Some(token) = tokens.next() {
-        match token {
-            Token::Open(Some(child)) => each(tokens, child.as_bytes()),
-            Token::Open(None) => skip_list(tokens),
-            Token::Close => return,
-            Token::Atom(_) => {}
-        }
-    }
-}
-
-fn read_name<'a>(tokens: &mut Tokens<'a>) -> &'a str {
-    read_atom(tokens).and_then(|a| a.as_str()).unwrap_or("")
-}
-
-/// The same typed decode straight from the pull reader: no tree at all. One dispatch on the
-/// predicate name, then a loop specialised to that predicate.
-pub fn decode_tokens<'a>(src: &'a [u8], p: &mut Percept<'a>) {
-    p.joints.clear();
-    p.feet.clear();
-    p.seen.clear();
-    p.lines.clear();
-    let mut tokens = Tokens::new(src);
-    while let Some(token) = tokens.next() {
-        let Token::Open(Some(head)) = token else {
-            continue;
-        };
-        let t = &mut tokens;
-        match head.as_bytes() {
-            b"HJ" => {
-                let (mut name, mut angle) = ("", 0.0);
-                children(t, |t, child| match child {
-                    b"n" => name = read_name(t),
-                    b"ax" => read_floats(t, std::slice::from_mut(&mut angle)),
-                    _ => skip_list(t),
-                });
-                p.joints.push((name, angle));
-            }
-            b"time" => children(t, |t, child| match child {
-                b"now" => read_floats(t, std::slice::from_mut(&mut p.time)),
-                _ => skip_list(t),
-            }),
-            b"GS" => children(t, |t, child| match child {
-                b"unum" => p.unum = read_atom(t).and_then(|a| a.as_i32()),
-                b"team" => p.team = read_atom(t).and_then(|a| a.as_str()),
-                b"sl" => p.score[0] = read_atom(t).and_then(|a| a.as_i32()).unwrap_or(0),
-                b"sr" => p.score[1] = read_atom(t).and_then(|a| a.as_i32()).unwrap_or(0),
-                b"t" => read_floats(t, std::slice::from_mut(&mut p.game_time)),
-                b"pm" => p.play_mode = read_name(t),
-                _ => skip_list(t),
-            }),
-            b"GYR" => children(t, |t, child| match child {
-                b"rt" => read_floats(t, &mut p.gyr),
-                _ => skip_list(t),
-            }),
-            b"ACC" => children(t, |t, child| match child {
-                b"a" => read_floats(t, &mut p.acc),
-                _ => skip_list(t),
-            }),
-            b"FRP" => {
-                let (mut name, mut c, mut f) = ("", [0.0f32; 3], [0.0f32; 3]);
-                children(t, |t, child| match child {
-                    b"n" => name = read_name(t),
-                    b"c" => read_floats(t, &mut c),
-                    b"f" => read_floats(t, &mut f),
-                    _ => skip_list(t),
-                });
-                p.feet.push((name, c, f));
-            }
-            b"See" => children(t, |t, object| {
-                if object == b"L" {
-                    let mut ends = [[0.0f32; 3]; 2];
-                    let mut i = 0;
-                    children(t, |t, _| {
-                        read_floats(t, &mut ends[i.min(1)]);
-                        i += 1;
-                    });
-                    let [a, b] = ends;
-                    p.lines.push([a[0], a[1], a[2], b[0], b[1], b[2]]);
-                } else {
-                    let mut pol = [0.0f32; 3];
-                    children(t, |t, part| match part {
-                        b"pol" => read_floats(t, &mut pol),
-                        _ => skip_list(t),
-                    });
-                    p.seen
-                        .push((std::str::from_utf8(object).unwrap_or(""), pol));
-                }
-            }),
-            _ => skip_list(t),
         }
     }
 }
