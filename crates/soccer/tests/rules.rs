@@ -25,6 +25,15 @@ fn next_message(sim: &mut Simulation, agent: AgentId) -> Vec<u8> {
     sim.percept(agent).expect("a robot gets messages").to_vec()
 }
 
+/// The torso centre of an agent's robot.
+fn torso(sim: &Simulation, agent: AgentId) -> physics::Vec3 {
+    sim.robot(agent)
+        .expect("the agent has a robot")
+        .torso_pose(sim.world())
+        .translation
+        .vector
+}
+
 fn gs_value(message: &[u8], key: &str) -> Option<String> {
     let parsed = parse(message);
     let gs = parsed.doc.find("GS")?;
@@ -67,18 +76,8 @@ fn init_takes_sides_by_arrival_and_numbers_from_one() {
     let later = next_message(&mut sim, a);
     assert_eq!(gs_value(&later, "unum"), None);
     // Both teams' robots start at the automatic positions facing the opponents.
-    let torso_a = sim
-        .robot(a)
-        .unwrap()
-        .torso_pose(sim.world())
-        .translation
-        .vector;
-    let torso_b = sim
-        .robot(b)
-        .unwrap()
-        .torso_pose(sim.world())
-        .translation
-        .vector;
+    let torso_a = torso(&sim, a);
+    let torso_b = torso(&sim, b);
     assert!(
         (torso_a.x + 14.2).abs() < 0.1 && (torso_a.y - 9.2).abs() < 0.1,
         "{torso_a:?}"
@@ -96,13 +95,7 @@ fn a_third_team_and_a_taken_number_are_refused() {
     for agent in [third, taken] {
         let m = next_message(&mut sim, agent);
         assert_eq!(gs_value(&m, "team"), None, "no team announced");
-        let z = sim
-            .robot(agent)
-            .unwrap()
-            .torso_pose(sim.world())
-            .translation
-            .vector
-            .z;
+        let z = torso(&sim, agent).z;
         assert!(z > 5.0, "a refused agent waits at (0, 0, 10): z = {z}");
     }
 }
@@ -125,28 +118,21 @@ fn beam_acts_only_before_kick_off_and_after_goals() {
     let agent = join(&mut sim, 0, "T", 1);
     sim.push_agent_message(agent, b"(beam -5 3 0)");
     sim.step();
-    let torso = sim
-        .robot(agent)
-        .unwrap()
-        .torso_pose(sim.world())
-        .translation
-        .vector;
+    let position = torso(&sim, agent);
     assert!(
-        (torso.x + 5.0).abs() < 0.06 && (torso.y - 3.0).abs() < 0.06,
-        "{torso:?}"
+        (position.x + 5.0).abs() < 0.06 && (position.y - 3.0).abs() < 0.06,
+        "{position:?}"
     );
     let monitor = sim.connect_monitor();
     sim.push_monitor_message(monitor, b"(playMode PlayOn)");
     sim.step();
     sim.push_agent_message(agent, b"(beam -10 -3 0)");
     sim.step();
-    let torso = sim
-        .robot(agent)
-        .unwrap()
-        .torso_pose(sim.world())
-        .translation
-        .vector;
-    assert!((torso.x + 5.0).abs() < 0.2, "no beam in PlayOn: {torso:?}");
+    let position = torso(&sim, agent);
+    assert!(
+        (position.x + 5.0).abs() < 0.2,
+        "no beam in PlayOn: {position:?}"
+    );
 }
 
 #[test]
