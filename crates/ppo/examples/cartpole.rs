@@ -16,10 +16,22 @@ struct Cli {
     task: TaskArgs,
 }
 
-/// The configuration the example trains with: the ppo2 preset with learning-rate annealing (CleanRL's
-/// `ppo.py` setting for CartPole) and 8 environments.
+/// The configuration the example trains with: rl-baselines3-zoo's tuned PPO for CartPole (8 environments,
+/// 32-step rollouts, 20 epochs over one minibatch, gamma 0.98, lambda 0.8, lr 1e-3 annealed, no entropy
+/// bonus) on top of the ppo2 preset. The plain ppo2 preset with annealing reached 475 in 2 of 3 seeds
+/// (see docs/benchmarks.md); run it with `--preset ppo2`.
 fn tuned() -> PpoConfig {
-    PpoConfig { anneal_lr: true, ..PpoConfig::preset(Preset::Ppo2) }
+    PpoConfig {
+        n_steps: 32,
+        n_minibatches: 1,
+        n_epochs: 20,
+        gamma: 0.98,
+        gae_lambda: 0.8,
+        ent_coef: 0.0,
+        learning_rate: 1e-3,
+        anneal_lr: true,
+        ..PpoConfig::preset(Preset::Ppo2)
+    }
 }
 
 fn main() -> anyhow::Result<()> {

@@ -19,19 +19,28 @@ struct Cli {
 }
 
 fn read_curve(path: &PathBuf) -> anyhow::Result<Vec<(f64, f64)>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().context("empty CSV")?.split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).with_context(|| format!("{} has no {name} column", path.display()));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .with_context(|| format!("{} has no {name} column", path.display()))
+    };
     let (step_col, ret_col) = (col("global_step")?, col("mean_return")?);
     let mut points = Vec::new();
     for line in lines {
         let fields: Vec<&str> = line.split(',').collect();
-        let (Some(s), Some(r)) = (fields.get(step_col), fields.get(ret_col)) else { continue };
-        if let (Ok(s), Ok(r)) = (s.parse::<f64>(), r.parse::<f64>()) {
-            if s.is_finite() && r.is_finite() {
-                points.push((s, r));
-            }
+        let (Some(s), Some(r)) = (fields.get(step_col), fields.get(ret_col)) else {
+            continue;
+        };
+        if let (Ok(s), Ok(r)) = (s.parse::<f64>(), r.parse::<f64>())
+            && s.is_finite()
+            && r.is_finite()
+        {
+            points.push((s, r));
         }
     }
     Ok(points)
@@ -45,7 +54,14 @@ fn main() -> anyhow::Result<()> {
     };
     let curves: Vec<(String, Vec<(f64, f64)>)> = inputs
         .iter()
-        .map(|p| Ok((p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(), read_curve(p)?)))
+        .map(|p| {
+            Ok((
+                p.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                read_curve(p)?,
+            ))
+        })
         .collect::<anyhow::Result<_>>()?;
     let all = curves.iter().flat_map(|c| c.1.iter());
     let (mut x_max, mut y_min, mut y_max) = (1.0f64, f64::INFINITY, f64::NEG_INFINITY);
@@ -66,16 +82,28 @@ fn main() -> anyhow::Result<()> {
         .x_label_area_size(40)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..x_max, (y_min - pad)..(y_max + pad))?;
-    chart.configure_mesh().x_desc("environment steps").y_desc("mean return (last 100 episodes)").draw()?;
+    chart
+        .configure_mesh()
+        .x_desc("environment steps")
+        .y_desc("mean return (last 100 episodes)")
+        .draw()?;
     for (i, (name, points)) in curves.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
         chart
-            .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))?
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                color.stroke_width(2),
+            ))?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
-    root.present().with_context(|| format!("writing {}", output.display()))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()
+        .with_context(|| format!("writing {}", output.display()))?;
     println!("wrote {}", output.display());
     Ok(())
 }

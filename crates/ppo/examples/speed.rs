@@ -50,7 +50,9 @@ fn main() -> anyhow::Result<()> {
         learning += s.learning_seconds;
     }
     let wall = started.elapsed().as_secs_f64();
-    let cpu = process_cpu_seconds().zip(cpu_before).map(|(after, before)| after - before);
+    let cpu = process_cpu_seconds()
+        .zip(cpu_before)
+        .map(|(after, before)| after - before);
     let steps = (cli.iterations * batch) as f64;
     println!(
         "cartpole n_envs={} steps={} steps_per_second={:.0} acting_share={:.1}% learning_share={:.1}% acting_steps_per_second={:.0} learning_steps_per_second={:.0} steps_per_cpu_second={:.0} load_average={} mean_return={:.1}",
@@ -62,7 +64,11 @@ fn main() -> anyhow::Result<()> {
         steps / acting,
         steps / learning,
         cpu.map_or(f64::NAN, |c| steps / c),
-        std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split(' ').next().unwrap_or("?"),
+        std::fs::read_to_string("/proc/loadavg")
+            .unwrap_or_default()
+            .split(' ')
+            .next()
+            .unwrap_or("?"),
         ppo.mean_recent_return().unwrap_or(f64::NAN)
     );
     Ok(())

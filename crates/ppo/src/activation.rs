@@ -28,7 +28,9 @@ fn exp_positive(y: f32) -> f32 {
     let p = 1.0
         + r * (1.0
             + r * (0.5
-                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+                + r * (1.0 / 6.0
+                    + r * (1.0 / 24.0
+                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
     // 2^k: the biased exponent k + 127 in the exponent field.
     let scale = f32::from_bits(t.to_bits().wrapping_sub(ROUND.to_bits()).wrapping_add(127) << 23);
     p * scale
@@ -41,8 +43,11 @@ pub fn tanh(x: f32) -> f32 {
     let a = x.abs().min(SATURATION);
     // tanh a = a - a^3/3 + 2a^5/15 - 17a^7/315 + 62a^9/2835 - 1382a^11/155925 near 0
     let s = a * a;
-    let series =
-        a * (1.0 + s * (-1.0 / 3.0 + s * (2.0 / 15.0 + s * (-17.0 / 315.0 + s * (62.0 / 2835.0 + s * (-1382.0 / 155_925.0))))));
+    let series = a
+        * (1.0
+            + s * (-1.0 / 3.0
+                + s * (2.0 / 15.0
+                    + s * (-17.0 / 315.0 + s * (62.0 / 2835.0 + s * (-1382.0 / 155_925.0))))));
     let e = exp_positive(2.0 * a);
     let ratio = (e - 1.0) / (e + 1.0);
     let magnitude = if a < SMALL { series } else { ratio };
@@ -78,7 +83,11 @@ impl CustomOp1 for FastTanh {
     }
 
     fn bwd(&self, _arg: &Tensor, res: &Tensor, grad_res: &Tensor) -> Result<Option<Tensor>> {
-        Ok(Some(grad_res.contiguous()?.apply_op2_no_bwd(&res.contiguous()?, &TanhGrad)?))
+        Ok(Some(
+            grad_res
+                .contiguous()?
+                .apply_op2_no_bwd(&res.contiguous()?, &TanhGrad)?,
+        ))
     }
 }
 
@@ -90,17 +99,30 @@ impl CustomOp2 for TanhGrad {
         "fast-tanh-grad"
     }
 
-    fn cpu_fwd(&self, grad: &CpuStorage, grad_layout: &Layout, out: &CpuStorage, out_layout: &Layout) -> Result<(CpuStorage, Shape)> {
+    fn cpu_fwd(
+        &self,
+        grad: &CpuStorage,
+        grad_layout: &Layout,
+        out: &CpuStorage,
+        out_layout: &Layout,
+    ) -> Result<(CpuStorage, Shape)> {
         let (CpuStorage::F32(g), CpuStorage::F32(y)) = (grad, out) else {
             candle_core::bail!("fast-tanh-grad supports f32 tensors only");
         };
-        let (Some((gs, ge)), Some((ys, ye))) = (grad_layout.contiguous_offsets(), out_layout.contiguous_offsets()) else {
+        let (Some((gs, ge)), Some((ys, ye))) = (
+            grad_layout.contiguous_offsets(),
+            out_layout.contiguous_offsets(),
+        ) else {
             candle_core::bail!("fast-tanh-grad needs contiguous tensors");
         };
         if ge - gs != ye - ys {
             candle_core::bail!("fast-tanh-grad: gradient and output differ in size");
         }
-        let result: Vec<f32> = g[gs..ge].iter().zip(&y[ys..ye]).map(|(g, y)| g * (1.0 - y * y)).collect();
+        let result: Vec<f32> = g[gs..ge]
+            .iter()
+            .zip(&y[ys..ye])
+            .map(|(g, y)| g * (1.0 - y * y))
+            .collect();
         Ok((CpuStorage::F32(result), grad_layout.shape().clone()))
     }
 }
@@ -177,7 +199,11 @@ mod tests {
         let x = Var::new(&[-1.5f32, 0.1, 2.0], &Device::Cpu)?;
         let y = tanh_tensor(x.as_tensor())?;
         let grads = y.sum_all()?.backward()?;
-        let g = grads.get(x.as_tensor()).map(|g| g.to_vec1::<f32>()).transpose()?.unwrap_or_default();
+        let g = grads
+            .get(x.as_tensor())
+            .map(|g| g.to_vec1::<f32>())
+            .transpose()?
+            .unwrap_or_default();
         for (gi, xi) in g.iter().zip([-1.5f64, 0.1, 2.0]) {
             let want = 1.0 - xi.tanh().powi(2);
             assert!((f64::from(*gi) - want).abs() < 1e-6);

@@ -54,7 +54,10 @@ struct Header {
 
 /// Writes `state` to `path` atomically: readers see either the old file or the complete new one.
 pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
-    let format_err = |reason: String| CheckpointError::Format { path: path.to_path_buf(), reason };
+    let format_err = |reason: String| CheckpointError::Format {
+        path: path.to_path_buf(),
+        reason,
+    };
     let header = Header {
         counters: state.counters,
         rng: state.rng.clone(),
@@ -69,7 +72,8 @@ pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
         reward_scaler: state.reward_scaler.clone(),
         config: state.config.clone(),
     };
-    let text = toml::to_string(&header).map_err(|e| format_err(format!("cannot encode header: {e}")))?;
+    let text =
+        toml::to_string(&header).map_err(|e| format_err(format!("cannot encode header: {e}")))?;
     let mut bytes = Vec::with_capacity(MAGIC.len() + 8 + text.len() + 12 * state.params.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&(text.len() as u64).to_le_bytes());
@@ -79,7 +83,10 @@ pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
             bytes.extend_from_slice(&x.to_le_bytes());
         }
     }
-    let io_err = |source| CheckpointError::Io { path: path.to_path_buf(), source };
+    let io_err = |source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut tmp_name = path.as_os_str().to_owned();
     tmp_name.push(".tmp");
     let tmp = PathBuf::from(tmp_name);
@@ -93,8 +100,14 @@ pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
 
 /// Reads a checkpoint written by [`save`].
 pub fn load(path: &Path) -> Result<LearnerState, CheckpointError> {
-    let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })?;
-    decode(&bytes).map_err(|reason| CheckpointError::Format { path: path.to_path_buf(), reason })
+    let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    decode(&bytes).map_err(|reason| CheckpointError::Format {
+        path: path.to_path_buf(),
+        reason,
+    })
 }
 
 fn decode(bytes: &[u8]) -> Result<LearnerState, String> {
@@ -102,15 +115,23 @@ fn decode(bytes: &[u8]) -> Result<LearnerState, String> {
     let (len_bytes, rest) = rest.split_at_checked(8).ok_or("truncated header length")?;
     let header_len = u64::from_le_bytes(len_bytes.try_into().map_err(|_| "bad header length")?);
     let header_len = usize::try_from(header_len).map_err(|_| "header length too large")?;
-    let (text, rest) = rest.split_at_checked(header_len).ok_or("truncated header")?;
+    let (text, rest) = rest
+        .split_at_checked(header_len)
+        .ok_or("truncated header")?;
     let text = std::str::from_utf8(text).map_err(|_| "header is not UTF-8")?;
     let header: Header = toml::from_str(text).map_err(|e| format!("bad header: {e}"))?;
     let n = usize::try_from(header.param_count).map_err(|_| "parameter count too large")?;
     let expected = n.checked_mul(12).ok_or("parameter count too large")?;
     if rest.len() != expected {
-        return Err(format!("expected {expected} bytes of parameters and moments, found {}", rest.len()));
+        return Err(format!(
+            "expected {expected} bytes of parameters and moments, found {}",
+            rest.len()
+        ));
     }
-    let floats: Vec<f32> = rest.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    let floats: Vec<f32> = rest
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
     let params = floats[..n].to_vec();
     let m = floats[n..2 * n].to_vec();
     let v = floats[2 * n..].to_vec();
@@ -127,7 +148,14 @@ fn decode(bytes: &[u8]) -> Result<LearnerState, String> {
         recent_returns: header.recent_returns,
         recent_lengths: header.recent_lengths,
         params,
-        adam: Adam { m, v, step: header.adam_step, beta1: header.adam_beta1, beta2: header.adam_beta2, eps: header.adam_eps },
+        adam: Adam {
+            m,
+            v,
+            step: header.adam_step,
+            beta1: header.adam_beta1,
+            beta2: header.adam_beta2,
+            eps: header.adam_eps,
+        },
     })
 }
 

@@ -143,10 +143,16 @@ impl PpoConfig {
     /// Starts from `default_preset` (or from the preset the TOML names in a top-level `preset = "..."`
     /// key) and replaces every field the TOML sets. Unknown fields are errors, so typos do not pass silently.
     pub fn from_toml(text: &str, default_preset: Preset) -> Result<Self, ConfigError> {
-        let mut overrides: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Toml(e.to_string()))?;
+        let mut overrides: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ConfigError::Toml(e.to_string()))?;
         let preset = match overrides.remove("preset") {
             Some(toml::Value::String(name)) => name.parse()?,
-            Some(other) => return Err(ConfigError::Toml(format!("`preset` must be a string, got {other}"))),
+            Some(other) => {
+                return Err(ConfigError::Toml(format!(
+                    "`preset` must be a string, got {other}"
+                )));
+            }
             None => default_preset,
         };
         Self::preset(preset).with_overrides(overrides)
@@ -154,11 +160,14 @@ impl PpoConfig {
 
     /// Replaces the fields named in `overrides`.
     pub fn with_overrides(&self, overrides: toml::Table) -> Result<Self, ConfigError> {
-        let mut table = toml::Table::try_from(self).map_err(|e| ConfigError::Toml(e.to_string()))?;
+        let mut table =
+            toml::Table::try_from(self).map_err(|e| ConfigError::Toml(e.to_string()))?;
         for (key, value) in overrides {
             table.insert(key, value);
         }
-        let config: PpoConfig = table.try_into().map_err(|e: toml::de::Error| ConfigError::Toml(e.to_string()))?;
+        let config: PpoConfig = table
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Toml(e.to_string()))?;
         config.validate()?;
         Ok(config)
     }
@@ -214,7 +223,11 @@ impl PpoConfig {
         if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
             return fail("gamma and gae_lambda must lie in [0, 1]");
         }
-        if self.learning_rate <= 0.0 || self.adam_eps <= 0.0 || self.max_grad_norm <= 0.0 || self.clip_range <= 0.0 {
+        if self.learning_rate <= 0.0
+            || self.adam_eps <= 0.0
+            || self.max_grad_norm <= 0.0
+            || self.clip_range <= 0.0
+        {
             return fail("learning_rate, adam_eps, max_grad_norm and clip_range must be positive");
         }
         Ok(())
@@ -229,7 +242,10 @@ mod tests {
     fn presets_carry_their_published_values() {
         let p = PpoConfig::preset(Preset::Ppo2);
         assert_eq!((p.n_steps, p.n_minibatches, p.n_epochs), (128, 4, 4));
-        assert_eq!((p.learning_rate, p.ent_coef, p.clip_range), (2.5e-4, 0.01, 0.2));
+        assert_eq!(
+            (p.learning_rate, p.ent_coef, p.clip_range),
+            (2.5e-4, 0.01, 0.2)
+        );
         assert!(p.clip_value_loss && !p.norm_obs && !p.norm_reward && !p.anneal_lr);
         let c = PpoConfig::preset(Preset::Cleanrl);
         assert_eq!((c.n_steps, c.n_minibatches, c.n_epochs), (2048, 32, 10));
@@ -239,7 +255,11 @@ mod tests {
 
     #[test]
     fn toml_overrides_fields_and_picks_preset() {
-        let c = PpoConfig::from_toml("preset = \"cleanrl\"\nn_envs = 4\ngamma = 0.9\n", Preset::Ppo2).unwrap();
+        let c = PpoConfig::from_toml(
+            "preset = \"cleanrl\"\nn_envs = 4\ngamma = 0.9\n",
+            Preset::Ppo2,
+        )
+        .unwrap();
         assert_eq!((c.n_envs, c.gamma, c.n_steps), (4, 0.9, 2048));
         let round = PpoConfig::from_toml(&c.to_toml(), Preset::Ppo2).unwrap();
         assert_eq!(round, c);

@@ -77,14 +77,25 @@ mod tests {
             for d in 0..2 {
                 let s = f64::from(log_std_v[d]).exp();
                 // density of a normal: exp(-(a-m)^2 / (2 s^2)) / (s sqrt(2 pi))
-                want += (-(a[d] - m[d]).powi(2) / (2.0 * s * s)).exp().ln() - (s * (2.0 * std::f64::consts::PI).sqrt()).ln();
+                want += (-(a[d] - m[d]).powi(2) / (2.0 * s * s)).exp().ln()
+                    - (s * (2.0 * std::f64::consts::PI).sqrt()).ln();
             }
-            assert!((f64::from(got[row]) - want).abs() < 1e-5, "row {row}: {} vs {want}", got[row]);
+            assert!(
+                (f64::from(got[row]) - want).abs() < 1e-5,
+                "row {row}: {} vs {want}",
+                got[row]
+            );
         }
         let entropy = gaussian_entropy(&log_std)?.to_scalar::<f32>()?;
         let want: f64 = log_std_v
             .iter()
-            .map(|&l| 0.5 * (2.0 * std::f64::consts::PI * std::f64::consts::E * f64::from(l).exp().powi(2)).ln())
+            .map(|&l| {
+                0.5 * (2.0
+                    * std::f64::consts::PI
+                    * std::f64::consts::E
+                    * f64::from(l).exp().powi(2))
+                .ln()
+            })
             .sum();
         assert!((f64::from(entropy) - want).abs() < 1e-5);
         Ok(())

@@ -93,7 +93,11 @@ pub struct TimeLimit<E> {
 impl<E: Env> TimeLimit<E> {
     /// Wraps `inner` so that no episode lasts more than `max_steps` steps.
     pub fn new(inner: E, max_steps: u32) -> Self {
-        Self { inner, max_steps, elapsed: 0 }
+        Self {
+            inner,
+            max_steps,
+            elapsed: 0,
+        }
     }
 
     /// The wrapped environment.

@@ -33,11 +33,16 @@ pub fn compute_gae(input: &GaeInput<'_>, gamma: f32, lambda: f32) -> (Vec<f32>, 
         let env = i % n_envs;
         let not_terminal = if input.terminated[i] { 0.0 } else { 1.0 };
         let continues = if input.done[i] { 0.0 } else { 1.0 };
-        let delta = input.rewards[i] + gamma * input.next_values[i] * not_terminal - input.values[i];
+        let delta =
+            input.rewards[i] + gamma * input.next_values[i] * not_terminal - input.values[i];
         running[env] = delta + gamma * lambda * continues * running[env];
         advantages[i] = running[env];
     }
-    let returns = advantages.iter().zip(input.values).map(|(a, v)| a + v).collect();
+    let returns = advantages
+        .iter()
+        .zip(input.values)
+        .map(|(a, v)| a + v)
+        .collect();
     (advantages, returns)
 }
 
@@ -62,7 +67,14 @@ mod tests {
         let terminated = [false, true, false, false];
         let done = [false, true, false, true];
         let (adv, ret) = compute_gae(
-            &GaeInput { n_envs: 1, rewards: &rewards, values: &values, next_values: &next_values, terminated: &terminated, done: &done },
+            &GaeInput {
+                n_envs: 1,
+                rewards: &rewards,
+                values: &values,
+                next_values: &next_values,
+                terminated: &terminated,
+                done: &done,
+            },
             g,
             l,
         );
@@ -93,7 +105,14 @@ mod tests {
         let terminated = [false, false, false, true];
         let done = [false, false, false, true];
         let (adv, _) = compute_gae(
-            &GaeInput { n_envs: 2, rewards: &rewards, values: &values, next_values: &next_values, terminated: &terminated, done: &done },
+            &GaeInput {
+                n_envs: 2,
+                rewards: &rewards,
+                values: &values,
+                next_values: &next_values,
+                terminated: &terminated,
+                done: &done,
+            },
             g,
             l,
         );
@@ -114,7 +133,14 @@ mod tests {
         let zeros = [0.0; 3];
         let terminated = [false, false, true];
         let (_, ret) = compute_gae(
-            &GaeInput { n_envs: 1, rewards: &rewards, values: &zeros, next_values: &zeros, terminated: &terminated, done: &terminated },
+            &GaeInput {
+                n_envs: 1,
+                rewards: &rewards,
+                values: &zeros,
+                next_values: &zeros,
+                terminated: &terminated,
+                done: &terminated,
+            },
             0.5,
             1.0,
         );

@@ -10,8 +10,13 @@ pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut impl Rng) -> Ve
     let (tall, short) = (rows.max(cols), rows.min(cols));
     // `short` vectors of length `tall`, orthonormalised by modified Gram-Schmidt (the sign convention of a
     // QR with positive diagonal, which is what PyTorch's sign correction produces).
-    let mut vectors: Vec<Vec<f64>> =
-        (0..short).map(|_| (0..tall).map(|_| rng.sample::<f64, _>(StandardNormal)).collect()).collect();
+    let mut vectors: Vec<Vec<f64>> = (0..short)
+        .map(|_| {
+            (0..tall)
+                .map(|_| rng.sample::<f64, _>(StandardNormal))
+                .collect()
+        })
+        .collect();
     for i in 0..short {
         for j in 0..i {
             let (done, rest) = vectors.split_at_mut(i);
@@ -20,7 +25,12 @@ pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut impl Rng) -> Ve
                 *x -= dot * q;
             }
         }
-        let norm = vectors[i].iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+        let norm = vectors[i]
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt()
+            .max(1e-12);
         for x in &mut vectors[i] {
             *x /= norm;
         }
@@ -28,7 +38,11 @@ pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut impl Rng) -> Ve
     let mut out = vec![0.0f32; rows * cols];
     for r in 0..rows {
         for c in 0..cols {
-            let v = if rows <= cols { vectors[r][c] } else { vectors[c][r] };
+            let v = if rows <= cols {
+                vectors[r][c]
+            } else {
+                vectors[c][r]
+            };
             out[r * cols + c] = (v * gain) as f32;
         }
     }
@@ -42,12 +56,20 @@ mod tests {
 
     fn gram(m: &[f32], rows: usize, cols: usize, by_rows: bool) -> Vec<f64> {
         let n = if by_rows { rows } else { cols };
-        let at = |i: usize, k: usize| if by_rows { m[i * cols + k] } else { m[k * cols + i] };
+        let at = |i: usize, k: usize| {
+            if by_rows {
+                m[i * cols + k]
+            } else {
+                m[k * cols + i]
+            }
+        };
         let len = if by_rows { cols } else { rows };
         let mut g = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
-                g[i * n + j] = (0..len).map(|k| f64::from(at(i, k)) * f64::from(at(j, k))).sum();
+                g[i * n + j] = (0..len)
+                    .map(|k| f64::from(at(i, k)) * f64::from(at(j, k)))
+                    .sum();
             }
         }
         g
@@ -64,7 +86,10 @@ mod tests {
             for i in 0..n {
                 for j in 0..n {
                     let want = if i == j { gain * gain } else { 0.0 };
-                    assert!((g[i * n + j] - want).abs() < 1e-5, "{rows}x{cols} ({i},{j})");
+                    assert!(
+                        (g[i * n + j] - want).abs() < 1e-5,
+                        "{rows}x{cols} ({i},{j})"
+                    );
                 }
             }
         }

@@ -2,7 +2,10 @@
 //! minibatch updates on it. Every algorithmic detail is in this file, in the order it happens.
 
 use crate::config::PpoConfig;
-use crate::distribution::{categorical_entropy, categorical_log_prob, gaussian_entropy, gaussian_log_prob, sample_categorical, sample_gaussian};
+use crate::distribution::{
+    categorical_entropy, categorical_log_prob, gaussian_entropy, gaussian_log_prob,
+    sample_categorical, sample_gaussian,
+};
 use crate::env::{ActionSpace, Env};
 use crate::gae::{GaeInput, compute_gae};
 use crate::normalize::{ObsNormalizer, RewardScaler};
@@ -109,7 +112,11 @@ pub struct RngState {
 impl RngState {
     /// Captures a generator's state.
     pub fn capture(rng: &ChaCha8Rng) -> Self {
-        Self { seed: rng.get_seed().to_vec(), stream: rng.get_stream(), word_pos: rng.get_word_pos().to_string() }
+        Self {
+            seed: rng.get_seed().to_vec(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
     }
 
     /// Rebuilds the generator; None if the state is malformed.
@@ -193,7 +200,10 @@ impl Ppo {
     pub fn new<E: Env + 'static>(config: PpoConfig, envs: Vec<E>) -> Result<Self, PpoError> {
         config.validate()?;
         if envs.len() != config.n_envs {
-            return Err(PpoError::EnvCount { expected: config.n_envs, got: envs.len() });
+            return Err(PpoError::EnvCount {
+                expected: config.n_envs,
+                got: envs.len(),
+            });
         }
         let obs_dim = envs[0].observation_size();
         let action_space = envs[0].action_space();
@@ -201,12 +211,21 @@ impl Ppo {
             ActionSpace::Box { .. } => Head::Gaussian,
             ActionSpace::Discrete(_) => Head::Categorical,
         };
-        let spec = NetSpec { obs_dim, hidden: config.hidden_sizes.clone(), outputs: action_space.policy_outputs(), head };
+        let spec = NetSpec {
+            obs_dim,
+            hidden: config.hidden_sizes.clone(),
+            outputs: action_space.policy_outputs(),
+            head,
+        };
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         let net = ActorCritic::new(spec, config.init_log_std as f32, &mut rng)?;
         let adam = Adam::new(net.params().len(), config.adam_eps);
-        let obs_norm = config.norm_obs.then(|| ObsNormalizer::new(obs_dim, config.clip_obs));
-        let reward_scaler = config.norm_reward.then(|| RewardScaler::new(config.n_envs, config.gamma, config.clip_reward));
+        let obs_norm = config
+            .norm_obs
+            .then(|| ObsNormalizer::new(obs_dim, config.clip_obs));
+        let reward_scaler = config
+            .norm_reward
+            .then(|| RewardScaler::new(config.n_envs, config.gamma, config.clip_reward));
         let (envs, raw_obs) = VecEnv::new(envs, config.env_threads, env_seed(config.seed, 0))?;
         let mut ppo = Self {
             config,
@@ -227,22 +246,36 @@ impl Ppo {
 
     /// Rebuilds a learner from a saved state over fresh `envs`. The environments start new episodes from a
     /// stream derived from the seed and the saved iteration, so a resumed run is itself reproducible.
-    pub fn from_state<E: Env + 'static>(state: LearnerState, envs: Vec<E>) -> Result<Self, PpoError> {
+    pub fn from_state<E: Env + 'static>(
+        state: LearnerState,
+        envs: Vec<E>,
+    ) -> Result<Self, PpoError> {
         let mut ppo = Self::new(state.config.clone(), envs)?;
         if state.params.len() != ppo.net.params().len()
             || state.adam.m.len() != state.params.len()
             || state.adam.v.len() != state.params.len()
         {
-            return Err(PpoError::Tensor(candle_core::Error::Msg("checkpoint parameters do not fit this network".into())));
+            return Err(PpoError::Tensor(candle_core::Error::Msg(
+                "checkpoint parameters do not fit this network".into(),
+            )));
         }
         ppo.net.set_params(&state.params)?;
         ppo.adam = state.adam;
-        ppo.rng = state.rng.restore().ok_or_else(|| candle_core::Error::Msg("malformed RNG state in checkpoint".into()))?;
+        ppo.rng = state
+            .rng
+            .restore()
+            .ok_or_else(|| candle_core::Error::Msg("malformed RNG state in checkpoint".into()))?;
         ppo.counters = state.counters;
         ppo.obs_norm = state.obs_norm;
         ppo.reward_scaler = state.reward_scaler;
-        ppo.recent = state.recent_returns.into_iter().zip(state.recent_lengths).collect();
-        let mut obs = ppo.envs.reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
+        ppo.recent = state
+            .recent_returns
+            .into_iter()
+            .zip(state.recent_lengths)
+            .collect();
+        let mut obs = ppo
+            .envs
+            .reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
         if let Some(scaler) = &mut ppo.reward_scaler {
             scaler.returns.iter_mut().for_each(|r| *r = 0.0);
         }
@@ -292,7 +325,13 @@ impl Ppo {
 
     /// Mean return of the last [`RECENT_EPISODES`] finished episodes.
     pub fn mean_recent_return(&self) -> Option<f64> {
-        (!self.recent.is_empty()).then(|| self.recent.iter().map(|r| r.0).sum::<f64>() / self.recent.len() as f64)
+        (!self.recent.is_empty())
+            .then(|| self.recent.iter().map(|r| r.0).sum::<f64>() / self.recent.len() as f64)
+    }
+
+    /// Number of finished episodes in the running-mean window (at most [`RECENT_EPISODES`]).
+    pub fn recent_episode_count(&self) -> usize {
+        self.recent.len()
     }
 
     /// Whether the step budget is used up.
@@ -320,7 +359,15 @@ impl Ppo {
             }
             ActionSpace::Discrete(n) => out
                 .chunks_exact(*n)
-                .map(|row| row.iter().enumerate().fold((0, f32::NEG_INFINITY), |b, (i, &v)| if v > b.1 { (i, v) } else { b }).0 as f32)
+                .map(|row| {
+                    row.iter()
+                        .enumerate()
+                        .fold(
+                            (0, f32::NEG_INFINITY),
+                            |b, (i, &v)| if v > b.1 { (i, v) } else { b },
+                        )
+                        .0 as f32
+                })
                 .collect(),
         }
     }
@@ -356,8 +403,8 @@ impl Ppo {
         self.counters.iteration += 1;
         stats.counters = self.counters;
         stats.mean_return = self.mean_recent_return();
-        stats.mean_length =
-            (!self.recent.is_empty()).then(|| self.recent.iter().map(|r| r.1).sum::<f64>() / self.recent.len() as f64);
+        stats.mean_length = (!self.recent.is_empty())
+            .then(|| self.recent.iter().map(|r| r.1).sum::<f64>() / self.recent.len() as f64);
         Ok(stats)
     }
 
@@ -401,7 +448,12 @@ impl Ppo {
                 }
             }
             let step = self.envs.step(&env_actions)?;
-            let done: Vec<bool> = step.terminated.iter().zip(&step.truncated).map(|(a, b)| *a || *b).collect();
+            let done: Vec<bool> = step
+                .terminated
+                .iter()
+                .zip(&step.truncated)
+                .map(|(a, b)| *a || *b)
+                .collect();
             let mut rewards = step.rewards;
             if let Some(scaler) = &mut self.reward_scaler {
                 scaler.scale(&mut rewards, &done);
@@ -428,7 +480,8 @@ impl Ppo {
     fn record_episodes(&mut self, episodes: &[EpisodeSummary]) {
         for ep in episodes {
             self.counters.episodes += 1;
-            self.recent.push_back((ep.total_reward, f64::from(ep.length)));
+            self.recent
+                .push_back((ep.total_reward, f64::from(ep.length)));
             if self.recent.len() > RECENT_EPISODES {
                 self.recent.pop_front();
             }
@@ -436,18 +489,32 @@ impl Ppo {
     }
 
     /// Log-probabilities of `actions` and the mean entropy under the current policy, for `obs`.
-    fn log_prob_and_entropy(&self, obs: &Tensor, actions: &[f32]) -> candle_core::Result<(Tensor, Tensor)> {
+    fn log_prob_and_entropy(
+        &self,
+        obs: &Tensor,
+        actions: &[f32],
+    ) -> candle_core::Result<(Tensor, Tensor)> {
         let out = self.net.actor_forward(obs)?;
         let rows = out.dim(0)?;
         match self.net.log_std_var() {
             Some(log_std) => {
-                let a = Tensor::from_slice(actions, (rows, self.action_space.action_len()), &Device::Cpu)?;
-                Ok((gaussian_log_prob(&out, log_std.as_tensor(), &a)?, gaussian_entropy(log_std.as_tensor())?))
+                let a = Tensor::from_slice(
+                    actions,
+                    (rows, self.action_space.action_len()),
+                    &Device::Cpu,
+                )?;
+                Ok((
+                    gaussian_log_prob(&out, log_std.as_tensor(), &a)?,
+                    gaussian_entropy(log_std.as_tensor())?,
+                ))
             }
             None => {
                 let idx: Vec<u32> = actions.iter().map(|&a| a as u32).collect();
                 let a = Tensor::from_vec(idx, rows, &Device::Cpu)?;
-                Ok((categorical_log_prob(&out, &a)?, categorical_entropy(&out)?.mean_all()?))
+                Ok((
+                    categorical_log_prob(&out, &a)?,
+                    categorical_entropy(&out)?.mean_all()?,
+                ))
             }
         }
     }
@@ -464,13 +531,19 @@ impl Ppo {
         // same candle graph as the minibatches so that the first ratio is exactly 1.
         let obs_t = Tensor::from_slice(&r.obs, (batch, obs_dim), &dev)?;
         let values = self.net.critic_forward(&obs_t)?.to_vec1::<f32>()?;
-        let old_log_prob = self.log_prob_and_entropy(&obs_t, &r.actions)?.0.to_vec1::<f32>()?;
+        let old_log_prob = self
+            .log_prob_and_entropy(&obs_t, &r.actions)?
+            .0
+            .to_vec1::<f32>()?;
         let mut extra = self.obs.clone();
         for (_, f) in &r.final_obs {
             extra.extend_from_slice(f);
         }
         let extra_rows = extra.len() / obs_dim;
-        let extra_values = self.net.critic_forward(&Tensor::from_vec(extra, (extra_rows, obs_dim), &dev)?)?.to_vec1::<f32>()?;
+        let extra_values = self
+            .net
+            .critic_forward(&Tensor::from_vec(extra, (extra_rows, obs_dim), &dev)?)?
+            .to_vec1::<f32>()?;
         let mut next_values = vec![0.0f32; batch];
         for i in 0..batch {
             if i + n_envs < batch {
@@ -483,13 +556,24 @@ impl Ppo {
             next_values[*i] = extra_values[n_envs + k];
         }
         let (advantages, returns) = compute_gae(
-            &GaeInput { n_envs, rewards: &r.rewards, values: &values, next_values: &next_values, terminated: &r.terminated, done: &r.done },
+            &GaeInput {
+                n_envs,
+                rewards: &r.rewards,
+                values: &values,
+                next_values: &next_values,
+                terminated: &r.terminated,
+                done: &r.done,
+            },
             cfg.gamma as f32,
             cfg.gae_lambda as f32,
         );
 
         let lr = self.learning_rate();
-        let mut stats = IterationStats { learning_rate: lr, explained_variance: explained_variance(&values, &returns), ..Default::default() };
+        let mut stats = IterationStats {
+            learning_rate: lr,
+            explained_variance: explained_variance(&values, &returns),
+            ..Default::default()
+        };
         let mut indices: Vec<usize> = (0..batch).collect();
         let minibatch = cfg.minibatch_size();
         let mut n_minibatches = 0usize;
@@ -497,7 +581,19 @@ impl Ppo {
         for epoch in 0..cfg.n_epochs {
             indices.shuffle(&mut self.rng);
             for (mb_index, mb) in indices.chunks(minibatch).enumerate() {
-                let mb_stats = self.minibatch_step(mb, r, &old_log_prob, &advantages, &returns, &values, obs_dim, action_len, lr, &mut grads, &mut stats)?;
+                let mb_stats = self.minibatch_step(
+                    mb,
+                    r,
+                    &old_log_prob,
+                    &advantages,
+                    &returns,
+                    &values,
+                    obs_dim,
+                    action_len,
+                    lr,
+                    &mut grads,
+                    &mut stats,
+                )?;
                 if epoch == 0 && mb_index == 0 {
                     stats.first_minibatch_ratio_deviation = mb_stats.max_ratio_deviation;
                 }
@@ -549,7 +645,11 @@ impl Ppo {
         let mut mb_adv = gather(advantages, 1);
         if cfg.norm_adv && m > 1 {
             let mean = mb_adv.iter().map(|&a| f64::from(a)).sum::<f64>() / m as f64;
-            let var = mb_adv.iter().map(|&a| (f64::from(a) - mean).powi(2)).sum::<f64>() / m as f64;
+            let var = mb_adv
+                .iter()
+                .map(|&a| (f64::from(a) - mean).powi(2))
+                .sum::<f64>()
+                / m as f64;
             let std = var.sqrt() + 1e-8;
             for a in &mut mb_adv {
                 *a = ((f64::from(*a) - mean) / std) as f32;
@@ -608,7 +708,9 @@ impl Ppo {
             }
             max_dev = max_dev.max(dev.abs());
         }
-        let scalars = Tensor::stack(&[policy_loss, value_loss, entropy], 0)?.to_dtype(DType::F64)?.to_vec1::<f64>()?;
+        let scalars = Tensor::stack(&[policy_loss, value_loss, entropy], 0)?
+            .to_dtype(DType::F64)?
+            .to_vec1::<f64>()?;
         Ok(MinibatchStats {
             policy_loss: scalars[0],
             value_loss: scalars[1],
@@ -631,6 +733,9 @@ pub fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
     if var_ret == 0.0 {
         return f64::NAN;
     }
-    let var_res = var(&mut returns.iter().zip(values).map(|(&r, &v)| f64::from(r) - f64::from(v)));
+    let var_res = var(&mut returns
+        .iter()
+        .zip(values)
+        .map(|(&r, &v)| f64::from(r) - f64::from(v)));
     1.0 - var_res / var_ret
 }

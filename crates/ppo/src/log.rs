@@ -36,7 +36,11 @@ impl CsvLog {
     /// resumed run), adds rows after the existing ones.
     pub fn open(path: &Path, append: bool) -> std::io::Result<Self> {
         let existing = append && path.exists();
-        let file = if existing { OpenOptions::new().append(true).open(path)? } else { File::create(path)? };
+        let file = if existing {
+            OpenOptions::new().append(true).open(path)?
+        } else {
+            File::create(path)?
+        };
         let mut out = BufWriter::new(file);
         if !existing {
             writeln!(out, "{}", CSV_COLUMNS.join(","))?;
@@ -46,7 +50,12 @@ impl CsvLog {
     }
 
     /// Appends one row (an empty field where there is no value yet) and flushes it.
-    pub fn write(&mut self, s: &IterationStats, batch: usize, wall_seconds: f64) -> std::io::Result<()> {
+    pub fn write(
+        &mut self,
+        s: &IterationStats,
+        batch: usize,
+        wall_seconds: f64,
+    ) -> std::io::Result<()> {
         let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
         let c = s.counters;
         writeln!(

@@ -22,7 +22,11 @@ pub struct RunningMeanStd {
 impl RunningMeanStd {
     /// Statistics for `dim`-dimensional samples: mean 0, variance 1.
     pub fn new(dim: usize) -> Self {
-        Self { mean: vec![0.0; dim], var: vec![1.0; dim], count: INITIAL_COUNT }
+        Self {
+            mean: vec![0.0; dim],
+            var: vec![1.0; dim],
+            count: INITIAL_COUNT,
+        }
     }
 
     /// Merges a batch of samples laid out row by row (`batch.len()` a multiple of the dimension).
@@ -39,7 +43,8 @@ impl RunningMeanStd {
             let batch_var = column().map(|x| (x - batch_mean).powi(2)).sum::<f64>() / n;
             let delta = batch_mean - self.mean[d];
             let total = self.count + n;
-            let m2 = self.var[d] * self.count + batch_var * n + delta * delta * self.count * n / total;
+            let m2 =
+                self.var[d] * self.count + batch_var * n + delta * delta * self.count * n / total;
             self.mean[d] += delta * n / total;
             self.var[d] = m2 / total;
         }
@@ -64,7 +69,10 @@ pub struct ObsNormalizer {
 impl ObsNormalizer {
     /// A normaliser for `dim`-dimensional observations.
     pub fn new(dim: usize, clip: f64) -> Self {
-        Self { stats: RunningMeanStd::new(dim), clip }
+        Self {
+            stats: RunningMeanStd::new(dim),
+            clip,
+        }
     }
 
     /// Adds a batch of raw observations (row-major) to the statistics.
@@ -104,7 +112,12 @@ pub struct RewardScaler {
 impl RewardScaler {
     /// A scaler for `n_envs` parallel environments.
     pub fn new(n_envs: usize, gamma: f64, clip: f64) -> Self {
-        Self { stats: RunningMeanStd::new(1), returns: vec![0.0; n_envs], gamma, clip }
+        Self {
+            stats: RunningMeanStd::new(1),
+            returns: vec![0.0; n_envs],
+            gamma,
+            clip,
+        }
     }
 
     /// Scales one step's rewards (one per environment) in place, updating the statistics first; an
@@ -132,7 +145,9 @@ mod tests {
 
     #[test]
     fn batched_updates_agree_with_direct_moments() {
-        let data: Vec<f64> = (0..40).map(|i| ((i * 37) % 11) as f64 * 0.3 - 1.0).collect();
+        let data: Vec<f64> = (0..40)
+            .map(|i| ((i * 37) % 11) as f64 * 0.3 - 1.0)
+            .collect();
         let mut rms = RunningMeanStd::new(2);
         for chunk in data.chunks(8) {
             rms.update(chunk);

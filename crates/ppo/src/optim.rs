@@ -25,7 +25,14 @@ pub struct Adam {
 impl Adam {
     /// Fresh state for `n` parameters.
     pub fn new(n: usize, eps: f64) -> Self {
-        Self { m: vec![0.0; n], v: vec![0.0; n], step: 0, beta1: 0.9, beta2: 0.999, eps }
+        Self {
+            m: vec![0.0; n],
+            v: vec![0.0; n],
+            step: 0,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps,
+        }
     }
 
     /// Applies one update with learning rate `lr` to `params` given `grads` (same length).
@@ -37,7 +44,12 @@ impl Adam {
         let step_size = (lr / bias1) as f32;
         let (b1, b2) = (self.beta1 as f32, self.beta2 as f32);
         let (inv_bias2_sqrt, eps) = ((1.0 / bias2_sqrt) as f32, self.eps as f32);
-        for (((p, g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
+        for (((p, g), m), v) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+        {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             *p -= step_size * *m / (v.sqrt() * inv_bias2_sqrt + eps);
@@ -47,7 +59,11 @@ impl Adam {
 
 /// Scales `grads` so that their global L2 norm is at most `max_norm`; returns the norm before clipping.
 pub fn clip_grad_norm(grads: &mut [f32], max_norm: f64) -> f64 {
-    let norm = grads.iter().map(|&g| f64::from(g) * f64::from(g)).sum::<f64>().sqrt();
+    let norm = grads
+        .iter()
+        .map(|&g| f64::from(g) * f64::from(g))
+        .sum::<f64>()
+        .sqrt();
     // PyTorch's rule: scale by max_norm / (norm + 1e-6) when that is below 1.
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
@@ -60,7 +76,11 @@ pub fn clip_grad_norm(grads: &mut [f32], max_norm: f64) -> f64 {
 
 /// L2 norm of a vector.
 pub fn l2_norm(values: &[f32]) -> f64 {
-    values.iter().map(|&g| f64::from(g) * f64::from(g)).sum::<f64>().sqrt()
+    values
+        .iter()
+        .map(|&g| f64::from(g) * f64::from(g))
+        .sum::<f64>()
+        .sqrt()
 }
 
 #[cfg(test)]

@@ -108,7 +108,11 @@ impl ActorCritic {
     pub fn new(spec: NetSpec, init_log_std: f32, rng: &mut impl Rng) -> Result<Self> {
         let mut entries = Vec::new();
         let mut params = Vec::new();
-        let mut build = |prefix: &str, out_dim: usize, out_gain: f64, entries: &mut Vec<ParamEntry>, params: &mut Vec<f32>| {
+        let mut build = |prefix: &str,
+                         out_dim: usize,
+                         out_gain: f64,
+                         entries: &mut Vec<ParamEntry>,
+                         params: &mut Vec<f32>| {
             let mut widths = vec![spec.obs_dim];
             widths.extend(&spec.hidden);
             widths.push(out_dim);
@@ -125,9 +129,27 @@ impl ActorCritic {
                         w[k * outputs + o] = w_out_in[o * inputs + k];
                     }
                 }
-                let weight = push(entries, params, format!("{prefix}.{i}.weight"), vec![inputs, outputs], &w);
-                let bias = push(entries, params, format!("{prefix}.{i}.bias"), vec![outputs], &vec![0.0; outputs]);
-                layers.push(Layer { weight, bias, inputs, outputs, block: 0 });
+                let weight = push(
+                    entries,
+                    params,
+                    format!("{prefix}.{i}.weight"),
+                    vec![inputs, outputs],
+                    &w,
+                );
+                let bias = push(
+                    entries,
+                    params,
+                    format!("{prefix}.{i}.bias"),
+                    vec![outputs],
+                    &vec![0.0; outputs],
+                );
+                layers.push(Layer {
+                    weight,
+                    bias,
+                    inputs,
+                    outputs,
+                    block: 0,
+                });
             }
             layers
         };
@@ -150,17 +172,38 @@ impl ActorCritic {
         let (mut actor, mut critic) = (actor, critic);
         for layer in actor.iter_mut().chain(critic.iter_mut()) {
             layer.block = blocks.len();
-            blocks.push(Block { offset: entries[layer.weight].offset, shape: vec![layer.inputs + 1, layer.outputs] });
+            blocks.push(Block {
+                offset: entries[layer.weight].offset,
+                shape: vec![layer.inputs + 1, layer.outputs],
+            });
         }
         let log_std = log_std_entry.map(|e| {
-            blocks.push(Block { offset: entries[e].offset, shape: entries[e].shape.clone() });
+            blocks.push(Block {
+                offset: entries[e].offset,
+                shape: entries[e].shape.clone(),
+            });
             blocks.len() - 1
         });
         let vars = blocks
             .iter()
-            .map(|b| Var::from_slice(&params[b.offset..b.offset + b.len()], b.shape.as_slice(), &Device::Cpu))
+            .map(|b| {
+                Var::from_slice(
+                    &params[b.offset..b.offset + b.len()],
+                    b.shape.as_slice(),
+                    &Device::Cpu,
+                )
+            })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Self { spec, entries, actor, critic, log_std, blocks, params, vars })
+        Ok(Self {
+            spec,
+            entries,
+            actor,
+            critic,
+            log_std,
+            blocks,
+            params,
+            vars,
+        })
     }
 
     /// The network shape.
@@ -181,7 +224,11 @@ impl ActorCritic {
     /// Replaces all parameters (same length as [`ActorCritic::params`]) and refreshes the candle mirror.
     pub fn set_params(&mut self, params: &[f32]) -> Result<()> {
         if params.len() != self.params.len() {
-            candle_core::bail!("parameter vector has {} values, the network needs {}", params.len(), self.params.len());
+            candle_core::bail!(
+                "parameter vector has {} values, the network needs {}",
+                params.len(),
+                self.params.len()
+            );
         }
         self.params.copy_from_slice(params);
         self.sync_vars()
@@ -195,7 +242,11 @@ impl ActorCritic {
     /// Copies the host parameters into the candle variables.
     pub fn sync_vars(&self) -> Result<()> {
         for (b, var) in self.blocks.iter().zip(&self.vars) {
-            let t = Tensor::from_slice(&self.params[b.offset..b.offset + b.len()], b.shape.as_slice(), &Device::Cpu)?;
+            let t = Tensor::from_slice(
+                &self.params[b.offset..b.offset + b.len()],
+                b.shape.as_slice(),
+                &Device::Cpu,
+            )?;
             var.set(&t)?;
         }
         Ok(())
@@ -264,12 +315,19 @@ impl ActorCritic {
         let mut input = obs[..rows * self.spec.obs_dim].to_vec();
         let mut output = Vec::new();
         for (i, layer) in layers.iter().enumerate() {
-            let w = &self.params[self.entries[layer.weight].offset..][..layer.inputs * layer.outputs];
+            let w =
+                &self.params[self.entries[layer.weight].offset..][..layer.inputs * layer.outputs];
             let b = &self.params[self.entries[layer.bias].offset..][..layer.outputs];
-            debug_assert_eq!(self.entries[layer.bias].offset, self.entries[layer.weight].offset + w.len());
+            debug_assert_eq!(
+                self.entries[layer.bias].offset,
+                self.entries[layer.weight].offset + w.len()
+            );
             output.clear();
             output.resize(rows * layer.outputs, 0.0);
-            for (x, y) in input.chunks_exact(layer.inputs).zip(output.chunks_exact_mut(layer.outputs)) {
+            for (x, y) in input
+                .chunks_exact(layer.inputs)
+                .zip(output.chunks_exact_mut(layer.outputs))
+            {
                 y.copy_from_slice(b);
                 for (xk, w_row) in x.iter().zip(w.chunks_exact(layer.outputs)) {
                     for (yj, wj) in y.iter_mut().zip(w_row) {
@@ -287,8 +345,18 @@ impl ActorCritic {
     }
 }
 
-fn push(entries: &mut Vec<ParamEntry>, params: &mut Vec<f32>, name: String, shape: Vec<usize>, values: &[f32]) -> usize {
-    entries.push(ParamEntry { name, shape, offset: params.len() });
+fn push(
+    entries: &mut Vec<ParamEntry>,
+    params: &mut Vec<f32>,
+    name: String,
+    shape: Vec<usize>,
+    values: &[f32],
+) -> usize {
+    entries.push(ParamEntry {
+        name,
+        shape,
+        offset: params.len(),
+    });
     params.extend_from_slice(values);
     entries.len() - 1
 }
@@ -301,7 +369,12 @@ mod tests {
     #[test]
     fn host_forward_agrees_with_candle_forward() -> Result<()> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let spec = NetSpec { obs_dim: 3, hidden: vec![16, 8], outputs: 2, head: Head::Gaussian };
+        let spec = NetSpec {
+            obs_dim: 3,
+            hidden: vec![16, 8],
+            outputs: 2,
+            head: Head::Gaussian,
+        };
         let mut net = ActorCritic::new(spec, -0.5, &mut rng)?;
         // Perturb so the (tiny) policy output layer matters.
         for (i, p) in net.params_mut().iter_mut().enumerate() {
@@ -317,7 +390,11 @@ mod tests {
         net.critic_forward_host(&obs, &mut host_critic);
         assert_eq!(host_actor.len(), 10);
         assert_eq!(host_critic.len(), 5);
-        for (a, b) in candle_actor.iter().zip(&host_actor).chain(candle_critic.iter().zip(&host_critic)) {
+        for (a, b) in candle_actor
+            .iter()
+            .zip(&host_actor)
+            .chain(candle_critic.iter().zip(&host_critic))
+        {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");
         }
         Ok(())

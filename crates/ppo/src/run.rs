@@ -59,8 +59,16 @@ pub fn train(ppo: &mut Ppo, options: &RunOptions) -> Result<RunSummary, RunError
     let batch = ppo.config().batch_size();
     let total = ppo.config().total_timesteps;
     let resumed = ppo.counters().global_step > 0;
-    let mut log = options.csv.as_ref().map(|p| CsvLog::open(p, resumed)).transpose()?;
-    let bar = if options.progress { ProgressBar::new(total) } else { ProgressBar::hidden() };
+    let mut log = options
+        .csv
+        .as_ref()
+        .map(|p| CsvLog::open(p, resumed))
+        .transpose()?;
+    let bar = if options.progress {
+        ProgressBar::new(total)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}  {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -90,17 +98,19 @@ pub fn train(ppo: &mut Ppo, options: &RunOptions) -> Result<RunSummary, RunError
         }
         tracing::debug!(step = stats.counters.global_step, mean_return = ?stats.mean_return, kl = stats.approx_kl, "iteration");
         let every = options.checkpoint_every;
-        if let Some(path) = &options.checkpoint {
-            if every > 0 && stats.counters.iteration.is_multiple_of(every) {
-                checkpoint::save(&ppo.state(), path)?;
-            }
+        if let Some(path) = &options.checkpoint
+            && every > 0
+            && stats.counters.iteration.is_multiple_of(every)
+        {
+            checkpoint::save(&ppo.state(), path)?;
         }
-        let full_window = ppo.state().recent_returns.len() >= RECENT_EPISODES;
-        if let (Some(target), Some(mean)) = (options.target_return, stats.mean_return) {
-            if full_window && mean >= target {
-                summary.reached_target_at = Some(stats.counters.global_step);
-                break;
-            }
+        let full_window = ppo.recent_episode_count() >= RECENT_EPISODES;
+        if let (Some(target), Some(mean)) = (options.target_return, stats.mean_return)
+            && full_window
+            && mean >= target
+        {
+            summary.reached_target_at = Some(stats.counters.global_step);
+            break;
         }
     }
     if let Some(path) = &options.checkpoint {

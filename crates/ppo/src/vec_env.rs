@@ -105,8 +105,20 @@ struct Slot<E> {
     episode_length: u32,
 }
 
-fn run_worker<E: Env>(mut slots: Vec<Slot<E>>, obs_size: usize, discrete: bool, commands: Receiver<Command>, replies: Sender<ChunkStep>) {
-    let action_len = if discrete { 1 } else { slots.first().map_or(0, |s| s.env.action_space().action_len()) };
+fn run_worker<E: Env>(
+    mut slots: Vec<Slot<E>>,
+    obs_size: usize,
+    discrete: bool,
+    commands: Receiver<Command>,
+    replies: Sender<ChunkStep>,
+) {
+    let action_len = if discrete {
+        1
+    } else {
+        slots
+            .first()
+            .map_or(0, |s| s.env.action_space().action_len())
+    };
     while let Ok(command) = commands.recv() {
         let mut obs = vec![0.0f32; slots.len() * obs_size];
         let mut outcomes = Vec::with_capacity(slots.len());
@@ -122,9 +134,17 @@ fn run_worker<E: Env>(mut slots: Vec<Slot<E>>, obs_size: usize, discrete: bool, 
                 }
             }
             Command::Step(actions) => {
-                for ((slot, o), a) in slots.iter_mut().zip(obs.chunks_exact_mut(obs_size)).zip(actions.chunks_exact(action_len)) {
+                for ((slot, o), a) in slots
+                    .iter_mut()
+                    .zip(obs.chunks_exact_mut(obs_size))
+                    .zip(actions.chunks_exact(action_len))
+                {
                     let action = if discrete {
-                        Action::Discrete(if a[0].is_finite() && a[0] > 0.0 { a[0] as usize } else { 0 })
+                        Action::Discrete(if a[0].is_finite() && a[0] > 0.0 {
+                            a[0] as usize
+                        } else {
+                            0
+                        })
                     } else {
                         Action::Continuous(a)
                     };
@@ -133,7 +153,11 @@ fn run_worker<E: Env>(mut slots: Vec<Slot<E>>, obs_size: usize, discrete: bool, 
                     slot.episode_length += 1;
                     if outcome.done() {
                         final_obs.push(Some(o.to_vec()));
-                        episodes.push(EpisodeSummary { env: slot.index, total_reward: slot.episode_reward, length: slot.episode_length });
+                        episodes.push(EpisodeSummary {
+                            env: slot.index,
+                            total_reward: slot.episode_reward,
+                            length: slot.episode_length,
+                        });
                         slot.episode_reward = 0.0;
                         slot.episode_length = 0;
                         slot.env.reset(&mut slot.rng, o);
@@ -144,7 +168,15 @@ fn run_worker<E: Env>(mut slots: Vec<Slot<E>>, obs_size: usize, discrete: bool, 
                 }
             }
         }
-        if replies.send(ChunkStep { obs, outcomes, final_obs, episodes }).is_err() {
+        if replies
+            .send(ChunkStep {
+                obs,
+                outcomes,
+                final_obs,
+                episodes,
+            })
+            .is_err()
+        {
             return;
         }
     }
@@ -153,11 +185,18 @@ fn run_worker<E: Env>(mut slots: Vec<Slot<E>>, obs_size: usize, discrete: bool, 
 impl VecEnv {
     /// Spreads `envs` over `threads` worker threads (0: one per available core; never more than the number
     /// of environments) and resets them with `seed`. Returns the environments and the first observations.
-    pub fn new<E: Env + 'static>(envs: Vec<E>, threads: usize, seed: u64) -> Result<(Self, Vec<f32>), VecEnvError> {
+    pub fn new<E: Env + 'static>(
+        envs: Vec<E>,
+        threads: usize,
+        seed: u64,
+    ) -> Result<(Self, Vec<f32>), VecEnvError> {
         let first = envs.first().ok_or(VecEnvError::Empty)?;
         let obs_size = first.observation_size();
         let action_space = first.action_space();
-        if let Some(bad) = envs.iter().position(|e| e.observation_size() != obs_size || e.action_space() != action_space) {
+        if let Some(bad) = envs
+            .iter()
+            .position(|e| e.observation_size() != obs_size || e.action_space() != action_space)
+        {
             return Err(VecEnvError::Mismatch(bad));
         }
         let n_envs = envs.len();
@@ -167,7 +206,13 @@ impl VecEnv {
         let mut slots: Vec<Slot<E>> = envs
             .into_iter()
             .enumerate()
-            .map(|(index, env)| Slot { env, rng: env_rng(seed, index), index, episode_reward: 0.0, episode_length: 0 })
+            .map(|(index, env)| Slot {
+                env,
+                rng: env_rng(seed, index),
+                index,
+                episode_reward: 0.0,
+                episode_length: 0,
+            })
             .collect();
         let mut workers = Vec::with_capacity(threads);
         for w in 0..threads {
@@ -180,9 +225,19 @@ impl VecEnv {
             let handle = std::thread::Builder::new()
                 .name(format!("ppo-env-{w}"))
                 .spawn(move || run_worker(chunk, obs_size, discrete, command_rx, reply_tx))?;
-            workers.push(Worker { commands: Some(command_tx), replies: reply_rx, count, handle: Some(handle) });
+            workers.push(Worker {
+                commands: Some(command_tx),
+                replies: reply_rx,
+                count,
+                handle: Some(handle),
+            });
         }
-        let mut vec_env = Self { workers, n_envs, obs_size, action_space };
+        let mut vec_env = Self {
+            workers,
+            n_envs,
+            obs_size,
+            action_space,
+        };
         let obs = vec_env.reset(seed)?;
         Ok((vec_env, obs))
     }
@@ -225,7 +280,10 @@ impl VecEnv {
     pub fn step(&mut self, actions: &[f32]) -> Result<VecStep, VecEnvError> {
         let action_len = self.action_space.action_len();
         if actions.len() != self.n_envs * action_len {
-            return Err(VecEnvError::ActionLength { expected: self.n_envs * action_len, got: actions.len() });
+            return Err(VecEnvError::ActionLength {
+                expected: self.n_envs * action_len,
+                got: actions.len(),
+            });
         }
         let mut start = 0;
         for w in &self.workers {
@@ -257,7 +315,12 @@ impl VecEnv {
 }
 
 fn send(worker: &Worker, command: Command) -> Result<(), VecEnvError> {
-    worker.commands.as_ref().ok_or(VecEnvError::WorkerGone)?.send(command).map_err(|_| VecEnvError::WorkerGone)
+    worker
+        .commands
+        .as_ref()
+        .ok_or(VecEnvError::WorkerGone)?
+        .send(command)
+        .map_err(|_| VecEnvError::WorkerGone)
 }
 
 impl Drop for VecEnv {
@@ -285,7 +348,9 @@ mod tests {
             let mut trace = first;
             let mut episodes = Vec::new();
             for t in 0..60 {
-                let actions: Vec<f32> = (0..5).map(|e| if e % 2 == 0 { 1.0 } else { (t % 2) as f32 }).collect();
+                let actions: Vec<f32> = (0..5)
+                    .map(|e| if e % 2 == 0 { 1.0 } else { (t % 2) as f32 })
+                    .collect();
                 let s = v.step(&actions).unwrap();
                 for (e, f) in s.final_obs.iter().enumerate() {
                     assert_eq!(f.is_some(), s.terminated[e] || s.truncated[e]);
@@ -299,12 +364,18 @@ mod tests {
         let (b, eb) = run(3);
         assert_eq!(a, b);
         assert_eq!(ea, eb);
-        assert!(!ea.is_empty(), "alternating pushes should end some episodes in 60 steps");
+        assert!(
+            !ea.is_empty(),
+            "alternating pushes should end some episodes in 60 steps"
+        );
     }
 
     #[test]
     fn wrong_action_length_is_an_error() {
         let (mut v, _) = VecEnv::new(vec![cartpole_v1(), cartpole_v1()], 1, 0).unwrap();
-        assert!(matches!(v.step(&[1.0]), Err(VecEnvError::ActionLength { .. })));
+        assert!(matches!(
+            v.step(&[1.0]),
+            Err(VecEnvError::ActionLength { .. })
+        ));
     }
 }

@@ -22,8 +22,23 @@ fn cartpole_reaches_mean_return_150_within_50k_steps() {
         ..PpoConfig::preset(Preset::Ppo2)
     };
     let mut ppo = Ppo::new(config, (0..8).map(|_| cartpole_v1()).collect()).unwrap();
-    let summary = train(&mut ppo, &RunOptions { target_return: Some(150.0), ..Default::default() }).unwrap();
-    println!("reached={:?} steps={} mean_return={:?}", summary.reached_target_at, summary.counters.global_step, summary.mean_return);
-    assert!(summary.reached_target_at.is_some(), "mean return {:?} after {} steps", summary.mean_return, summary.counters.global_step);
+    let summary = train(
+        &mut ppo,
+        &RunOptions {
+            target_return: Some(150.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    println!(
+        "reached={:?} steps={} mean_return={:?}",
+        summary.reached_target_at, summary.counters.global_step, summary.mean_return
+    );
+    assert!(
+        summary.reached_target_at.is_some(),
+        "mean return {:?} after {} steps",
+        summary.mean_return,
+        summary.counters.global_step
+    );
     assert!(summary.counters.global_step <= 50_000);
 }

@@ -57,8 +57,11 @@ pub fn run_task<E: Env + 'static>(
     config.seed = args.seed;
     config.total_timesteps = args.steps.unwrap_or(budget);
     if let Some(path) = &args.config {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let table: toml::Table = text.parse().with_context(|| format!("parsing {}", path.display()))?;
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let table: toml::Table = text
+            .parse()
+            .with_context(|| format!("parsing {}", path.display()))?;
         let base = match table.get("preset").and_then(|v| v.as_str()) {
             Some(name) => {
                 let mut p = PpoConfig::preset(name.parse::<Preset>()?);
@@ -97,7 +100,9 @@ pub fn run_task<E: Env + 'static>(
     let summary = train(&mut ppo, &options)?;
     let mean = summary.mean_return.unwrap_or(f64::NEG_INFINITY);
     let passed = summary.reached_target_at.is_some() || (args.no_early_stop && mean >= target);
-    let steps = summary.reached_target_at.unwrap_or(summary.counters.global_step);
+    let steps = summary
+        .reached_target_at
+        .unwrap_or(summary.counters.global_step);
     eprintln!(
         "{} iterations, {:.1} s wall ({:.1} s acting, {:.1} s learning), {:.0} steps/s",
         summary.counters.iteration,
@@ -106,6 +111,10 @@ pub fn run_task<E: Env + 'static>(
         summary.learning_seconds,
         summary.counters.global_step as f64 / summary.wall_seconds.max(1e-9)
     );
-    println!("{} {task} seed={} steps={steps} mean_return={mean:.1}", if passed { "PASS" } else { "FAIL" }, ppo.config().seed);
+    println!(
+        "{} {task} seed={} steps={steps} mean_return={mean:.1}",
+        if passed { "PASS" } else { "FAIL" },
+        ppo.config().seed
+    );
     Ok(passed)
 }

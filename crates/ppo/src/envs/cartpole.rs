@@ -87,7 +87,11 @@ impl Env for CartPole {
         let [x, _, theta, _] = self.state;
         let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
             || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
-        StepOutcome { reward: 1.0, terminated, truncated: false }
+        StepOutcome {
+            reward: 1.0,
+            terminated,
+            truncated: false,
+        }
     }
 }
 

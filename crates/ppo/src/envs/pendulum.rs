@@ -57,7 +57,10 @@ impl Env for Pendulum {
     }
 
     fn action_space(&self) -> ActionSpace {
-        ActionSpace::Box { low: vec![-MAX_TORQUE as f32], high: vec![MAX_TORQUE as f32] }
+        ActionSpace::Box {
+            low: vec![-MAX_TORQUE as f32],
+            high: vec![MAX_TORQUE as f32],
+        }
     }
 
     fn reset(&mut self, rng: &mut EnvRng, obs: &mut [f32]) {
@@ -71,19 +74,27 @@ impl Env for Pendulum {
             Action::Continuous(a) => a.first().copied().map_or(0.0, f64::from),
             Action::Discrete(i) => i as f64,
         };
-        let torque = if raw.is_nan() { 0.0 } else { raw.clamp(-MAX_TORQUE, MAX_TORQUE) };
+        let torque = if raw.is_nan() {
+            0.0
+        } else {
+            raw.clamp(-MAX_TORQUE, MAX_TORQUE)
+        };
         let [theta, theta_dot] = self.state;
-        let cost = angle_normalize(theta).powi(2)
-            + 0.1 * theta_dot * theta_dot
-            + 0.001 * torque * torque;
+        let cost =
+            angle_normalize(theta).powi(2) + 0.1 * theta_dot * theta_dot + 0.001 * torque * torque;
         let new_theta_dot = (theta_dot
-            + (3.0 * GRAVITY / (2.0 * LENGTH) * theta.sin() + 3.0 / (MASS * LENGTH * LENGTH) * torque)
+            + (3.0 * GRAVITY / (2.0 * LENGTH) * theta.sin()
+                + 3.0 / (MASS * LENGTH * LENGTH) * torque)
                 * DT)
             .clamp(-MAX_SPEED, MAX_SPEED);
         let new_theta = theta + new_theta_dot * DT;
         self.state = [new_theta, new_theta_dot];
         self.write_obs(obs);
-        StepOutcome { reward: -cost, terminated: false, truncated: false }
+        StepOutcome {
+            reward: -cost,
+            terminated: false,
+            truncated: false,
+        }
     }
 }
 
