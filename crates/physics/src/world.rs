@@ -78,6 +78,56 @@ struct Scratch {
     pairs: Vec<(usize, usize)>,
     boxes: Vec<(Vec3, Vec3, usize)>,
     attached: Vec<bool>,
+    islands: IslandLists,
+    /// Next step's contact warm-start states, filled while this step's are read.
+    contact_states_next: Vec<(ContactKey, [RowState; 6])>,
+}
+
+/// Bodies, joints and contacts grouped by island (each list in index order), reused across steps.
+#[derive(Debug, Clone, Default)]
+struct IslandLists {
+    /// Island of each body, numbered in order of the island's smallest body.
+    body_island: Vec<usize>,
+    /// Island number of each union-find root.
+    root_slot: Vec<usize>,
+    members: Grouped,
+    joints: Grouped,
+    contacts: Grouped,
+}
+
+/// Items grouped by key with a stable counting sort: group g is `items[start[g]..start[g + 1]]`.
+#[derive(Debug, Clone, Default)]
+struct Grouped {
+    start: Vec<usize>,
+    items: Vec<usize>,
+    fill: Vec<usize>,
+}
+
+impl Grouped {
+    /// Group `(key, item)` pairs (keys below `groups`), keeping the given order within a group.
+    fn build(&mut self, groups: usize, pairs: impl Iterator<Item = (usize, usize)> + Clone) {
+        self.start.clear();
+        self.start.resize(groups + 1, 0);
+        for (g, _) in pairs.clone() {
+            self.start[g + 1] += 1;
+        }
+        for g in 0..groups {
+            self.start[g + 1] += self.start[g];
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..groups]);
+        self.items.clear();
+        self.items.resize(self.start[groups], 0);
+        for (g, item) in pairs {
+            self.items[self.fill[g]] = item;
+            self.fill[g] += 1;
+        }
+    }
+
+    /// The items of group `g`.
+    fn group(&self, g: usize) -> &[usize] {
+        &self.items[self.start[g]..self.start[g + 1]]
+    }
 }
 
 /// Buffers of one island's step, reused across islands and steps.
@@ -784,35 +834,47 @@ impl World {
         let mut island_of = std::mem::take(&mut self.scratch.island_of);
         island_of.clear();
         island_of.extend((0..nb).map(|i| find(&mut parent, i)));
-        let mut members: Vec<Vec<usize>> = Vec::new();
-        let mut root_slot = vec![usize::MAX; nb];
-        for (i, &r) in island_of.iter().enumerate() {
-            if root_slot[r] == usize::MAX {
-                root_slot[r] = members.len();
-                members.push(Vec::new());
+        let mut lists = std::mem::take(&mut self.scratch.islands);
+        lists.root_slot.clear();
+        lists.root_slot.resize(nb, usize::MAX);
+        lists.body_island.clear();
+        let mut island_count = 0;
+        for &r in island_of.iter() {
+            if lists.root_slot[r] == usize::MAX {
+                lists.root_slot[r] = island_count;
+                island_count += 1;
             }
-            members[root_slot[r]].push(i);
+            lists.body_island.push(lists.root_slot[r]);
         }
-        let mut island_joints: Vec<Vec<usize>> = vec![Vec::new(); members.len()];
-        for (ji, j) in self.joints.iter().enumerate() {
-            if j.body_a != usize::MAX {
-                island_joints[root_slot[island_of[j.body_a]]].push(ji);
-            }
-        }
-        let mut island_contacts: Vec<Vec<usize>> = vec![Vec::new(); members.len()];
-        for ci in 0..self.contacts.len() {
-            let (a, b) = self.contact_bodies(ci);
-            if let Some(body) = a.or(b) {
-                island_contacts[root_slot[island_of[body]]].push(ci);
-            }
-        }
-        let mut new_contact_states: Vec<(ContactKey, [RowState; 6])> =
-            Vec::with_capacity(self.contacts.len());
+        let body_island = &lists.body_island;
+        lists
+            .members
+            .build(island_count, body_island.iter().copied().zip(0..nb));
+        lists.joints.build(
+            island_count,
+            self.joints
+                .iter()
+                .enumerate()
+                .filter(|(_, j)| j.body_a != usize::MAX)
+                .map(|(ji, j)| (body_island[j.body_a], ji)),
+        );
+        let geoms = &self.geoms;
+        lists.contacts.build(
+            island_count,
+            self.contacts.iter().enumerate().filter_map(|(ci, c)| {
+                let ba = geoms[c.geom_a.index()].desc.body.map(|b| b.index());
+                let bb = geoms[c.geom_b.index()].desc.body.map(|b| b.index());
+                ba.or(bb).map(|body| (body_island[body], ci))
+            }),
+        );
+        let mut new_contact_states = std::mem::take(&mut self.scratch.contact_states_next);
+        new_contact_states.clear();
         let mut local = std::mem::take(&mut self.scratch.local);
         local.clear();
         local.resize(nb, usize::MAX);
         let mut result = Ok(());
-        for (isl, bodies) in members.iter().enumerate() {
+        for isl in 0..island_count {
+            let bodies = lists.members.group(isl);
             if !bodies.iter().any(|&b| self.bodies[b].enabled) {
                 continue;
             }
@@ -827,8 +889,8 @@ impl World {
             if let Err(e) = self.step_island(
                 h,
                 bodies,
-                &island_joints[isl],
-                &island_contacts[isl],
+                lists.joints.group(isl),
+                lists.contacts.group(isl),
                 &local,
                 &mut new_contact_states,
             ) {
@@ -837,7 +899,9 @@ impl World {
             }
         }
         new_contact_states.sort_unstable_by_key(|x| x.0);
-        self.contact_states = new_contact_states;
+        self.scratch.contact_states_next =
+            std::mem::replace(&mut self.contact_states, new_contact_states);
+        self.scratch.islands = lists;
         self.scratch.parent = parent;
         self.scratch.island_of = island_of;
         self.scratch.local = local;

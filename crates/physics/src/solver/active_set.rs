@@ -477,38 +477,41 @@ fn edge_block(
     body: usize,
 ) {
     let j = if body == node.a { &node.ja } else { &node.jb };
-    if (0..node.len).any(|r| st[r] != RowState::Free) {
-        let mut jz = *j;
-        for r in 0..node.len {
-            if st[r] != RowState::Free {
-                for c in 0..6 {
-                    jz[(r, c)] = 0.0;
-                }
-            }
-        }
-        place_block(structure, factor, k, body, &jz);
-    } else {
-        place_block(structure, factor, k, body, j);
+    let mut keep = [false; 6];
+    for r in 0..node.len {
+        keep[r] = st[r] == RowState::Free;
     }
+    place_block(structure, factor, k, body, j, &keep);
 }
 
 /// Put the coupling between constraint node `k` and body `body` into its slot. The slot stores the
-/// transpose of `H_ki`: `-J^T` if the constraint is eliminated first, `-J` if the body is (plain loops:
-/// the generic matrix expressions cost several times more).
-fn place_block(structure: &Structure, factor: &mut Factor, k: usize, body: usize, j: &M6) {
+/// transpose of `H_ki`: `-J^T` if the constraint is eliminated first, `-J` if the body is. Rows of
+/// `J` not kept (clamped) are zero (plain loops: the generic matrix expressions cost several times
+/// more).
+fn place_block(
+    structure: &Structure,
+    factor: &mut Factor,
+    k: usize,
+    body: usize,
+    j: &M6,
+    keep: &[bool; 6],
+) {
     let src = &j.data.0;
+    // A left-out row is written as the negated zero, exactly as negating a zeroed row.
+    let pick = |keep: bool, v: f64| -> f64 { -(if keep { v } else { 0.0 }) };
     if let Some(slot) = structure.slot(k, body) {
         let dst = &mut factor.blocks[slot].data.0;
         for c in 0..6 {
+            let kc = keep[c];
             for r in 0..6 {
-                dst[c][r] = -src[r][c];
+                dst[c][r] = pick(kc, src[r][c]);
             }
         }
     } else if let Some(slot) = structure.slot(body, k) {
         let dst = &mut factor.blocks[slot].data.0;
         for c in 0..6 {
             for r in 0..6 {
-                dst[c][r] = -src[c][r];
+                dst[c][r] = pick(keep[r], src[c][r]);
             }
         }
     }

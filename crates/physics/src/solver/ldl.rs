@@ -186,15 +186,17 @@ fn positive_finite(x: f64) -> bool {
     x > 0.0 && x.is_finite()
 }
 
-/// In-place lower Cholesky factor of `sign * m` (a symmetric definite 6x6 block), with the
-/// *reciprocals* of the factor's diagonal stored on the diagonal (so that the triangular solves
-/// multiply instead of divide). Returns false if the block is not definite.
+/// In-place lower Cholesky factor of `sign * m` (a symmetric definite 6x6 block of which only the lower
+/// triangle is read), with the *reciprocals* of the factor's diagonal stored on the diagonal (so that
+/// the triangular solves multiply instead of divide). The upper triangle is left as it was: no kernel
+/// reads it. Returns false if the block is not definite.
 fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
     let a: &mut Cols = &mut m.data.0;
     if sign < 0.0 {
-        for col in a.iter_mut() {
-            for v in col.iter_mut() {
-                *v = -*v;
+        // Negation is exact: the same factor as negating the whole block first.
+        for j in 0..6 {
+            for i in j..6 {
+                a[j][i] = -a[j][i];
             }
         }
     }
@@ -217,12 +219,6 @@ fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
             }
         }
     }
-    // Clear the upper triangle (it held the matrix) so the factor is a clean lower triangle.
-    for j in 1..6 {
-        for i in 0..j {
-            a[j][i] = 0.0;
-        }
-    }
     true
 }
 
@@ -237,10 +233,11 @@ fn definite_factor(d: &mut M6, sign: f64) -> bool {
     cholesky_in_place(d, sign)
 }
 
-/// True if all off-diagonal entries are zero.
+/// True if all entries below the diagonal are zero (the blocks are symmetric; only the lower triangle
+/// of a pivot block is kept up to date).
 fn is_diagonal(m: &M6) -> bool {
     let a: &Cols = &m.data.0;
-    (0..6).all(|j| (0..6).all(|i| i == j || a[j][i] == 0.0))
+    (0..5).all(|j| (j + 1..6).all(|i| a[j][i] == 0.0))
 }
 
 /// `G := G L^-T`, i.e. `Y := L^-1 H` on the transposed storage: column i of G is row i of H. Only
@@ -317,19 +314,92 @@ fn sub_outer(out: &mut M6, ga: &M6, gb: &M6, sign: f64, rows: usize) {
     }
 }
 
+/// `out -= sign * Y^T Y` on the lower triangle only (a pivot update: symmetric, and the Cholesky
+/// kernel reads the lower triangle only), given `g = Y^T` whose first `rows` columns are non-zero.
+/// Each entry is summed in the same order as in `sub_outer`.
+fn sub_outer_lower(out: &mut M6, g: &M6, sign: f64, rows: usize) {
+    let g: &Cols = &g.data.0;
+    let o: &mut Cols = &mut out.data.0;
+    if rows == 0 {
+        return;
+    }
+    // The common row counts (bodies and joints 6, contacts 3) get loops of constant length.
+    match rows {
+        6 => lower_columns::<6>(o, g, sign),
+        3 => lower_columns::<3>(o, g, sign),
+        r => {
+            let r = r.min(6);
+            for j in 0..6 {
+                let f = sign * g[0][j];
+                let mut acc = [0.0; 6];
+                for i in j..6 {
+                    acc[i] = f * g[0][i];
+                }
+                for a in &g[1..r] {
+                    let f = sign * a[j];
+                    for i in j..6 {
+                        acc[i] += f * a[i];
+                    }
+                }
+                for i in j..6 {
+                    o[j][i] -= acc[i];
+                }
+            }
+        }
+    }
+}
+
+/// `sub_outer_lower` for exactly `R` rows.
+#[inline(always)]
+fn lower_columns<const R: usize>(o: &mut Cols, g: &Cols, sign: f64) {
+    lower_column::<0, R>(o, g, sign);
+    lower_column::<1, R>(o, g, sign);
+    lower_column::<2, R>(o, g, sign);
+    lower_column::<3, R>(o, g, sign);
+    lower_column::<4, R>(o, g, sign);
+    lower_column::<5, R>(o, g, sign);
+}
+
+/// Column `J` of `sub_outer_lower` with `R` rows: entries `J..6` (constant bounds, so the loops
+/// unroll).
+#[inline(always)]
+fn lower_column<const J: usize, const R: usize>(o: &mut Cols, g: &Cols, sign: f64) {
+    let f = sign * g[0][J];
+    let mut acc = [0.0; 6];
+    for i in J..6 {
+        acc[i] = f * g[0][i];
+    }
+    for r in 1..R {
+        let a = &g[r];
+        let f = sign * a[J];
+        for i in J..6 {
+            acc[i] += f * a[i];
+        }
+    }
+    for i in J..6 {
+        o[J][i] -= acc[i];
+    }
+}
+
 impl Factor {
     /// Size for `n` nodes and the structure's slots; only fill-in slots are zeroed (the caller writes
     /// every pivot block and every edge block).
     pub fn reset(&mut self, n: usize, s: &Structure) {
-        self.diag.resize(n, M6::zeros());
-        self.blocks.resize(s.slot_node.len(), M6::zeros());
+        // Grow only: islands of different sizes alternate within a step, and shrinking then growing
+        // would rewrite every block with zeros.
+        if self.diag.len() < n {
+            self.diag.resize(n, M6::zeros());
+        }
+        if self.blocks.len() < s.slot_node.len() {
+            self.blocks.resize(s.slot_node.len(), M6::zeros());
+        }
         for &slot in &s.fill_slots {
             self.blocks[slot] = M6::zeros();
         }
-        self.sign.clear();
-        self.sign.resize(n, 1.0);
-        self.dim.clear();
-        self.dim.resize(n, 6);
+        if self.sign.len() < n {
+            self.sign.resize(n, 1.0);
+            self.dim.resize(n, 6);
+        }
     }
 
     /// Factorise in place. Returns false if a pivot is not definite.
@@ -343,13 +413,9 @@ impl Factor {
             let (u0, ulen) = s.update_span[k];
             for &(left, right, target) in &s.updates[u0..u0 + ulen] {
                 match target {
-                    Target::Diag(i) => sub_outer(
-                        &mut self.diag[i],
-                        &self.blocks[left],
-                        &self.blocks[left],
-                        sign,
-                        rows,
-                    ),
+                    Target::Diag(i) => {
+                        sub_outer_lower(&mut self.diag[i], &self.blocks[left], sign, rows)
+                    }
                     Target::Block(slot) => {
                         // The stored block of slot (i, j) is the transpose: G_ij -= sign Y_kj^T Y_ki.
                         let (a, b) = (self.blocks[left], self.blocks[right]);
@@ -370,13 +436,7 @@ impl Factor {
             for &ch in &s.child_nodes[c0..c0 + clen] {
                 let (slot, _) = s.span[ch];
                 let (sign, rows) = (self.sign[ch], self.dim[ch]);
-                sub_outer(
-                    &mut self.diag[k],
-                    &self.blocks[slot],
-                    &self.blocks[slot],
-                    sign,
-                    rows,
-                );
+                sub_outer_lower(&mut self.diag[k], &self.blocks[slot], sign, rows);
             }
             if !self.factor_node(s, k) {
                 return false;
@@ -427,15 +487,16 @@ impl Factor {
             let mut u = r[k];
             lower_solve(&self.diag[k], &mut u);
             let sign = self.sign[k];
+            let dim = self.dim[k].min(6);
             for x in 0..len {
                 let i = s.slot_node[s0 + x];
                 // r_i -= sign Y^T u = sign sum_q u_q (row q of Y).
                 let g = &self.blocks[s0 + x].data.0;
                 let ri = &mut r[i].data.0[0];
-                for q in 0..self.dim[k] {
-                    let f = sign * u[q];
+                for (gq, &uq) in g[..dim].iter().zip(u.iter()) {
+                    let f = sign * uq;
                     for c in 0..6 {
-                        ri[c] -= f * g[q][c];
+                        ri[c] -= f * gq[c];
                     }
                 }
             }
@@ -444,18 +505,19 @@ impl Factor {
         for &k in s.order.iter().rev() {
             let (s0, len) = s.span[k];
             let mut t = r[k];
+            let dim = self.dim[k].min(6);
             for x in 0..len {
                 let i = s.slot_node[s0 + x];
                 // t -= Y x_i: t_q -= (row q of Y) . x_i.
                 let g = &self.blocks[s0 + x].data.0;
                 let xi = r[i].data.0[0];
                 let tt = &mut t.data.0[0];
-                for q in 0..self.dim[k] {
+                for (gq, tq) in g[..dim].iter().zip(tt.iter_mut()) {
                     let mut acc = 0.0;
                     for c in 0..6 {
-                        acc += g[q][c] * xi[c];
+                        acc += gq[c] * xi[c];
                     }
-                    tt[q] -= acc;
+                    *tq -= acc;
                 }
             }
             upper_solve(&self.diag[k], &mut t);
