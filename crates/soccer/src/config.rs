@@ -1,46 +1,188 @@
-//! The rules and field as configured: the `naosoccersim.rb` values that the game uses, with the
-//! original's defaults.
+//! The rules and field as configured: every `naosoccersim.rb` variable (protocol.md section 8) with
+//! the original's default, readable from and printable as TOML.
 
-/// Field, ball and rule settings (immutable once the simulation is built).
-#[derive(Clone, Debug, PartialEq)]
+use serde::{Deserialize, Serialize};
+
+/// A configuration file that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The text is not valid TOML for this configuration (unknown keys are errors too).
+    #[error("invalid configuration: {0}")]
+    Parse(#[from] toml::de::Error),
+}
+
+/// Field, ball and rule settings (immutable once the simulation is built). Field names are the
+/// `Soccer.` variables of `naosoccersim.rb` in snake case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
-    /// Seed of every random draw (beam noise, vision noise and calibration).
+    /// RNG seed of every random draw (beam noise, vision noise, calibration); the same seed gives the same run (the original's 0 means a random seed; ours is a fixed seed).
     pub seed: u64,
-    /// Field length along x (m).
+    /// Field length along x (m), `FieldLength`.
     pub field_length: f64,
-    /// Field width along y (m).
+    /// Field width along y (m), `FieldWidth`.
     pub field_width: f64,
-    /// Goal width (m).
+    /// Height of the field box, used by monitors (m), `FieldHeight`.
+    pub field_height: f64,
+    /// Goal width (m), `GoalWidth`.
     pub goal_width: f64,
-    /// Goal depth (m).
+    /// Goal depth (m), `GoalDepth`.
     pub goal_depth: f64,
-    /// Goal height (m).
+    /// Goal height (m), `GoalHeight`.
     pub goal_height: f64,
-    /// Radius of a player for positioning; also the beam height of the torso centre (m).
-    pub agent_radius: f64,
-    /// Ball radius (m).
-    pub ball_radius: f64,
-    /// Beam noise on x and y: U(-n, n) m.
-    pub beam_noise_xy: f64,
-    /// Beam noise on the angle: U(-n, n) degrees.
-    pub beam_noise_angle: f64,
-    /// Beam anywhere (no clamping to the own half).
+    /// Penalty area depth (m), `PenaltyLength`.
+    pub penalty_length: f64,
+    /// Penalty area width beyond the goal width (m), `PenaltyWidth`.
+    pub penalty_width: f64,
+    /// Opponents' distance at free kicks; centre circle radius (m), `FreeKickDistance`.
+    pub free_kick_distance: f64,
+    /// Where cleared players are put (m), `FreeKickMoveDist`.
+    pub free_kick_move_dist: f64,
+    /// `KickRepelDist` (m).
+    pub kick_repel_dist: f64,
+    /// Goal kick spot from the goal line (m), `GoalKickDist`.
+    pub goal_kick_dist: f64,
+    /// `BorderSize` (m).
+    pub border_size: f64,
+    /// Kick off by itself after `wait_before_kick_off`, `AutomaticKickOff`.
+    pub automatic_kick_off: bool,
+    /// `WaitBeforeKickOff` (s).
+    pub wait_before_kick_off: f64,
+    /// `CoinTossForKickOff`.
+    pub coin_toss_for_kick_off: bool,
+    /// `PenaltyShootout`.
+    pub penalty_shootout: bool,
+    /// Beam anywhere, not only on the own half, `StartAnyFieldPosition`.
     pub start_any_field_position: bool,
-    /// `GS` reports `sl` and `sr`.
-    pub report_score: bool,
-    /// `hear` carries the speaker's team name.
-    pub label_messages: bool,
-    /// Length of a half (s).
-    pub half_time: f64,
-    /// Players per team.
-    pub max_players_per_team: u32,
-    /// Most robots of one type in a team.
+    /// Quit 10 s after GameOver, `AutomaticQuit`.
+    pub automatic_quit: bool,
+    /// `ChangeSidesInSecondHalf`.
+    pub change_sides_in_second_half: bool,
+    /// `Keepaway`.
+    pub keepaway: bool,
+    /// `KeepawayCenterX` (m).
+    pub keepaway_center_x: f64,
+    /// `KeepawayCenterY` (m).
+    pub keepaway_center_y: f64,
+    /// `KeepawayLength` (m).
+    pub keepaway_length: f64,
+    /// `KeepawayWidth` (m).
+    pub keepaway_width: f64,
+    /// `KeepawayLengthReductionRate`.
+    pub keepaway_length_reduction_rate: f64,
+    /// `KeepawayWidthReductionRate`.
+    pub keepaway_width_reduction_rate: f64,
+    /// Player radius for positioning; the beam height of the torso centre (m), `AgentRadius`.
+    pub agent_radius: f64,
+    /// Most robots of one type in a team, `MaxRobotTypeCount`.
     pub max_robot_type_count: u32,
-    /// Least number of distinct robot types in a full team (checked only when the team is full).
+    /// Least number of robot types in a full team, `MinRobotTypesCount`.
     pub min_robot_types_count: u32,
-    /// Most robots of the two most used types together in a team.
+    /// Most robots of the two most used types together, `MaxSumTwoRobotTypes`.
     pub max_sum_two_robot_types: u32,
-    /// Add vision noise (the NAO's `addNoise true`).
+    /// `BallRadius` (m).
+    pub ball_radius: f64,
+    /// `BallMass` (kg).
+    pub ball_mass: f64,
+    /// `RuleGoalPauseTime` (s).
+    pub rule_goal_pause_time: f64,
+    /// `RuleKickInPauseTime` (s).
+    pub rule_kick_in_pause_time: f64,
+    /// Length of a half, `RuleHalfTime` (s).
+    pub rule_half_time: f64,
+    /// `RuleDropBallTime` (s).
+    pub rule_drop_ball_time: f64,
+    /// `SingleHalfTime`.
+    pub single_half_time: bool,
+    /// `UseOffside`.
+    pub use_offside: bool,
+    /// `MaxTouchGroupSize`.
+    pub max_touch_group_size: u32,
+    /// `TouchingFoulBeamPenalty`.
+    pub touching_foul_beam_penalty: bool,
+    /// `UseCharging`.
+    pub use_charging: bool,
+    /// `ChargingMinSpeed`.
+    pub charging_min_speed: f64,
+    /// `ChargingMinBallSpeedAngle`.
+    pub charging_min_ball_speed_angle: f64,
+    /// `ChargingMinDeltaDist`.
+    pub charging_min_delta_dist: f64,
+    /// `ChargingMinDeltaAng`.
+    pub charging_min_delta_ang: f64,
+    /// `ChargingImmunityTime`.
+    pub charging_immunity_time: f64,
+    /// `ChargingCollisionMinTime`.
+    pub charging_collision_min_time: f64,
+    /// `ChargingMaxBallRulesDist`.
+    pub charging_max_ball_rules_dist: f64,
+    /// `ChargingMinCollBallDist`.
+    pub charging_min_coll_ball_dist: f64,
+    /// `ChargingMinCollisionSpeed`.
+    pub charging_min_collision_speed: f64,
+    /// `SelfCollisionsTolerance`.
+    pub self_collisions_tolerance: f64,
+    /// `PrintSelfCollisions`.
+    pub print_self_collisions: bool,
+    /// `FoulOnSelfCollisions`.
+    pub foul_on_self_collisions: bool,
+    /// `SelfCollisionJointFrozenTime`.
+    pub self_collision_joint_frozen_time: f64,
+    /// `SelfCollisionJointThawTime`.
+    pub self_collision_joint_thaw_time: f64,
+    /// `SelfCollisionBeamPenalty`.
+    pub self_collision_beam_penalty: bool,
+    /// `SelfCollisionBeamCooldownTime`.
+    pub self_collision_beam_cooldown_time: f64,
+    /// `WriteSelfCollisionsToFile`.
+    pub write_self_collisions_to_file: bool,
+    /// `SelfCollisionRecordFilename`.
+    pub self_collision_record_filename: String,
+    /// `NotStandingMaxTime` (s).
+    pub not_standing_max_time: f64,
+    /// `GoalieNotStandingMaxTime` (s).
+    pub goalie_not_standing_max_time: f64,
+    /// `GroundMaxTime` (s).
+    pub ground_max_time: f64,
+    /// `GoalieGroundMaxTime` (s).
+    pub goalie_ground_max_time: f64,
+    /// `MaxPlayersInsideOwnArea`.
+    pub max_players_inside_own_area: u32,
+    /// `IllegalDefenseBeamPenalty`.
+    pub illegal_defense_beam_penalty: bool,
+    /// `MinOppDistance` (crowding is off at 0).
+    pub min_opp_distance: f64,
+    /// `Min2PlDistance`.
+    pub min_2pl_distance: f64,
+    /// `Min3PlDistance`.
+    pub min_3pl_distance: f64,
+    /// `FoulHoldTime` (s).
+    pub foul_hold_time: f64,
+    /// `GS` reports `sl` and `sr`, `ReportScore`.
+    pub report_score: bool,
+    /// `hear` carries the speaker's team name, `LabelMessages`.
+    pub label_messages: bool,
+    /// Beam noise on x and y: U(-n, n) m, `BeamNoiseXY`.
+    pub beam_noise_xy: f64,
+    /// Beam noise on the angle: U(-n, n) degrees, `BeamNoiseAngle`.
+    pub beam_noise_angle: f64,
+    /// `MaxNumSafeRepositionAttempts`.
+    pub max_num_safe_reposition_attempts: u32,
+    /// `PassModeMaxBallSpeed` (m/s).
+    pub pass_mode_max_ball_speed: f64,
+    /// `PassModeMaxBallDist` (m).
+    pub pass_mode_max_ball_dist: f64,
+    /// `PassModeMinOppBallDist` (m).
+    pub pass_mode_min_opp_ball_dist: f64,
+    /// `PassModeDuration` (s).
+    pub pass_mode_duration: f64,
+    /// `PassModeScoreWaitTime` (s).
+    pub pass_mode_score_wait_time: f64,
+    /// `PassModeRetryWaitTime` (s).
+    pub pass_mode_retry_wait_time: f64,
+    /// Players per team (a constant of the original, not a script variable).
+    pub max_players_per_team: u32,
+    /// Add vision noise and calibration error (the NAO's `addNoise true`; not a script variable).
     pub vision_noise: bool,
 }
 
@@ -50,22 +192,129 @@ impl Default for SimConfig {
             seed: 0,
             field_length: 30.0,
             field_width: 20.0,
+            field_height: 40.0,
             goal_width: 2.1,
             goal_depth: 0.6,
             goal_height: 0.8,
-            agent_radius: 0.4,
-            ball_radius: 0.042,
-            beam_noise_xy: 0.05,
-            beam_noise_angle: 10.0,
+            penalty_length: 1.8,
+            penalty_width: 3.9,
+            free_kick_distance: 2.0,
+            free_kick_move_dist: 2.5,
+            kick_repel_dist: 0.5,
+            goal_kick_dist: 1.0,
+            border_size: 0.0,
+            automatic_kick_off: false,
+            wait_before_kick_off: 30.0,
+            coin_toss_for_kick_off: false,
+            penalty_shootout: false,
             start_any_field_position: false,
-            report_score: true,
-            label_messages: true,
-            half_time: 300.0,
-            max_players_per_team: 11,
+            automatic_quit: false,
+            change_sides_in_second_half: false,
+            keepaway: false,
+            keepaway_center_x: 0.0,
+            keepaway_center_y: 0.0,
+            keepaway_length: 20.0,
+            keepaway_width: 20.0,
+            keepaway_length_reduction_rate: 4.0,
+            keepaway_width_reduction_rate: 4.0,
+            agent_radius: 0.4,
             max_robot_type_count: 7,
             min_robot_types_count: 3,
             max_sum_two_robot_types: 9,
+            ball_radius: 0.042,
+            ball_mass: 0.026,
+            rule_goal_pause_time: 3.0,
+            rule_kick_in_pause_time: 1.0,
+            rule_half_time: 300.0,
+            rule_drop_ball_time: 15.0,
+            single_half_time: false,
+            use_offside: false,
+            max_touch_group_size: 2,
+            touching_foul_beam_penalty: false,
+            use_charging: true,
+            charging_min_speed: 0.4,
+            charging_min_ball_speed_angle: 30.0,
+            charging_min_delta_dist: 0.05,
+            charging_min_delta_ang: 15.0,
+            charging_immunity_time: 1.0,
+            charging_collision_min_time: 0.2,
+            charging_max_ball_rules_dist: 1.0,
+            charging_min_coll_ball_dist: 0.1,
+            charging_min_collision_speed: 0.2,
+            self_collisions_tolerance: 0.04,
+            print_self_collisions: true,
+            foul_on_self_collisions: true,
+            self_collision_joint_frozen_time: 1.0,
+            self_collision_joint_thaw_time: 2.0,
+            self_collision_beam_penalty: false,
+            self_collision_beam_cooldown_time: 10.0,
+            write_self_collisions_to_file: false,
+            self_collision_record_filename: "SelfCollisions.txt".to_string(),
+            not_standing_max_time: 30.0,
+            goalie_not_standing_max_time: 60.0,
+            ground_max_time: 15.0,
+            goalie_ground_max_time: 30.0,
+            max_players_inside_own_area: 3,
+            illegal_defense_beam_penalty: false,
+            min_opp_distance: 0.0,
+            min_2pl_distance: 0.0,
+            min_3pl_distance: 0.0,
+            foul_hold_time: 0.5,
+            report_score: true,
+            label_messages: true,
+            beam_noise_xy: 0.05,
+            beam_noise_angle: 10.0,
+            max_num_safe_reposition_attempts: 100,
+            pass_mode_max_ball_speed: 0.05,
+            pass_mode_max_ball_dist: 0.5,
+            pass_mode_min_opp_ball_dist: 1.0,
+            pass_mode_duration: 4.0,
+            pass_mode_score_wait_time: 10.0,
+            pass_mode_retry_wait_time: 3.0,
+            max_players_per_team: 11,
             vision_noise: true,
         }
+    }
+}
+
+impl SimConfig {
+    /// Reads a TOML configuration; missing keys keep their defaults, unknown keys are errors.
+    pub fn from_toml_str(text: &str) -> Result<SimConfig, ConfigError> {
+        Ok(toml::from_str(text)?)
+    }
+
+    /// The configuration as TOML (what `spark-server --print-config` prints).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_round_trip_through_toml() {
+        let text = SimConfig::default().to_toml_string();
+        assert!(text.contains("rule_half_time = 300.0"));
+        assert!(text.contains("beam_noise_xy = 0.05"));
+        assert_eq!(
+            SimConfig::from_toml_str(&text).unwrap(),
+            SimConfig::default()
+        );
+    }
+
+    #[test]
+    fn a_partial_file_overrides_only_its_keys() {
+        let config = SimConfig::from_toml_str("seed = 42\nrule_half_time = 60.0\n").unwrap();
+        assert_eq!(config.seed, 42);
+        assert_eq!(config.rule_half_time, 60.0);
+        assert_eq!(config.field_length, 30.0);
+    }
+
+    #[test]
+    fn unknown_keys_are_reported() {
+        let error = SimConfig::from_toml_str("rule_halftime = 60.0").unwrap_err();
+        assert!(error.to_string().contains("rule_halftime"), "{error}");
     }
 }

@@ -79,9 +79,9 @@ impl FieldMarks {
             begin: p(x0, y0, 0.0),
             end: p(x1, y1, 0.0),
         };
-        // Penalty area: PenaltyLength 1.8 deep, PenaltyWidth 3.9 + GoalWidth wide.
-        let px = hl - 1.8;
-        let pw = (3.9 + config.goal_width) / 2.0;
+        // Penalty area: PenaltyLength deep, PenaltyWidth + GoalWidth wide.
+        let px = hl - config.penalty_length;
+        let pw = (config.penalty_width + config.goal_width) / 2.0;
         let mut lines = vec![
             line(0.0, -hw, 0.0, hw),
             line(hl, -hw, hl, hw),
@@ -95,8 +95,8 @@ impl FieldMarks {
             line(-px, pw, -hl, pw),
             line(-px, -pw, -hl, -pw),
         ];
-        // The centre circle: ten chords of a circle of radius FreeKickDistance (2 m).
-        let radius = 2.0;
+        // The centre circle: ten chords of a circle of radius FreeKickDistance.
+        let radius = config.free_kick_distance;
         for k in 0..10 {
             let a0 = (36.0 * k as f64).to_radians();
             let a1 = (36.0 * (k + 1) as f64).to_radians();

@@ -29,7 +29,7 @@ pub mod play_mode;
 pub mod simulation;
 pub mod trainer;
 
-pub use config::SimConfig;
+pub use config::{ConfigError, SimConfig};
 pub use game::GameState;
 pub use ids::{AgentId, MonitorId};
 pub use play_mode::{PlayMode, Side};

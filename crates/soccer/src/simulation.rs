@@ -373,7 +373,7 @@ impl Simulation {
         {
             state.game.set_play_mode(PlayMode::PlayOn);
         }
-        let half = self.model.config.half_time;
+        let half = self.model.config.rule_half_time;
         if state.game.half == 1 && state.game.game_time >= half {
             state.game.half = 2;
             state.game.set_play_mode(PlayMode::BeforeKickOff);

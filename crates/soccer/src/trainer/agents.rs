@@ -98,8 +98,8 @@ pub fn kill(state: &mut SimState, list: &List<'_, '_>) {
     }
 }
 
-/// Moves the named (or selected) agent to a spot clear of the ball: FreeKickMoveDist (2.5 m) from
-/// it, on the agent's own side.
+/// Moves the named (or selected) agent to a spot clear of the ball: FreeKickMoveDist from it, on the
+/// agent's own side.
 pub fn repos(state: &mut SimState, config: &SimConfig, list: &List<'_, '_>) {
     let Some(id) = named_agent(state, list).or(state.selected) else {
         tracing::warn!("repos names no agent and none is selected");
@@ -113,8 +113,8 @@ pub fn repos(state: &mut SimState, config: &SimConfig, list: &List<'_, '_>) {
     let (Some(body), Some(side)) = (agent.body.as_ref(), agent.side) else {
         return;
     };
-    let x =
-        (ball.x - side.sign() * 2.5).clamp(-config.field_length / 2.0, config.field_length / 2.0);
+    let x = (ball.x - side.sign() * config.free_kick_move_dist)
+        .clamp(-config.field_length / 2.0, config.field_length / 2.0);
     let yaw = if side == Side::Left { -90.0f64 } else { 90.0 };
     body.robot.move_upright(
         world,

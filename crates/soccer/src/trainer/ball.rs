@@ -38,7 +38,10 @@ pub fn drop_ball(state: &mut SimState, config: &SimConfig) {
     p.y = p.y.clamp(-hw, hw);
     p.x = p.x.clamp(-hl, hl);
     // Inside a penalty area: the ball goes to the area's front corner on its side.
-    let (px, pw) = (hl - 1.8, (3.9 + config.goal_width) / 2.0);
+    let (px, pw) = (
+        hl - config.penalty_length,
+        (config.penalty_width + config.goal_width) / 2.0,
+    );
     if p.x.abs() > px && p.y.abs() < pw {
         p.x = px * p.x.signum();
         p.y = pw * if p.y < 0.0 { -1.0 } else { 1.0 };
