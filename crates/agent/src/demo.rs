@@ -37,12 +37,16 @@ pub struct DemoOptions {
     pub role: Role,
     /// Beam position and rotation (degrees) on the own half.
     pub beam: [f32; 3],
-    /// How many server messages to run for.
+    /// How many server messages to run for (the watcher: counted from PlayOn).
     pub messages: u64,
 }
 
-/// The kick scenario's ball placement (before reply 52 in `A4_kick3_seed42`).
+/// The kick scenario's ball placement (before reply 52 in `A4_kick3_seed42`), for a robot of the
+/// left team; a right-team kicker gets the mirror image (its right foot is on the other side).
 pub const BALL_START: [f32; 3] = [0.0, -0.05, 0.042];
+
+/// A watcher gives up after this many messages if nobody starts the game.
+const WATCHER_PATIENCE: u64 = 200_000;
 /// The kick scenario's beam (type 4 robot at (-0.2, 0) facing the opponent goal).
 pub const KICKER_BEAM: [f32; 3] = [-0.2, 0.0, 0.0];
 
@@ -116,21 +120,31 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
     let mut world = WorldModel::new();
     commands.nao_scene(options.robot_type);
     connection.send_commands(&commands)?;
-    for k in 1..=options.messages {
+    let mut since_play_on: Option<u64> = None;
+    for k in 1.. {
         percept.parse(connection.receive()?);
         world.update(&percept);
+        if world.play_mode == "PlayOn" {
+            since_play_on = Some(since_play_on.map_or(0, |n| n + 1));
+        }
         if let Some(trainer) = trainer.as_mut() {
             // Sent before the agent's reply, as in the recording.
+            let mirror = if world.side.as_deref() == Some("right") { -1.0 } else { 1.0 };
+            let ball = [BALL_START[0], mirror * BALL_START[1], BALL_START[2]];
             let sent = match k {
                 49 => trainer.play_mode("PlayOn").map(|()| true)?,
-                51 => trainer.ball(BALL_START, Some([0.0; 3])).map(|()| true)?,
+                51 => trainer.ball(ball, Some([0.0; 3])).map(|()| true)?,
                 _ => false,
             };
             report.trainer_commands += u32::from(sent);
         }
-        // The ball as it lies before anything touches it: after the trainer placed it (kicker)
-        // or once the game runs (watcher), until the kick begins.
-        if (53..60).contains(&k) {
+        // The ball as it lies before anything touches it: after the trainer placed it, until
+        // the kick begins (the kicker's messages 53..59; the watcher's 4..29 after PlayOn).
+        let before_kick = match options.role {
+            Role::Kicker => (53..60).contains(&k),
+            Role::Watcher => since_play_on.is_some_and(|n| (4..30).contains(&n)),
+        };
+        if before_kick {
             if let Some((_, ball)) = world.ball_field {
                 report.ball_before = Some(ball);
             }
@@ -148,6 +162,15 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
         }
         commands.syn();
         connection.send_commands(&commands)?;
+        let done = match options.role {
+            Role::Kicker => k >= options.messages,
+            Role::Watcher => {
+                since_play_on.is_some_and(|n| n >= options.messages) || k >= WATCHER_PATIENCE
+            }
+        };
+        if done {
+            break;
+        }
     }
     report.messages = world.percepts;
     report.side = world.side.clone();

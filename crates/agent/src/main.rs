@@ -39,13 +39,14 @@ enum Command {
         /// NAO robot type, 0..4 (the A4 kick uses type 4).
         #[arg(long = "type", default_value_t = 4, value_parser = clap::value_parser!(u8).range(0..=4))]
         robot_type: u8,
-        /// Only stand and watch the ball; send no trainer commands.
+        /// Only stand and watch the ball (start watchers before the kicker: the kicker sets
+        /// PlayOn, and the watcher runs until --messages after it); no trainer commands.
         #[arg(long)]
         watch: bool,
         /// Beam position X Y and rotation (degrees), own-half coordinates.
         #[arg(long, num_args = 3, value_names = ["X", "Y", "ROT"], allow_negative_numbers = true)]
         beam: Option<Vec<f32>>,
-        /// Server messages to run for (50 a second of game).
+        /// Server messages to run for, 50 a second of game (a watcher counts from PlayOn).
         #[arg(long, default_value_t = 400)]
         messages: u64,
     },

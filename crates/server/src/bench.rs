@@ -1,1 +1,251 @@
-//! Benchmarks (filled in below).
+//! Speed measurements: the simulation stepped in-process (no sockets), and a TCP load driver for
+//! sync mode that runs the server as a child process and measures its CPU time and memory.
+
+use std::io::{BufRead, BufReader};
+use std::net::{SocketAddr, TcpStream};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use sexp::{FrameReader, FrameWriter};
+use soccer::{SimConfig, Simulation};
+
+/// Where robot `i` of a benchmark is beamed: alternately on two teams of up to 11, rows 2 m apart
+/// on the own half.
+pub fn bench_beam(i: usize) -> (String, u8, [f32; 3]) {
+    let team = if i % 2 == 0 { "BenchLeft" } else { "BenchRight" };
+    let k = i / 2;
+    let x = -1.5 - 2.0 * (k / 4) as f32;
+    let y = -6.0 + 4.0 * (k % 4) as f32;
+    (team.to_string(), (k + 1) as u8, [x, y, 0.0])
+}
+
+/// The start-up message of benchmark robot `i` in reply to server message `k` (1-based).
+pub fn bench_reply(i: usize, k: u64) -> String {
+    let (team, unum, [x, y, rot]) = bench_beam(i);
+    match k {
+        1 => format!("(init (unum {unum})(teamname {team}))(syn)"),
+        2 => format!("(beam {x} {y} {rot})(syn)"),
+        _ => "(syn)".to_string(),
+    }
+}
+
+/// The scene of benchmark robot `i`: type 0, except that a team's 8th to 11th robots are types 1
+/// to 4 (the rules allow at most 7 robots of one type in a team, as rcssserver3d's).
+pub fn bench_scene(i: usize) -> String {
+    match i / 2 {
+        k @ 7.. => format!("(scene rsg/agent/nao/nao_hetero.rsg {})", k - 6),
+        _ => "(scene rsg/agent/nao/nao.rsg)".to_string(),
+    }
+}
+
+/// Steps `agents` NAOs (type 0, see [`bench_scene`]; beamed apart) in-process for `cycles` cycles; returns cycles/s.
+pub fn in_process(agents: usize, cycles: u64, seed: u64) -> f64 {
+    let mut sim = Simulation::new(SimConfig {
+        seed,
+        ..SimConfig::default()
+    });
+    let ids: Vec<_> = (0..agents).map(|_| sim.connect_agent()).collect();
+    for (i, id) in ids.iter().enumerate() {
+        sim.push_agent_message(*id, bench_scene(i).as_bytes());
+    }
+    // Scene import, then init and beam as an agent would send them, then a short settle.
+    for k in 1..=20u64 {
+        sim.step();
+        for (i, id) in ids.iter().enumerate() {
+            sim.push_agent_message(*id, bench_reply(i, k).as_bytes());
+        }
+    }
+    let start = Instant::now();
+    for _ in 0..cycles {
+        for id in &ids {
+            sim.push_agent_message(*id, b"(syn)");
+        }
+        sim.step();
+    }
+    cycles as f64 / start.elapsed().as_secs_f64()
+}
+
+/// Result of a TCP load run.
+#[derive(Clone, Copy, Debug)]
+pub struct TcpBench {
+    /// Cycles per second over the measured window.
+    pub cycles_per_s: f64,
+    /// The server process's CPU time per cycle, milliseconds (user + system).
+    pub server_cpu_ms_per_cycle: f64,
+    /// The server's resident memory at the end, MiB.
+    pub server_rss_mib: f64,
+    /// The server's peak resident memory, MiB.
+    pub server_peak_rss_mib: f64,
+}
+
+/// Runs `spark-server --sync` (the binary at `server_exe`) on free ports, connects `agents`
+/// load agents that answer every message with `(syn)` at once, and measures `cycles` cycles after
+/// a 50-cycle warm-up.
+pub fn tcp(server_exe: &Path, agents: usize, cycles: u64) -> anyhow::Result<TcpBench> {
+    let mut child = Command::new(server_exe)
+        .args(["--sync", "--agent-port", "0", "--server-port", "0"])
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .with_context(|| format!("starting {}", server_exe.display()))?;
+    let result = drive(&mut child, agents, cycles);
+    let _ = child.kill();
+    let _ = child.wait();
+    result
+}
+
+/// Reads the server's `listening` line from its stdout: the agent port's address.
+pub fn read_listening_line(child: &mut Child) -> anyhow::Result<(SocketAddr, SocketAddr)> {
+    let stdout = child.stdout.take().context("server stdout")?;
+    let mut line = String::new();
+    BufReader::new(stdout).read_line(&mut line)?;
+    parse_listening_line(&line).with_context(|| format!("unexpected server output {line:?}"))
+}
+
+/// Parses `spark-server listening agents=ADDR monitors=ADDR ...`.
+pub fn parse_listening_line(line: &str) -> Option<(SocketAddr, SocketAddr)> {
+    let field = |name: &str| {
+        line.split_whitespace()
+            .find_map(|w| w.strip_prefix(name))
+            .and_then(|a| a.parse().ok())
+    };
+    Some((field("agents=")?, field("monitors=")?))
+}
+
+fn drive(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBench> {
+    const WARM_UP: u64 = 50;
+    let (agent_addr, _) = read_listening_line(child)?;
+    let pid = child.id();
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut load = Vec::new();
+    for i in 1..agents {
+        let stop = stop.clone();
+        load.push(std::thread::spawn(move || {
+            load_agent(agent_addr, i, u64::MAX, &stop, |_, _| {})
+        }));
+    }
+    // Agent 0 keeps time: it sees every cycle, as every agent does in sync mode.
+    let mut marks = Vec::new();
+    let timed = load_agent(agent_addr, 0, WARM_UP + cycles, &stop, |k, _| {
+        if k == WARM_UP || k == WARM_UP + cycles {
+            marks.push((Instant::now(), process_cpu_seconds(pid).unwrap_or(f64::NAN)));
+        }
+    });
+    stop.store(true, Ordering::Relaxed);
+    let (rss, peak) = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
+    timed?;
+    let _ = child.kill();
+    for handle in load {
+        let _ = handle.join();
+    }
+    let [(t0, cpu0), (t1, cpu1)] = marks[..] else {
+        bail!("the timed agent did not reach the end of the run");
+    };
+    let wall = (t1 - t0).as_secs_f64();
+    Ok(TcpBench {
+        cycles_per_s: cycles as f64 / wall,
+        server_cpu_ms_per_cycle: (cpu1 - cpu0) * 1e3 / cycles as f64,
+        server_rss_mib: rss,
+        server_peak_rss_mib: peak,
+    })
+}
+
+/// One load agent: scene, init, beam, then `(syn)` in reply to every message at once.
+fn load_agent(
+    addr: SocketAddr,
+    i: usize,
+    messages: u64,
+    stop: &AtomicBool,
+    mut on_message: impl FnMut(u64, &[u8]),
+) -> anyhow::Result<()> {
+    let stream = TcpStream::connect(addr).with_context(|| format!("connecting to {addr}"))?;
+    stream.set_nodelay(true)?;
+    stream.set_read_timeout(Some(Duration::from_secs(10)))?;
+    let mut writer = FrameWriter::new(stream.try_clone()?);
+    let mut reader = FrameReader::new(stream);
+    writer.write_frame(bench_scene(i).as_bytes())?;
+    let mut k = 0;
+    while k < messages && !stop.load(Ordering::Relaxed) {
+        let Ok(Some(message)) = reader.read_frame() else {
+            break;
+        };
+        k += 1;
+        on_message(k, message);
+        let reply = if k <= 2 {
+            bench_reply(i, k)
+        } else {
+            String::new()
+        };
+        writer.write_frame(if k <= 2 { reply.as_bytes() } else { b"(syn)" })?;
+    }
+    if k < messages && messages != u64::MAX {
+        bail!("load agent {i} got only {k} of {messages} messages");
+    }
+    Ok(())
+}
+
+/// User plus system CPU seconds of a process (Linux `/proc`; clock ticks of 100 Hz).
+pub fn process_cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name (which may contain spaces) start at state (field 3).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// Resident and peak resident memory of a process in MiB (Linux `/proc`).
+pub fn process_memory_mib(pid: u32) -> Option<(f64, f64)> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let kib = |key: &str| -> Option<f64> {
+        let line = status.lines().find(|l| l.starts_with(key))?;
+        line.split_whitespace().nth(1)?.parse().ok()
+    };
+    Some((kib("VmRSS:")? / 1024.0, kib("VmHWM:")? / 1024.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bench_robots_are_apart_and_on_two_teams() {
+        let spots: Vec<_> = (0..22).map(bench_beam).collect();
+        for (i, a) in spots.iter().enumerate() {
+            for b in &spots[i + 1..] {
+                if a.0 == b.0 {
+                    let d = ((a.2[0] - b.2[0]).powi(2) + (a.2[1] - b.2[1]).powi(2)).sqrt();
+                    assert!(d >= 2.0, "{a:?} {b:?}");
+                    assert_ne!(a.1, b.1);
+                }
+            }
+        }
+        assert_eq!(spots.iter().filter(|s| s.0 == "BenchLeft").count(), 11);
+        let hetero = (0..22).filter(|i| bench_scene(*i).contains("hetero")).count();
+        assert_eq!(hetero, 8);
+    }
+
+    #[test]
+    fn parses_the_listening_line() {
+        let (a, m) = parse_listening_line(
+            "spark-server listening agents=127.0.0.1:3100 monitors=127.0.0.1:3200 mode=sync\n",
+        )
+        .unwrap();
+        assert_eq!(a.port(), 3100);
+        assert_eq!(m.port(), 3200);
+        assert!(parse_listening_line("hello").is_none());
+    }
+
+    #[test]
+    fn reads_this_process_cpu_and_memory() {
+        let pid = std::process::id();
+        assert!(process_cpu_seconds(pid).is_some_and(|s| s >= 0.0));
+        assert!(process_memory_mib(pid).is_some_and(|(rss, peak)| rss > 0.0 && peak >= rss));
+    }
+}

@@ -12,9 +12,9 @@
 //! - [`sim_loop`]: the simulation task (real-time and sync pacing, stall handling).
 //! - [`connection`]: the reader and writer tasks of one TCP connection.
 //! - [`listener`]: the accept loops and friendly bind errors.
-//! - [`bench`]: the in-process speed benchmark and the TCP load driver.
+//!
+//! The binary adds the benchmarks (`spark-server bench`).
 
-pub mod bench;
 pub mod connection;
 pub mod engine;
 pub mod event;

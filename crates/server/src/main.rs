@@ -1,2 +1,170 @@
-//! `spark-server`: placeholder until the soccer crate lands.
-fn main() {}
+//! `spark-server`: an rcssserver3d-compatible RoboCup 3D soccer server.
+
+mod bench;
+
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use server::{Server, ServerConfig};
+use soccer::{SimConfig, Simulation};
+
+/// An rcssserver3d-compatible RoboCup 3D soccer simulation server.
+///
+/// Agents connect to the agent port (3100) and monitors and trainers to the monitor port (3200),
+/// as with rcssserver3d. Without --sync the game runs in real time (50 cycles a second); with
+/// --sync it steps as soon as every agent has sent (syn). Logs go to stderr (RUST_LOG=debug for
+/// more); one line on stdout gives the addresses the ports listen on.
+#[derive(Parser, Debug)]
+#[command(version, about, long_about)]
+struct Cli {
+    #[command(flatten)]
+    serve: ServeArgs,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Args, Debug)]
+struct ServeArgs {
+    /// Port for agents (robots). 0 picks a free port.
+    #[arg(long, default_value_t = 3100)]
+    agent_port: u16,
+    /// Port for monitors and trainers. 0 picks a free port.
+    #[arg(long, default_value_t = 3200)]
+    server_port: u16,
+    /// Sync mode: no real-time timer; step as soon as every agent has sent (syn).
+    #[arg(long)]
+    sync: bool,
+    /// Random seed of the simulation (beam and vision noise).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Address to listen on (0.0.0.0 for matches across machines).
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: IpAddr,
+    /// Sync mode: seconds an agent may take to send (syn) before it is no longer waited for
+    /// (it is waited for again as soon as it sends anything).
+    #[arg(long, default_value_t = 5.0, value_parser = parse_seconds)]
+    stall_timeout: f64,
+    /// Largest accepted message in bytes; a client announcing more is disconnected.
+    #[arg(long, default_value_t = sexp::DEFAULT_MAX_FRAME)]
+    max_frame: usize,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Measure speed: step N NAOs (type 0; a team's 8th-11th robots types 1-4) in-process (no sockets), or with --tcp run this binary
+    /// as a sync-mode server and drive it with N agents answering (syn) at once.
+    Bench {
+        /// Robots.
+        #[arg(long, default_value_t = 1)]
+        agents: usize,
+        /// Cycles to measure.
+        #[arg(long, default_value_t = 1000)]
+        cycles: u64,
+        /// Drive a real server over TCP (sync mode) and report its CPU time and memory.
+        #[arg(long)]
+        tcp: bool,
+    },
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    let seconds: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if seconds.is_finite() && seconds > 0.0 {
+        Ok(seconds)
+    } else {
+        Err("must be a positive number of seconds".into())
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    // Benchmarks log only problems unless RUST_LOG says otherwise.
+    let default_level = if cli.command.is_some() { "warn" } else { "info" };
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_level)),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match cli.command {
+        None => serve(cli.serve),
+        Some(Command::Bench {
+            agents,
+            cycles,
+            tcp: false,
+        }) => {
+            anyhow::ensure!(agents >= 1 && agents <= 22, "--agents must be 1..22");
+            let rate = bench::in_process(agents, cycles, cli.serve.seed);
+            println!("bench agents={agents} cycles={cycles} cycles_per_s={rate:.1}");
+            Ok(())
+        }
+        Some(Command::Bench {
+            agents,
+            cycles,
+            tcp: true,
+        }) => {
+            anyhow::ensure!(agents >= 1 && agents <= 22, "--agents must be 1..22");
+            let exe: PathBuf = std::env::current_exe().context("finding this binary")?;
+            let r = bench::tcp(&exe, agents, cycles)?;
+            println!(
+                "bench tcp agents={agents} cycles={cycles} cycles_per_s={:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
+                r.cycles_per_s, r.server_cpu_ms_per_cycle, r.server_rss_mib, r.server_peak_rss_mib
+            );
+            Ok(())
+        }
+    }
+}
+
+fn serve(args: ServeArgs) -> anyhow::Result<()> {
+    let config = ServerConfig {
+        bind: args.bind,
+        agent_port: args.agent_port,
+        monitor_port: args.server_port,
+        sync: args.sync,
+        stall_timeout: Duration::from_secs_f64(args.stall_timeout),
+        max_frame: args.max_frame,
+    };
+    // One thread: the simulation and every socket share it, which keeps a sync-mode round trip
+    // free of cross-thread wake-ups; a step never waits on a socket anyway.
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the tokio runtime")?;
+    runtime.block_on(async move {
+        let server = Server::bind(config.clone()).await?;
+        println!(
+            "spark-server listening agents={} monitors={} mode={}",
+            server.agent_addr(),
+            server.monitor_addr(),
+            if config.sync { "sync" } else { "real-time" }
+        );
+        tracing::info!(
+            agents = %server.agent_addr(),
+            monitors = %server.monitor_addr(),
+            sync = config.sync,
+            seed = args.seed,
+            "server started"
+        );
+        let simulation = Simulation::new(SimConfig {
+            seed: args.seed,
+            ..SimConfig::default()
+        });
+        let shutdown = async {
+            if tokio::signal::ctrl_c().await.is_ok() {
+                tracing::info!("Ctrl-C: shutting down");
+            }
+        };
+        let (simulation, stats) = server.run(simulation, shutdown).await;
+        tracing::info!(
+            cycles = stats.cycles,
+            time = simulation.time(),
+            dropped_messages = stats.dropped_messages,
+            stalls = stats.stalls,
+            "server stopped"
+        );
+        anyhow::Ok(())
+    })
+}

@@ -6,7 +6,10 @@
 //! outbox is full the new message is dropped (as rcssserver3d drops a message while a partial send
 //! is pending) and counted. In sync mode an agent that has not synced within the stall timeout of
 //! its last percept is logged and no longer waited for; it rejoins as soon as a frame from it
-//! arrives.
+//! arrives. An agent is only waited for when the last step sent it a message: one that has been
+//! sent nothing (no scene imported yet, or its message was dropped) has nothing to answer, and
+//! waiting for it would deadlock (the original can: an agent whose scene arrives after its five
+//! free cycles waits for its first message while the server waits for its `(syn)`).
 
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -106,6 +109,8 @@ struct AgentSlot<A> {
     peer: Peer,
     /// No longer waited for in sync mode, until it speaks again.
     stalled: bool,
+    /// The last step queued a message for it: only then can it be expected to answer.
+    owes_reply: bool,
     /// When the current wait for its `(syn)` began (its last percept, or its rejoining).
     waiting_since: Instant,
 }
@@ -140,6 +145,12 @@ impl<E: Engine> SimLoop<E> {
     /// The engine.
     pub fn engine(&self) -> &E {
         &self.engine
+    }
+
+    /// The engine, mutably (tests script it).
+    #[cfg(test)]
+    pub(crate) fn engine_mut(&mut self) -> &mut E {
+        &mut self.engine
     }
 
     /// The counters so far.
@@ -183,6 +194,7 @@ impl<E: Engine> SimLoop<E> {
                     id,
                     peer: Peer::new(handle),
                     stalled: false,
+                    owes_reply: false,
                     waiting_since: Instant::now(),
                 };
                 self.agents.insert(key, slot);
@@ -253,7 +265,7 @@ impl<E: Engine> SimLoop<E> {
         let timeout = self.config.stall_timeout;
         let mut earliest: Option<Instant> = None;
         for (key, slot) in &mut self.agents {
-            if slot.stalled || self.engine.agent_synced(slot.id) {
+            if slot.stalled || !slot.owes_reply || self.engine.agent_synced(slot.id) {
                 continue;
             }
             let deadline = slot.waiting_since + timeout;
@@ -301,8 +313,11 @@ impl<E: Engine> SimLoop<E> {
         let now = Instant::now();
         for slot in self.agents.values_mut() {
             slot.peer.release();
+            slot.owes_reply = false;
             if let Some(percept) = self.engine.percept(slot.id) {
-                if !slot.peer.send(percept) {
+                if slot.peer.send(percept) {
+                    slot.owes_reply = true;
+                } else {
                     self.stats.dropped_messages += 1;
                 }
             }

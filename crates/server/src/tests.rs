@@ -222,6 +222,31 @@ async fn a_silent_agent_is_skipped_after_the_stall_timeout_and_rejoins() {
 }
 
 #[tokio::test(start_paused = true)]
+async fn an_agent_that_was_sent_nothing_is_not_waited_for() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = sync_loop();
+    let a = connect(&events, 1, ClientKind::Agent, 64);
+    warm_up(&mut sim, &events, &mut rx, &[&a]).await;
+    sim.wait_for_sync(&mut rx).await;
+    sim.step_and_send();
+    // A newcomer past its free cycles that has had no message yet (the scripted engine has a
+    // percept for everyone, so drop it from the engine's view by leaving its percepts unsent).
+    let late = connect(&events, 2, ClientKind::Agent, 64);
+    sim.drain(&mut rx);
+    sim.engine_mut().agents.get_mut(&2).unwrap().percepts = FREE_CYCLES;
+    send(&events, &a, b"(syn)");
+    let start = tokio::time::Instant::now();
+    assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
+    assert!(start.elapsed() < Duration::from_millis(1), "waited for an agent sent nothing");
+    assert!(!sim.is_stalled(late.key));
+    // Once it has been sent a message, it is waited for.
+    sim.step_and_send();
+    send(&events, &a, b"(syn)");
+    let early = tokio::time::timeout(STALL / 2, sim.wait_for_sync(&mut rx)).await;
+    assert!(early.is_err());
+}
+
+#[tokio::test(start_paused = true)]
 async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
     let (events, mut rx) = mpsc::unbounded_channel();
     let mut sim = SimLoop::new(
