@@ -36,6 +36,9 @@ fn tuned() -> PpoConfig {
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    if let Some(code) = ppo::threads::rerun_with_compute_threads(1)? {
+        std::process::exit(code);
+    }
     let passed = run_task("cartpole", &cli.task, tuned(), 500_000, 475.0, cartpole_v1)?;
     std::process::exit(if passed { 0 } else { 1 });
 }

@@ -32,6 +32,9 @@ fn tuned() -> PpoConfig {
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    if let Some(code) = ppo::threads::rerun_with_compute_threads(1)? {
+        std::process::exit(code);
+    }
     let passed = run_task("pendulum", &cli.task, tuned(), 300_000, -250.0, pendulum_v1)?;
     std::process::exit(if passed { 0 } else { 1 });
 }

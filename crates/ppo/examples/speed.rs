@@ -22,6 +22,9 @@ struct Cli {
     /// Iterations to time (each is n_envs x 128 steps plus its update).
     #[arg(long, default_value_t = 60)]
     iterations: u64,
+    /// Threads for candle's matrix products (sets RAYON_NUM_THREADS unless it is already set).
+    #[arg(long, default_value_t = 1)]
+    compute_threads: usize,
     /// Seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -29,9 +32,13 @@ struct Cli {
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    if let Some(code) = ppo::threads::rerun_with_compute_threads(cli.compute_threads)? {
+        std::process::exit(code);
+    }
     let config = PpoConfig {
         n_envs: cli.n_envs,
         env_threads: cli.env_threads,
+        compute_threads: cli.compute_threads,
         seed: cli.seed,
         anneal_lr: true,
         total_timesteps: u64::MAX / 2,
@@ -55,8 +62,9 @@ fn main() -> anyhow::Result<()> {
         .map(|(after, before)| after - before);
     let steps = (cli.iterations * batch) as f64;
     println!(
-        "cartpole n_envs={} steps={} steps_per_second={:.0} acting_share={:.1}% learning_share={:.1}% acting_steps_per_second={:.0} learning_steps_per_second={:.0} steps_per_cpu_second={:.0} load_average={} mean_return={:.1}",
+        "cartpole n_envs={} compute_threads={} steps={} steps_per_second={:.0} acting_share={:.1}% learning_share={:.1}% acting_steps_per_second={:.0} learning_steps_per_second={:.0} steps_per_cpu_second={:.0} load_average={} mean_return={:.1}",
         cli.n_envs,
+        std::env::var(ppo::threads::THREADS_VAR).unwrap_or_default(),
         steps,
         steps / wall,
         100.0 * acting / wall,

@@ -50,6 +50,9 @@ pub struct PpoConfig {
     pub n_envs: usize,
     /// Worker threads that step the environments (0: one per available core, at most `n_envs`).
     pub env_threads: usize,
+    /// Threads for candle's matrix products in the update (a dedicated pool; 1 avoids thread hand-offs,
+    /// which cost more than they save for these small networks).
+    pub compute_threads: usize,
     /// Training budget in environment steps (also the horizon of learning-rate annealing).
     pub total_timesteps: u64,
     /// Steps per environment per rollout (PPO2 `n_steps`).
@@ -101,6 +104,7 @@ impl PpoConfig {
             seed: 1,
             n_envs: 8,
             env_threads: 0,
+            compute_threads: 1,
             total_timesteps: 1_000_000,
             n_steps: 128,
             n_minibatches: 4,
@@ -195,6 +199,9 @@ impl PpoConfig {
     /// Checks that the learner can run with these values.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let fail = |m: &str| Err(ConfigError::Invalid(m.to_string()));
+        if self.compute_threads == 0 {
+            return fail("compute_threads must be at least 1");
+        }
         if self.n_envs == 0 || self.n_steps == 0 || self.n_epochs == 0 || self.n_minibatches == 0 {
             return fail("n_envs, n_steps, n_epochs and n_minibatches must be positive");
         }

@@ -18,6 +18,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// How many finished episodes the running mean return averages over.
@@ -35,6 +36,9 @@ pub enum PpoError {
     /// A tensor operation failed.
     #[error("tensor operation failed: {0}")]
     Tensor(#[from] candle_core::Error),
+    /// The thread pool for the update could not be started.
+    #[error("cannot start the update thread pool: {0}")]
+    ThreadPool(String),
     /// The number of environments given differs from the configuration's `n_envs`.
     #[error("the configuration asks for {expected} environments, {got} were given")]
     EnvCount {
@@ -188,6 +192,8 @@ pub struct Ppo {
     /// Current observations, normalised if normalisation is on.
     obs: Vec<f32>,
     recent: VecDeque<(f64, f64)>,
+    /// The pool candle's matrix products run on during updates (`compute_threads` threads).
+    pool: Arc<rayon::ThreadPool>,
 }
 
 /// The seed of the environments' streams for a run (re)started at `iteration`.
@@ -226,6 +232,17 @@ impl Ppo {
         let reward_scaler = config
             .norm_reward
             .then(|| RewardScaler::new(config.n_envs, config.gamma, config.clip_reward));
+        if config.compute_threads == 1 {
+            // candle asks gemm for as many threads as RAYON_NUM_THREADS (default: every core) and gemm
+            // splits any product above its size threshold; raising the threshold keeps every product on
+            // the calling thread. This setting is process-wide.
+            gemm_common::gemm::set_threading_threshold(usize::MAX);
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(config.compute_threads)
+            .thread_name(|i| format!("ppo-compute-{i}"))
+            .build()
+            .map_err(|e| PpoError::ThreadPool(e.to_string()))?;
         let (envs, raw_obs) = VecEnv::new(envs, config.env_threads, env_seed(config.seed, 0))?;
         let mut ppo = Self {
             config,
@@ -239,6 +256,7 @@ impl Ppo {
             counters: Counters::default(),
             obs: Vec::new(),
             recent: VecDeque::new(),
+            pool: Arc::new(pool),
         };
         ppo.obs = ppo.observe(raw_obs);
         Ok(ppo)
@@ -397,7 +415,10 @@ impl Ppo {
         let rollout = self.collect_rollout()?;
         let acting_seconds = started.elapsed().as_secs_f64();
         let learn_start = Instant::now();
-        let mut stats = self.update(&rollout)?;
+        // candle's gemm splits work with rayon over the current pool; inside this pool it uses exactly
+        // `compute_threads` threads (with 1, it runs in place).
+        let pool = Arc::clone(&self.pool);
+        let mut stats = pool.install(|| self.update(&rollout))?;
         stats.learning_seconds = learn_start.elapsed().as_secs_f64();
         stats.acting_seconds = acting_seconds;
         self.counters.iteration += 1;

@@ -7,6 +7,7 @@
 //! * [`config`]: hyper-parameters with the `ppo2` and `cleanrl` presets and TOML overrides.
 //! * [`checkpoint`]: atomic save and exact resume.
 //! * [`log`]: the per-run CSV; [`run`]: a training loop with a progress bar, logs and checkpoints.
+//! * [`threads`]: running a binary with candle's thread count set explicitly.
 //! * [`envs`]: CartPole-v1 and Pendulum-v1 as Gymnasium defines them.
 
 pub mod activation;
@@ -23,6 +24,7 @@ pub mod normalize;
 pub mod optim;
 pub mod policy;
 pub mod run;
+pub mod threads;
 pub mod vec_env;
 
 pub use config::{ConfigError, PpoConfig, Preset};

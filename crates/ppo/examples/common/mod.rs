@@ -27,7 +27,7 @@ pub struct TaskArgs {
     /// Save checkpoints here (every 10 iterations and at the end).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
-    /// Resume from this checkpoint (its configuration wins over the options above).
+    /// Resume from this checkpoint (its configuration wins over the options above, except `--steps`).
     #[arg(long)]
     pub resume: Option<PathBuf>,
     /// Keep training after the target is reached, until the budget is spent.
@@ -81,7 +81,11 @@ pub fn run_task<E: Env + 'static>(
     }
     let mut ppo = match &args.resume {
         Some(path) => {
-            let state = checkpoint::load(path)?;
+            let mut state = checkpoint::load(path)?;
+            // `--steps` on resume extends (or shortens) the budget; everything else comes from the checkpoint.
+            if let Some(steps) = args.steps {
+                state.config.total_timesteps = steps;
+            }
             let envs = (0..state.config.n_envs).map(|_| make_env()).collect();
             Ppo::from_state(state, envs)?
         }
