@@ -7,7 +7,7 @@
 //! strictly convex QP this ends at the unique LCP solution, the one ODE's Dantzig pivoting finds.
 
 use super::ConstraintNode;
-use super::ldl::{Factor, M6, Structure, V6};
+use super::ldl::{BuildScratch, Factor, M6, Structure, V6};
 use crate::Mat3;
 
 /// What the solver needs of a body: mass, world inertia, velocity and external force (linear, angular).
@@ -55,6 +55,7 @@ pub(crate) struct Workspace {
     /// contacts reuses its elimination order from step to step).
     cache: Vec<CachedStructure>,
     cache_next: usize,
+    build_scratch: BuildScratch,
 }
 
 const CACHE_SIZE: usize = 24;
@@ -72,15 +73,19 @@ impl Workspace {
         {
             return hit;
         }
-        let mut structure = Structure::default();
-        structure.build(n, &self.edges);
-        let entry = (n, self.edges.clone(), structure);
         if self.cache.len() < CACHE_SIZE {
-            self.cache.push(entry);
+            let mut structure = Structure::default();
+            structure.build_with(n, &self.edges, &mut self.build_scratch);
+            self.cache.push((n, self.edges.clone(), structure));
             self.cache.len() - 1
         } else {
+            // Rebuild the oldest entry in place, keeping its buffers.
             let slot = self.cache_next;
-            self.cache[slot] = entry;
+            let entry = &mut self.cache[slot];
+            entry.0 = n;
+            entry.1.clear();
+            entry.1.extend_from_slice(&self.edges);
+            entry.2.build_with(n, &self.edges, &mut self.build_scratch);
             self.cache_next = (self.cache_next + 1) % CACHE_SIZE;
             slot
         }

@@ -22,6 +22,16 @@ enum Target {
     Block(usize),
 }
 
+/// Buffers of `Structure::build_with`, reused between builds.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BuildScratch {
+    adj: Vec<Vec<usize>>,
+    original: Vec<Vec<usize>>,
+    later: Vec<Vec<usize>>,
+    children: Vec<Vec<usize>>,
+    eliminated: Vec<bool>,
+}
+
 /// The symbolic factorisation: order, later neighbours and update targets.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Structure {
@@ -49,28 +59,50 @@ pub(crate) struct Structure {
 
 impl Structure {
     /// Build the structure of `n` nodes with the given undirected edges (no duplicates needed).
+    #[cfg(test)]
     pub fn build(&mut self, n: usize, edges: &[(usize, usize)]) {
-        let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+        self.build_with(n, edges, &mut BuildScratch::default());
+    }
+
+    /// `build` with reused buffers (islands whose contacts change rebuild often).
+    pub fn build_with(&mut self, n: usize, edges: &[(usize, usize)], scratch: &mut BuildScratch) {
+        let BuildScratch {
+            adj,
+            original,
+            later,
+            children,
+            eliminated,
+        } = scratch;
+        for lists in [&mut *adj, &mut *original, &mut *later, &mut *children] {
+            for l in lists.iter_mut() {
+                l.clear();
+            }
+            if lists.len() < n {
+                lists.resize_with(n, Vec::new);
+            }
+        }
         for &(u, v) in edges {
             if u != v {
                 adj[u].push(v);
                 adj[v].push(u);
             }
         }
-        for a in adj.iter_mut() {
+        for (a, o) in adj.iter_mut().zip(original.iter_mut()).take(n) {
             a.sort_unstable();
             a.dedup();
+            o.extend_from_slice(a);
         }
-        let original = adj.clone();
-        let mut eliminated = vec![false; n];
-        let mut pos = vec![usize::MAX; n];
+        eliminated.clear();
+        eliminated.resize(n, false);
+        let mut pos = std::mem::take(&mut self.pos);
+        pos.clear();
+        pos.resize(n, usize::MAX);
         self.order.clear();
-        let mut later: Vec<Vec<usize>> = vec![Vec::new(); n];
         for step in 0..n {
             // Minimum current degree, ties by index.
             let mut best = usize::MAX;
             let mut best_deg = usize::MAX;
-            for (k, a) in adj.iter().enumerate() {
+            for (k, a) in adj.iter().enumerate().take(n) {
                 if !eliminated[k] && a.len() < best_deg {
                     best_deg = a.len();
                     best = k;
@@ -95,7 +127,10 @@ impl Structure {
                     }
                 }
             }
-            later[k] = nbrs;
+            // The (empty) list keeps its capacity for the next build.
+            let old = std::mem::replace(&mut later[k], nbrs);
+            adj[k] = old;
+            adj[k].clear();
         }
         // Sort each later-neighbour list by elimination position and lay out the slots.
         self.span.clear();
@@ -115,9 +150,8 @@ impl Structure {
                 }
             }
         }
-        self.pos = pos.clone();
+        self.pos = pos;
         self.tree = self.fill_slots.is_empty() && self.span.iter().all(|&(_, len)| len <= 1);
-        let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
         for &k in &self.order {
             let (s0, len) = self.span[k];
             if len == 1 {
@@ -126,7 +160,7 @@ impl Structure {
         }
         self.child_span.clear();
         self.child_nodes.clear();
-        for c in &children {
+        for c in children.iter().take(n) {
             self.child_span.push((self.child_nodes.len(), c.len()));
             self.child_nodes.extend_from_slice(c);
         }
@@ -183,7 +217,7 @@ type Cols = [[f64; 6]; 6];
 
 /// True for a positive finite number (false for NaN).
 fn positive_finite(x: f64) -> bool {
-    x > 0.0 && x.is_finite()
+    x > 0.0 && x < f64::INFINITY
 }
 
 /// In-place lower Cholesky factor of `sign * m` (a symmetric definite 6x6 block of which only the lower
@@ -191,9 +225,10 @@ fn positive_finite(x: f64) -> bool {
 /// the triangular solves multiply instead of divide). The upper triangle is left as it was: no kernel
 /// reads it. Returns false if the block is not definite.
 fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
-    let a: &mut Cols = &mut m.data.0;
+    // Work on a copy so that a failed factorisation leaves the block as it was (the caller retries
+    // with a regularised block). Negation is exact: the same factor as negating the block first.
+    let mut a: Cols = m.data.0;
     if sign < 0.0 {
-        // Negation is exact: the same factor as negating the whole block first.
         for j in 0..6 {
             for i in j..6 {
                 a[j][i] = -a[j][i];
@@ -219,17 +254,18 @@ fn cholesky_in_place(m: &mut M6, sign: f64) -> bool {
             }
         }
     }
+    m.data.0 = a;
     true
 }
 
 /// The factor of `sign * d` into `d`, regularised by a tiny diagonal shift if needed.
 fn definite_factor(d: &mut M6, sign: f64) -> bool {
-    let saved = *d;
     if cholesky_in_place(d, sign) {
         return true;
     }
-    let reg = 1e-12 * (1.0 + saved.trace().abs());
-    *d = saved + M6::identity() * (reg * sign);
+    // `d` is unchanged by the failed attempt.
+    let reg = 1e-12 * (1.0 + d.trace().abs());
+    *d += M6::identity() * (reg * sign);
     cholesky_in_place(d, sign)
 }
 
@@ -245,6 +281,36 @@ fn is_diagonal(m: &M6) -> bool {
 fn lower_solve_rows(l: &M6, g: &mut M6, rows: usize) {
     let l: &Cols = &l.data.0;
     let g: &mut Cols = &mut g.data.0;
+    // Bodies and joints have six rows: a loop of constant length unrolls.
+    if rows == 6 {
+        lower_solve_rows_n::<6>(l, g);
+    } else {
+        lower_solve_rows_dyn(l, g, rows.min(6));
+    }
+}
+
+/// `lower_solve_rows` for exactly `R` rows.
+#[inline(always)]
+fn lower_solve_rows_n<const R: usize>(l: &Cols, g: &mut Cols) {
+    for i in 0..R {
+        let mut row = g[i];
+        for k in 0..i {
+            let f = l[k][i];
+            let gk = g[k];
+            for c in 0..6 {
+                row[c] -= f * gk[c];
+            }
+        }
+        let inv = l[i][i];
+        for v in row.iter_mut() {
+            *v *= inv;
+        }
+        g[i] = row;
+    }
+}
+
+/// `lower_solve_rows` for any row count (at most six).
+fn lower_solve_rows_dyn(l: &Cols, g: &mut Cols, rows: usize) {
     for i in 0..rows {
         let mut row = g[i];
         for k in 0..i {
