@@ -483,8 +483,14 @@ fn edge_block(
 ) {
     let j = if body == node.a { &node.ja } else { &node.jb };
     let mut keep = [false; 6];
+    let mut all_free = true;
     for r in 0..node.len {
         keep[r] = st[r] == RowState::Free;
+        all_free &= keep[r];
+    }
+    if all_free {
+        // Padding rows of J are zero, so negating them gives the same (negated) zeros as masking.
+        keep = [true; 6];
     }
     place_block(structure, factor, k, body, j, &keep);
 }
@@ -504,6 +510,24 @@ fn place_block(
     let src = &j.data.0;
     // A left-out row is written as the negated zero, exactly as negating a zeroed row.
     let pick = |keep: bool, v: f64| -> f64 { -(if keep { v } else { 0.0 }) };
+    if keep.iter().all(|&x| x) {
+        if let Some(slot) = structure.slot(k, body) {
+            let dst = &mut factor.blocks[slot].data.0;
+            for c in 0..6 {
+                for r in 0..6 {
+                    dst[c][r] = -src[r][c];
+                }
+            }
+        } else if let Some(slot) = structure.slot(body, k) {
+            let dst = &mut factor.blocks[slot].data.0;
+            for c in 0..6 {
+                for r in 0..6 {
+                    dst[c][r] = -src[c][r];
+                }
+            }
+        }
+        return;
+    }
     if let Some(slot) = structure.slot(k, body) {
         let dst = &mut factor.blocks[slot].data.0;
         for c in 0..6 {
