@@ -11,7 +11,7 @@ use std::path::PathBuf;
 #[command(about)]
 struct Cli {
     /// One or more CSV files written by training runs (one line each), then the output PNG.
-    #[arg(required = true, num_args = 2.., value_name = "CSV... PNG")]
+    #[arg(required = true, num_args = 2.., value_name = "PATH")]
     paths: Vec<PathBuf>,
     /// Plot title.
     #[arg(long, default_value = "PPO learning curve")]

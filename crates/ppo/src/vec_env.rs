@@ -19,6 +19,11 @@ pub enum VecEnvError {
     /// The environments disagree on observation size or action space.
     #[error("environment {0} has a different observation size or action space than environment 0")]
     Mismatch(usize),
+    /// Observations or actions have no components, or a box's bounds differ in length.
+    #[error(
+        "environments need at least one observation value and one action (matching box bounds)"
+    )]
+    EmptySpace,
     /// The action slice has the wrong length.
     #[error("expected {expected} action values, got {got}")]
     ActionLength {
@@ -193,6 +198,13 @@ impl VecEnv {
         let first = envs.first().ok_or(VecEnvError::Empty)?;
         let obs_size = first.observation_size();
         let action_space = first.action_space();
+        let bounds_match = match &action_space {
+            ActionSpace::Box { low, high } => low.len() == high.len(),
+            ActionSpace::Discrete(_) => true,
+        };
+        if obs_size == 0 || action_space.policy_outputs() == 0 || !bounds_match {
+            return Err(VecEnvError::EmptySpace);
+        }
         if let Some(bad) = envs
             .iter()
             .position(|e| e.observation_size() != obs_size || e.action_space() != action_space)
@@ -368,6 +380,40 @@ mod tests {
             !ea.is_empty(),
             "alternating pushes should end some episodes in 60 steps"
         );
+    }
+
+    struct Degenerate;
+
+    impl Env for Degenerate {
+        fn observation_size(&self) -> usize {
+            0
+        }
+        fn action_space(&self) -> ActionSpace {
+            ActionSpace::Box {
+                low: vec![],
+                high: vec![],
+            }
+        }
+        fn reset(&mut self, _rng: &mut EnvRng, _obs: &mut [f32]) {}
+        fn step(&mut self, _a: Action<'_>, _rng: &mut EnvRng, _obs: &mut [f32]) -> StepOutcome {
+            StepOutcome {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+            }
+        }
+    }
+
+    #[test]
+    fn empty_spaces_are_rejected_instead_of_panicking_later() {
+        assert!(matches!(
+            VecEnv::new(vec![Degenerate], 1, 0),
+            Err(VecEnvError::EmptySpace)
+        ));
+        assert!(matches!(
+            VecEnv::new(Vec::<Degenerate>::new(), 1, 0),
+            Err(VecEnvError::Empty)
+        ));
     }
 
     #[test]

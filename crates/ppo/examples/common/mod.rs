@@ -50,6 +50,10 @@ pub fn run_task<E: Env + 'static>(
     target: f64,
     make_env: impl Fn() -> E,
 ) -> anyhow::Result<bool> {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
     let mut config = match &args.preset {
         Some(name) => PpoConfig::preset(name.parse::<Preset>()?),
         None => tuned,
