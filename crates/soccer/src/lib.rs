@@ -24,6 +24,7 @@ pub mod effectors;
 pub mod field;
 pub mod game;
 pub mod ids;
+pub mod monitor;
 pub mod perceptors;
 pub mod play_mode;
 pub mod simulation;

@@ -26,6 +26,7 @@ use crate::effectors::{self, EffectorContext, beam_pose};
 use crate::field::{FieldMarks, build_static_world};
 use crate::game::GameState;
 use crate::ids::{AgentId, MonitorId};
+use crate::monitor::{self, MonitorStream};
 use crate::perceptors::{self, Heard, PlayerView, VisionNoise, WorldView};
 use crate::play_mode::{PlayMode, Side};
 use crate::trainer;
@@ -47,6 +48,8 @@ pub struct SimModel {
 pub struct MonitorSlot {
     /// Its handle.
     pub id: MonitorId,
+    /// What it has been sent, and its message after the last step.
+    pub stream: MonitorStream,
 }
 
 /// A robot whose agent left, kept for the next agent of the same type (the physics world never
@@ -174,7 +177,10 @@ impl Simulation {
     pub fn connect_monitor(&mut self) -> MonitorId {
         let id = MonitorId(self.state.next_monitor);
         self.state.next_monitor += 1;
-        self.state.monitors.push(MonitorSlot { id });
+        // The full state goes out at once, before the next step.
+        let mut stream = MonitorStream::new(&self.model.config, self.state.ball.body);
+        stream.write(&monitor::view(&self.state, &self.model.config), true);
+        self.state.monitors.push(MonitorSlot { id, stream });
         tracing::info!(monitor = id.0, "monitor connected");
         id
     }
@@ -200,10 +206,12 @@ impl Simulation {
         (!agent.outbox.is_empty()).then_some(&agent.outbox[..])
     }
 
-    /// The message to send to this monitor now, or `None` (the monitor stream is not written yet).
+    /// The message to send to this monitor now, or `None`: the full state right after
+    /// [`Simulation::connect_monitor`] (send it before the next step), then after every second
+    /// step an update, or a full state after a scene change or `reqfullstate`.
     pub fn monitor_message(&self, id: MonitorId) -> Option<&[u8]> {
-        let _ = id;
-        None
+        let monitor = self.state.monitors.iter().find(|m| m.id == id)?;
+        monitor.stream.message()
     }
 
     /// Sync mode: whether the simulation may step without waiting for this agent.
@@ -285,6 +293,7 @@ impl Simulation {
         state.cycle += 1;
         self.rules();
         self.write_percepts();
+        monitor::prepare_messages(&mut self.state, &self.model.config);
     }
 
     fn remove_disconnected(&mut self) {

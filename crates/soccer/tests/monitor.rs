@@ -1,0 +1,387 @@
+//! The monitor stream against the original's recordings: the header and the field on connect,
+//! and the replay of `f_monitor_agent` / `f_monitor_monitor` (agent frames at their cycles,
+//! trainer commands where the recorder sent them): the same full states node for node (kinds,
+//! order, meshes, materials, scales, visibility), the same update structure, the same
+//! predicates after each trainer command, and a ball node that follows our ball.
+//!
+//! Needs `../shared` beside the checkout: skips without it, fails without it when `CI=true`.
+
+use soccer::{SimConfig, Simulation};
+use sparkrl_tests::{Direction, Line, transcript};
+
+/// A monitor message cut in its parts.
+struct Message {
+    /// The predicates, each as its text (`(time 0)`).
+    predicates: Vec<String>,
+    /// `RSG` (full state) rather than `RDS`.
+    full: bool,
+    /// The top-level scene nodes, each as its text.
+    nodes: Vec<String>,
+}
+
+/// The top-level lists of `text` (which starts with `(`), as texts.
+fn lists(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut depth = 0usize;
+    let mut start = 0;
+    for (i, c) in text.char_indices() {
+        match c {
+            '(' => {
+                if depth == 0 {
+                    start = i;
+                }
+                depth += 1;
+            }
+            ')' => {
+                depth -= 1;
+                if depth == 0 {
+                    out.push(text[start..=i].to_string());
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn cut(bytes: &[u8]) -> Message {
+    let text = std::str::from_utf8(bytes).expect("ASCII");
+    let parts = lists(text);
+    assert_eq!(
+        parts.len(),
+        3,
+        "(<predicates>)(R.. 0 1)(<scene>): {text:.200}"
+    );
+    let inner = |s: &str| s[1..s.len() - 1].to_string();
+    Message {
+        predicates: lists(&inner(&parts[0])),
+        full: parts[1] == "(RSG 0 1)",
+        nodes: lists(&inner(&parts[2])),
+    }
+}
+
+/// The scene with every matrix taken out: what must match node for node whatever the physics.
+fn skeleton(nodes: &[String]) -> String {
+    let mut out = String::new();
+    for node in nodes {
+        let mut rest = node.as_str();
+        while let Some(k) = rest.find(" (SLT") {
+            out.push_str(&rest[..k]);
+            let end = rest[k..].find(')').expect("closed SLT");
+            rest = &rest[k + end + 1..];
+        }
+        out.push_str(rest);
+    }
+    out
+}
+
+/// The 16 numbers of a node's own `SLT`, if it has one.
+fn own_matrix(node: &str) -> Option<Vec<f64>> {
+    let head = node.strip_prefix("(nd")?;
+    let head = head.strip_prefix(" TRF").unwrap_or(head);
+    let body = head.strip_prefix(" (SLT ")?;
+    let end = body.find(')')?;
+    Some(
+        body[..end]
+            .split(' ')
+            .map(|v| v.parse().expect("a number"))
+            .collect(),
+    )
+}
+
+/// The predicates other than `time`, as one string ("" when only the time was sent).
+fn events(message: &Message) -> String {
+    message
+        .predicates
+        .iter()
+        .filter(|p| !p.starts_with("(time ") && !message.full || is_game_predicate(p))
+        .cloned()
+        .collect()
+}
+
+fn is_game_predicate(p: &str) -> bool {
+    ["(team_", "(half ", "(score_", "(play_mode "]
+        .iter()
+        .any(|prefix| p.starts_with(prefix))
+}
+
+fn time_of(message: &Message) -> f64 {
+    let time = message
+        .predicates
+        .iter()
+        .find_map(|p| p.strip_prefix("(time "))
+        .expect("every message has the time");
+    time.trim_end_matches(')').parse().expect("a number")
+}
+
+/// The monitor commands with the agent message number they were sent after.
+fn monitor_commands(lines: &[Line], agent_lines: &[Line]) -> Vec<(u32, Vec<u8>)> {
+    let by_wall_time = |t: f64| {
+        agent_lines
+            .iter()
+            .filter(|l| l.dir == Direction::ServerToClient && l.t_wall <= t)
+            .count() as u32
+    };
+    let mut out = Vec::new();
+    let mut at = None;
+    for line in lines.iter().filter(|l| l.conn == "MON") {
+        match line.dir {
+            Direction::Note => {
+                let text = String::from_utf8_lossy(&line.payload).to_string();
+                at = text
+                    .strip_prefix("#sending at agent cycle ")
+                    .and_then(|n| n.trim().parse().ok());
+            }
+            Direction::ClientToServer => {
+                let n = at.take().unwrap_or_else(|| by_wall_time(line.t_wall));
+                out.push((n, line.payload.clone()));
+            }
+            Direction::ServerToClient => {}
+        }
+    }
+    out
+}
+
+fn server_messages(lines: &[Line]) -> Vec<Message> {
+    lines
+        .iter()
+        .filter(|l| l.dir == Direction::ServerToClient)
+        .map(|l| cut(&l.payload))
+        .collect()
+}
+
+#[test]
+fn on_connect_the_header_and_the_field_are_the_originals() {
+    let Some(lines) = transcript("f_monitor_monitor") else {
+        return;
+    };
+    let theirs = server_messages(&lines);
+    let mut sim = Simulation::new(SimConfig::default());
+    let monitor = sim.connect_monitor();
+    let ours = cut(sim.monitor_message(monitor).expect("a full state at once"));
+    assert!(ours.full);
+    assert_eq!(ours.predicates, theirs[0].predicates, "the header");
+    assert_eq!(ours.nodes.len(), 36, "35 field nodes and the ball");
+    // The field, node for node and number for number.
+    assert_eq!(ours.nodes[..35], theirs[0].nodes[..35]);
+    // The ball: node 35, the same mesh; its height is our physics'.
+    assert_eq!(
+        skeleton(&ours.nodes[35..]),
+        skeleton(&theirs[0].nodes[35..])
+    );
+    let ball = own_matrix(&ours.nodes[35]).expect("the ball's frame");
+    assert!((ball[14] - 0.042).abs() < 0.003, "{ball:?}");
+    // Nothing more until the next monitor step.
+    sim.step();
+    assert!(
+        sim.monitor_message(monitor).is_none(),
+        "odd cycles send nothing"
+    );
+    sim.step();
+    let update = cut(sim
+        .monitor_message(monitor)
+        .expect("an update every second cycle"));
+    assert!(!update.full);
+    assert_eq!(
+        skeleton(&update.nodes),
+        skeleton(&theirs_first_update(&theirs).nodes[..36])
+    );
+}
+
+/// The original's first update after connecting (every mesh reports its visibility once).
+fn theirs_first_update(theirs: &[Message]) -> Message {
+    let m = theirs.iter().find(|m| !m.full).expect("an update");
+    Message {
+        predicates: m.predicates.clone(),
+        full: false,
+        nodes: m.nodes.clone(),
+    }
+}
+
+#[test]
+fn f_monitor_replay_matches_the_original_stream() {
+    let (Some(agent_lines), Some(monitor_lines)) = (
+        transcript("f_monitor_agent"),
+        transcript("f_monitor_monitor"),
+    ) else {
+        return;
+    };
+    let theirs = server_messages(&monitor_lines);
+    let commands = monitor_commands(&monitor_lines, &agent_lines);
+    let agent_messages = agent_lines
+        .iter()
+        .filter(|l| l.dir == Direction::ServerToClient)
+        .count();
+    let replies: Vec<&Line> = agent_lines
+        .iter()
+        .filter(|l| l.dir == Direction::ClientToServer)
+        .collect();
+
+    let mut sim = Simulation::new(SimConfig::default());
+    let monitor = sim.connect_monitor();
+    let mut ours = vec![cut(sim.monitor_message(monitor).expect("full state"))];
+    let mut ball_checks = 0;
+    let mut last_ball: Option<Vec<f64>> = None;
+    let mut record = |sim: &Simulation, ours: &mut Vec<Message>| {
+        let Some(bytes) = sim.monitor_message(monitor) else {
+            return;
+        };
+        let message = cut(bytes);
+        // The time is the game time.
+        let t = time_of(&message);
+        assert!(
+            (t - sim.game().game_time).abs() < 1e-4,
+            "{t} vs {}",
+            sim.game().game_time
+        );
+        // The ball node: sent when it moved more than 0.005, at our ball's position.
+        let ball = sim.ball_position();
+        if let Some(m) = own_matrix(&message.nodes[35]) {
+            last_ball = Some(m);
+        }
+        let sent = last_ball.as_ref().expect("a full state came first");
+        for (k, v) in [ball.x, ball.y, ball.z].iter().enumerate() {
+            assert!(
+                (sent[12 + k] - v).abs() <= 0.0051,
+                "ball {k}: {} vs {v}",
+                sent[12 + k]
+            );
+        }
+        ball_checks += 1;
+        ours.push(message);
+    };
+    let agent = sim.connect_agent();
+    // The original shows the connected agent without a robot for one monitor step before the
+    // scene is imported; the agent's first frame is read after that.
+    for _ in 0..2 {
+        sim.step();
+        record(&sim, &mut ours);
+    }
+    for line in replies.iter().filter(|l| l.cycle == 0) {
+        sim.push_agent_message(agent, &line.payload);
+    }
+    let mut k = 0u32;
+    while (k as usize) < agent_messages && !sim.quit_requested() {
+        sim.step();
+        record(&sim, &mut ours);
+        if sim.percept(agent).is_none() {
+            continue;
+        }
+        k += 1;
+        for (_, command) in commands.iter().filter(|(n, _)| *n == k) {
+            sim.push_monitor_message(monitor, command);
+        }
+        for line in replies.iter().filter(|l| l.cycle == k) {
+            sim.push_agent_message(agent, &line.payload);
+        }
+    }
+    assert!(sim.quit_requested());
+
+    // Full states: the same ones, node for node.
+    let full = |stream: &[Message]| -> Vec<(Vec<String>, String)> {
+        stream
+            .iter()
+            .filter(|m| m.full)
+            .map(|m| {
+                let predicates = m
+                    .predicates
+                    .iter()
+                    .filter(|p| !p.starts_with("(time "))
+                    .cloned()
+                    .collect();
+                (predicates, skeleton(&m.nodes))
+            })
+            .collect()
+    };
+    let (our_full, their_full) = (full(&ours), full(&theirs));
+    assert_eq!(
+        their_full.len(),
+        5,
+        "connect, agent, robot, team, reqfullstate"
+    );
+    assert_eq!(our_full.len(), their_full.len(), "full states");
+    for (n, (a, b)) in our_full.iter().zip(&their_full).enumerate() {
+        assert_eq!(a.0, b.0, "full state {n}: predicates");
+        assert_eq!(a.1, b.1, "full state {n}: nodes");
+    }
+    // Updates: the same structure (which matrices are sent depends on the physics).
+    let their_updates: Vec<String> = theirs
+        .iter()
+        .filter(|m| !m.full)
+        .map(|m| skeleton(&m.nodes))
+        .collect();
+    let mut updates = 0;
+    for (n, m) in ours.iter().enumerate().filter(|(_, m)| !m.full) {
+        assert!(
+            their_updates.contains(&skeleton(&m.nodes)),
+            "update {n} has a structure the original never sent: {:.300}",
+            skeleton(&m.nodes)
+        );
+        updates += 1;
+    }
+    assert!(updates > 100, "{updates} updates");
+    // After each trainer command the same predicates, in the same order, at about the same time.
+    let changes = |stream: &[Message]| -> Vec<(String, f64)> {
+        stream
+            .iter()
+            .map(|m| (events(m), time_of(m)))
+            .filter(|(e, _)| !e.is_empty())
+            .collect()
+    };
+    let (our_changes, their_changes) = (changes(&ours), changes(&theirs));
+    assert_eq!(
+        our_changes.iter().map(|c| &c.0).collect::<Vec<_>>(),
+        their_changes.iter().map(|c| &c.0).collect::<Vec<_>>()
+    );
+    for (a, b) in our_changes.iter().zip(&their_changes) {
+        assert!(
+            (a.1 - b.1).abs() <= 0.1,
+            "{} at {} (original {})",
+            a.0,
+            a.1,
+            b.1
+        );
+    }
+    // `(time 42.5)` shows and the clock then stands (BeforeKickOff).
+    let last = ours.last().expect("messages");
+    assert_eq!(time_of(last), 42.5);
+    assert!(ball_checks > 100);
+    println!(
+        "monitor replay: {} full states and {updates} updates checked, {} predicate changes",
+        our_full.len(),
+        our_changes.len()
+    );
+}
+
+#[test]
+fn any_number_of_monitors_get_their_own_stream() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let first = sim.connect_monitor();
+    let agent = sim.connect_agent();
+    sim.push_agent_message(agent, b"(scene rsg/agent/nao/nao_hetero.rsg 0)");
+    for _ in 0..4 {
+        sim.step();
+    }
+    let second = sim.connect_monitor();
+    let full = cut(sim.monitor_message(second).expect("full state on connect"));
+    assert!(full.full);
+    assert_eq!(full.nodes.len(), 37, "field, ball and one agent");
+    assert!(full.nodes[36].contains("models/naobody0.obj"));
+    // In step with the simulation: both get an update in the same cycle.
+    sim.step();
+    sim.step();
+    let a = cut(sim.monitor_message(first).expect("update"));
+    let b = cut(sim.monitor_message(second).expect("update"));
+    assert!(!a.full && !b.full);
+    assert_eq!(a.nodes.len(), b.nodes.len());
+    // The agent leaves: a full state without its node.
+    sim.disconnect_agent(agent);
+    sim.step();
+    sim.step();
+    let gone = cut(sim.monitor_message(first).expect("full state"));
+    assert!(gone.full);
+    assert_eq!(gone.nodes.len(), 36);
+    sim.disconnect_monitor(first);
+    assert!(sim.monitor_message(first).is_none());
+    assert!(sim.monitor_message(second).is_some());
+}
