@@ -128,9 +128,13 @@ fn monitor_commands(lines: &[Line], agent_lines: &[Line]) -> Vec<(u32, Vec<u8>)>
         match line.dir {
             Direction::Note => {
                 let text = String::from_utf8_lossy(&line.payload).to_string();
-                at = text
-                    .strip_prefix("#sending at agent cycle ")
-                    .and_then(|n| n.trim().parse().ok());
+                at = [
+                    "#sending at agent cycle ",
+                    "#trainer command before reply to agent msg ",
+                ]
+                .iter()
+                .find_map(|prefix| text.strip_prefix(prefix))
+                .and_then(|n| n.trim().parse().ok());
             }
             Direction::ClientToServer => {
                 let n = at.take().unwrap_or_else(|| by_wall_time(line.t_wall));
@@ -198,16 +202,30 @@ fn theirs_first_update(theirs: &[Message]) -> Message {
     }
 }
 
-#[test]
-fn f_monitor_replay_matches_the_original_stream() {
-    let (Some(agent_lines), Some(monitor_lines)) = (
-        transcript("f_monitor_agent"),
-        transcript("f_monitor_monitor"),
-    ) else {
-        return;
-    };
-    let theirs = server_messages(&monitor_lines);
-    let commands = monitor_commands(&monitor_lines, &agent_lines);
+/// How the original's connections met: the monitor updates it sent before the agent appeared, and
+/// whether it showed the agent without a robot first (then the scene was read a monitor step
+/// after the connect).
+fn arrival(theirs: &[Message]) -> (usize, usize) {
+    let first_agent = theirs
+        .iter()
+        .position(|m| m.nodes.len() > 36)
+        .expect("an agent arrives");
+    let updates_before = theirs[..first_agent].iter().filter(|m| !m.full).count();
+    let empty_agent_first =
+        theirs[first_agent].nodes[36] == "(nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1))";
+    (2 * updates_before, if empty_agent_first { 2 } else { 0 })
+}
+
+/// Replays a scenario: the monitor connects; after `before_agent` steps the agent connects, and
+/// after `wait` more its first frames are read; then every agent frame and trainer command is
+/// pushed at its message number. Returns our monitor messages, the simulation, and how many ball
+/// checks passed.
+fn replay(
+    agent_lines: &[Line],
+    monitor_lines: &[Line],
+    (before_agent, wait): (usize, usize),
+) -> (Vec<Message>, Simulation, usize) {
+    let commands = monitor_commands(monitor_lines, agent_lines);
     let agent_messages = agent_lines
         .iter()
         .filter(|l| l.dir == Direction::ServerToClient)
@@ -221,7 +239,7 @@ fn f_monitor_replay_matches_the_original_stream() {
     let monitor = sim.connect_monitor();
     let mut ours = vec![cut(sim.monitor_message(monitor).expect("full state"))];
     let mut ball_checks = 0;
-    let mut last_ball: Option<Vec<f64>> = None;
+    let mut last_ball = own_matrix(&ours[0].nodes[35]);
     let mut record = |sim: &Simulation, ours: &mut Vec<Message>| {
         let Some(bytes) = sim.monitor_message(monitor) else {
             return;
@@ -250,10 +268,14 @@ fn f_monitor_replay_matches_the_original_stream() {
         ball_checks += 1;
         ours.push(message);
     };
+    for _ in 0..before_agent {
+        sim.step();
+        record(&sim, &mut ours);
+    }
     let agent = sim.connect_agent();
     // The original shows the connected agent without a robot for one monitor step before the
     // scene is imported; the agent's first frame is read after that.
-    for _ in 0..2 {
+    for _ in 0..wait {
         sim.step();
         record(&sim, &mut ours);
     }
@@ -275,6 +297,19 @@ fn f_monitor_replay_matches_the_original_stream() {
             sim.push_agent_message(agent, &line.payload);
         }
     }
+    (ours, sim, ball_checks)
+}
+
+#[test]
+fn f_monitor_replay_matches_the_original_stream() {
+    let (Some(agent_lines), Some(monitor_lines)) = (
+        transcript("f_monitor_agent"),
+        transcript("f_monitor_monitor"),
+    ) else {
+        return;
+    };
+    let theirs = server_messages(&monitor_lines);
+    let (ours, sim, ball_checks) = replay(&agent_lines, &monitor_lines, arrival(&theirs));
     assert!(sim.quit_requested());
 
     // Full states: the same ones, node for node.
@@ -384,4 +419,71 @@ fn any_number_of_monitors_get_their_own_stream() {
     sim.disconnect_monitor(first);
     assert!(sim.monitor_message(first).is_none());
     assert!(sim.monitor_message(second).is_some());
+}
+
+#[test]
+fn a1_and_a4_replays_send_the_originals_full_states_and_update_structure() {
+    let mut checked = 0;
+    for scenario in ["A1_v2", "A1_drop1m", "A4_kick3_seed42"] {
+        let (Some(agent_lines), Some(monitor_lines)) = (
+            transcript(&format!("{scenario}_agent")),
+            transcript(&format!("{scenario}_monitor")),
+        ) else {
+            return;
+        };
+        let theirs = server_messages(&monitor_lines);
+        let (ours, sim, _) = replay(&agent_lines, &monitor_lines, arrival(&theirs));
+        let skeletons = |stream: &[Message], full: bool| -> Vec<String> {
+            stream
+                .iter()
+                .filter(|m| m.full == full)
+                .map(|m| skeleton(&m.nodes))
+                .collect()
+        };
+        let (our_full, their_full) = (skeletons(&ours, true), skeletons(&theirs, true));
+        for (n, s) in our_full.iter().enumerate() {
+            assert!(
+                their_full.contains(s),
+                "{scenario}: full state {n}: {s:.400}"
+            );
+        }
+        // The robot of the scenario's type with the team's materials, as the original's last one.
+        assert_eq!(our_full.last(), their_full.last(), "{scenario}");
+        let their_updates = skeletons(&theirs, false);
+        for (n, s) in skeletons(&ours, false).iter().enumerate() {
+            assert!(
+                their_updates.contains(s),
+                "{scenario}: update {n}: {s:.400}"
+            );
+            checked += 1;
+        }
+        let changes = |stream: &[Message]| -> Vec<String> {
+            stream
+                .iter()
+                .filter(|m| !m.full)
+                .map(events)
+                .filter(|e| !e.is_empty())
+                .collect()
+        };
+        assert_eq!(changes(&ours), changes(&theirs), "{scenario}: PlayOn");
+        // The ball node tracks the ball to the end of the run (checked in `replay`); where did it go?
+        let ball = sim.ball_position();
+        let their_ball = theirs
+            .iter()
+            .rev()
+            .find_map(|m| own_matrix(&m.nodes[35]))
+            .expect("the ball moved");
+        println!(
+            "{scenario}: {} full states, {} updates; ball at ({:.3}, {:.3}, {:.3}), original ({:.3}, {:.3}, {:.3})",
+            our_full.len(),
+            ours.len() - our_full.len(),
+            ball.x,
+            ball.y,
+            ball.z,
+            their_ball[12],
+            their_ball[13],
+            their_ball[14]
+        );
+    }
+    assert!(checked > 500, "{checked} updates");
 }
