@@ -487,3 +487,63 @@ fn a1_and_a4_replays_send_the_originals_full_states_and_update_structure() {
     }
     assert!(checked > 500, "{checked} updates");
 }
+
+#[test]
+fn the_stream_is_deterministic_and_shows_select_and_reqfullstate() {
+    let run = || {
+        let mut sim = Simulation::new(SimConfig::default());
+        let monitor = sim.connect_monitor();
+        let agent = sim.connect_agent();
+        sim.push_agent_message(agent, b"(scene rsg/agent/nao/nao_hetero.rsg 4)");
+        let mut stream = Vec::new();
+        for cycle in 0..60 {
+            match cycle {
+                3 => sim.push_agent_message(agent, b"(init (unum 3)(teamname A))(syn)"),
+                6 => sim.push_agent_message(agent, b"(beam -3 1 0)(syn)"),
+                20 => sim.push_monitor_message(monitor, b"(select (unum 3)(team Left))"),
+                30 => sim.push_monitor_message(monitor, b"(reqfullstate)"),
+                _ => {}
+            }
+            sim.step();
+            if sim.percept(agent).is_some() {
+                sim.push_agent_message(agent, b"(syn)");
+            }
+            if let Some(m) = sim.monitor_message(monitor) {
+                stream.push((cycle, m.to_vec()));
+            }
+        }
+        stream
+    };
+    let stream = run();
+    assert_eq!(stream, run(), "the same inputs give the same bytes");
+    assert!(
+        stream.iter().all(|(cycle, _)| cycle % 2 == 1),
+        "every second cycle"
+    );
+    let full: Vec<u32> = stream
+        .iter()
+        .filter(|(_, m)| cut(m).full)
+        .map(|(c, _)| *c)
+        .collect();
+    assert_eq!(full.len(), 3, "robot, team, reqfullstate: {full:?}");
+    assert!(full[2] >= 30);
+    let after_init = cut(&stream.iter().find(|(c, _)| *c == full[1]).unwrap().1);
+    assert!(after_init.predicates.contains(&"(team_left A)".to_string()));
+    assert!(after_init.nodes[36].contains("matNum3 matLeft naowhite"));
+    // The selection marker shows in the update after `select`, and in the next full state.
+    let marker_shown = stream
+        .iter()
+        .filter(|(c, _)| (20..30).contains(c))
+        .filter(|(_, m)| {
+            let nodes = cut(m).nodes;
+            skeleton(&nodes[36..])
+                .starts_with("(nd(nd(nd(nd StaticMesh))(nd(nd SMN (setVisible 1))))")
+        })
+        .count();
+    assert_eq!(marker_shown, 1);
+    let last_full = cut(&stream.iter().find(|(c, _)| *c == full[2]).unwrap().1);
+    assert!(
+        last_full.nodes[36]
+            .contains("(nd SMN (setVisible 1) (setTransparent) (load StdUnitCylinder 1 1)")
+    );
+}

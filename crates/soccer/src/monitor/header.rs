@@ -83,3 +83,50 @@ impl GameReport {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(r: &mut GameReport, game: &GameState) -> String {
+        let mut w = Writer::new();
+        r.write(game, &mut w);
+        String::from_utf8(w.into_inner()).unwrap()
+    }
+
+    #[test]
+    fn predicates_go_out_once_and_again_on_change_or_reset() {
+        let mut game = GameState::default();
+        let mut r = GameReport::default();
+        assert_eq!(
+            report(&mut r, &game),
+            "(time 0)(half 1)(score_left 0)(score_right 0)(play_mode 0)"
+        );
+        assert_eq!(report(&mut r, &game), "(time 0)");
+        game.team_names[0] = Some("Test".into());
+        game.score = [2, 0];
+        game.game_time = 2.44;
+        game.set_play_mode(PlayMode::PlayOn);
+        assert_eq!(
+            report(&mut r, &game),
+            "(time 2.44)(team_left Test)(score_left 2)(play_mode 3)"
+        );
+        assert_eq!(report(&mut r, &game), "(time 2.44)");
+        r.reset();
+        assert_eq!(
+            report(&mut r, &game),
+            "(time 2.44)(team_left Test)(half 1)(score_left 2)(score_right 0)(play_mode 3)"
+        );
+    }
+
+    #[test]
+    fn the_environment_lists_the_rules_and_all_play_modes() {
+        let mut w = Writer::new();
+        write_environment(&SimConfig::default(), &mut w);
+        let text = String::from_utf8(w.into_inner()).unwrap();
+        assert!(text.starts_with("(FieldLength 30)(FieldWidth 20)(FieldHeight 40)(GoalWidth 2.1)"));
+        assert!(text.contains("(BallMass 0.026)(RuleGoalPauseTime 3)"));
+        assert!(text.ends_with("direct_free_kick_right pass_left pass_right)"));
+        assert_eq!(text.matches(' ').count(), 17 + 21);
+    }
+}

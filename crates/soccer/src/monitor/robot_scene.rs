@@ -120,7 +120,8 @@ fn appearance(part: &BodyModel, parts: &[BodyModel], robot_type: u8) -> Vec<Node
     let name = part.name.as_str();
     let uniform = |s: f64| [s as f32; 3];
     let team_white = || materials(&[Material::Team, named("naowhite")]);
-    let side = &name[..1];
+    // Limb names start with their side (`r`/`l`): `rupperarm`, `lfoot`, ...
+    let (side, limb) = name.split_at_checked(1).unwrap_or(("", name));
     match name {
         "torso" => vec![
             Node::transform(
@@ -170,7 +171,7 @@ fn appearance(part: &BodyModel, parts: &[BodyModel], robot_type: u8) -> Vec<Node
                 ]),
             )],
         )],
-        _ => match &name[1..] {
+        _ => match limb {
             "shoulder" | "elbow" | "hip1" | "hip2" | "ankle" => {
                 let radius = match part.shape {
                     Shape::Sphere { radius } => radius,
@@ -240,5 +241,59 @@ fn appearance(part: &BodyModel, parts: &[BodyModel], robot_type: u8) -> Vec<Node
             }
             _ => Vec::new(),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::monitor::scene::{Kind, WriteContext, write_full};
+    use physics::{CollisionGroup, Iso3, World, WorldParams};
+    use sexp::Writer;
+
+    fn full_text(robot_type: u8, team: Option<(crate::Side, u32)>) -> String {
+        let mut world = World::new(WorldParams::default());
+        let model = nao::robot_model(robot_type).unwrap();
+        let robot = Robot::build(&mut world, model, Iso3::identity(), CollisionGroup(1));
+        let mut node = robot_agent(&robot);
+        assert_eq!(
+            node.children.len(),
+            model.bodies().len(),
+            "one frame per body"
+        );
+        assert!(matches!(node.kind, Kind::Transform(Pose::Fixed(m)) if m == IDENTITY));
+        let mut w = Writer::new();
+        let ctx = WriteContext {
+            world: &world,
+            team,
+            selected: false,
+        };
+        write_full(&mut node, &ctx, &mut w);
+        String::from_utf8(w.into_inner()).unwrap()
+    }
+
+    #[test]
+    fn type_0_has_its_meshes_and_the_type_material_and_no_toes() {
+        let text = full_text(0, None);
+        assert!(text.contains("(load models/naobody0.obj) (sSc 0.1 0.1 0.1)(resetMaterials matNum matTeam matType0 naowhite)"));
+        assert!(text.contains("(load models/rshank0.obj) (sSc 0.08 0.08 0.08)(resetMaterials matTeam matType0 naowhite)"));
+        assert!(text.contains(
+            "(load models/lfoot.obj) (sSc 0.08 0.08 0.08)(resetMaterials matTeam naowhite)"
+        ));
+        assert_eq!(text.matches("foot.obj").count(), 2, "no toe meshes");
+    }
+
+    #[test]
+    fn type_4_feet_are_scaled_to_foot_and_toe_and_team_materials_follow_init() {
+        let text = full_text(4, Some((crate::Side::Right, 7)));
+        assert!(text.contains("(load models/rfoot.obj) (sSc 0.08 0.062241 0.08)"));
+        assert!(text.contains("(load models/rfoot.obj) (sSc 0.08 0.0228259 0.04)"));
+        assert!(text.contains("(resetMaterials matNum7 matRight naowhite)"));
+        assert!(!text.contains("matTeam") && !text.contains("matType"));
+        // Only the right thigh shows the number.
+        assert!(text.contains("(load models/rthigh.obj) (sSc 0.07 0.07 0.07)(resetMaterials matNum7 matRight naowhite)"));
+        assert!(text.contains(
+            "(load models/lthigh.obj) (sSc 0.07 0.07 0.07)(resetMaterials matRight naowhite)"
+        ));
     }
 }

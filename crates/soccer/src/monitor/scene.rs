@@ -293,3 +293,76 @@ fn write_material(material: &Material, team: Option<(Side, u32)>, w: &mut Writer
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use physics::{BodyDesc, MassProps, WorldParams};
+
+    fn ctx(world: &World) -> WriteContext<'_> {
+        WriteContext {
+            world,
+            team: None,
+            selected: false,
+        }
+    }
+
+    fn text(w: &Writer) -> String {
+        String::from_utf8(w.as_bytes().to_vec()).unwrap()
+    }
+
+    #[test]
+    fn a_matrix_is_resent_only_after_it_moved_more_than_the_threshold() {
+        let mut world = World::new(WorldParams::default());
+        let body = world.add_body(BodyDesc::new(Iso3::identity(), MassProps::sphere(1.0, 0.1)));
+        let mut node = Node::transform(Pose::Body(body), Vec::new());
+        let mut w = Writer::new();
+        write_full(&mut node, &ctx(&world), &mut w);
+        assert!(text(&w).starts_with("(nd TRF (SLT 1 0 0 0"));
+        // 4 mm, then another 4 mm: the second crosses 5 mm from what was sent.
+        for (x, sent) in [(0.004, false), (0.008, true), (0.009, false)] {
+            world.set_body_pose(body, Iso3::translation(x, 0.0, 0.0));
+            w.clear();
+            write_update(&mut node, &ctx(&world), &mut w);
+            assert_eq!(text(&w).contains("(SLT"), sent, "x = {x}: {}", text(&w));
+        }
+    }
+
+    #[test]
+    fn visibility_goes_out_in_the_first_update_and_after_a_toggle() {
+        let world = World::new(WorldParams::default());
+        let mut node = Node::mesh(Mesh {
+            single_material: true,
+            visibility: Visibility::WhenSelected,
+            transparent: true,
+            load: "StdUnitCylinder".into(),
+            params: vec![1.0, 1.0],
+            scale: [0.2, 0.2, 0.02],
+            materials: vec![Material::Named("matSelect".into())],
+        });
+        let ctx = |selected| WriteContext {
+            world: &world,
+            team: None,
+            selected,
+        };
+        let mut w = Writer::new();
+        write_full(&mut node, &ctx(false), &mut w);
+        assert_eq!(
+            text(&w),
+            "(nd SMN (setVisible 0) (setTransparent) (load StdUnitCylinder 1 1) (sSc 0.2 0.2 0.02) (sMat matSelect))"
+        );
+        let mut update = |selected| {
+            let mut w = Writer::new();
+            write_update(&mut node, &ctx(selected), &mut w);
+            text(&w)
+        };
+        assert_eq!(
+            update(false),
+            "(nd SMN (setVisible 0))",
+            "the first update after creation"
+        );
+        assert_eq!(update(false), "(nd SMN)");
+        assert_eq!(update(true), "(nd SMN (setVisible 1))", "selected");
+        assert_eq!(update(true), "(nd SMN)");
+    }
+}
