@@ -547,3 +547,53 @@ fn the_stream_is_deterministic_and_shows_select_and_reqfullstate() {
             .contains("(nd SMN (setVisible 1) (setTransparent) (load StdUnitCylinder 1 1)")
     );
 }
+
+/// What the monitor stream costs: cycles per second with no monitor and with two, in one run
+/// (`cargo test -p soccer --release --test monitor -- --ignored --nocapture monitor_cost`).
+#[test]
+#[ignore = "a measurement; run it in release by hand"]
+fn monitor_cost() {
+    let run = |monitors: usize, agents: usize| {
+        let mut sim = Simulation::new(SimConfig::default());
+        let ids: Vec<_> = (0..monitors).map(|_| sim.connect_monitor()).collect();
+        let mut players = Vec::new();
+        for k in 0..agents {
+            let agent = sim.connect_agent();
+            let scene = format!("(scene rsg/agent/nao/nao_hetero.rsg {})", k % 5);
+            sim.push_agent_message(agent, scene.as_bytes());
+            players.push(agent);
+        }
+        for _ in 0..4 {
+            sim.step();
+        }
+        for (k, agent) in players.iter().enumerate() {
+            let init = format!("(init (unum {})(teamname T{}))(syn)", k / 2 + 1, k % 2);
+            sim.push_agent_message(*agent, init.as_bytes());
+        }
+        let start = std::time::Instant::now();
+        let mut bytes = 0;
+        for _ in 0..1000 {
+            sim.step();
+            for id in &ids {
+                bytes += sim.monitor_message(*id).map_or(0, <[u8]>::len);
+            }
+        }
+        (1000.0 / start.elapsed().as_secs_f64(), bytes)
+    };
+    for agents in [1, 6] {
+        // Alternating runs, the best of five each: the machine is shared.
+        let (mut plain, mut watched, mut bytes) = (0.0f64, 0.0f64, 0);
+        for _ in 0..5 {
+            plain = plain.max(run(0, agents).0);
+            let (rate, sent) = run(2, agents);
+            watched = watched.max(rate);
+            bytes = sent;
+        }
+        println!(
+            "monitor cost, {agents} agent(s): {plain:.0} cycles/s without a monitor, {watched:.0} with two \
+             (ratio {:.3}; {:.0} bytes per monitor message)",
+            watched / plain,
+            bytes as f64 / 1000.0
+        );
+    }
+}
