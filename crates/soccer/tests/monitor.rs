@@ -339,6 +339,38 @@ fn f_monitor_replay_matches_the_original_stream() {
         assert_eq!(a.0, b.0, "full state {n}: predicates");
         assert_eq!(a.1, b.1, "full state {n}: nodes");
     }
+    // The robot where the original has it after `beam -3 0 0` (both with beam noise): the torso
+    // frame (the first body frame of the agent node) in the full state that gives it its team.
+    let torso = |m: &Message| {
+        let agent = &m.nodes[36];
+        let second = agent[1..].find("(nd TRF").map_or(0, |k| k + 1);
+        own_matrix(&agent[second..]).expect("the torso frame")
+    };
+    let with_team = |stream: &[Message]| {
+        let m = stream
+            .iter()
+            .find(|m| m.full && m.predicates.iter().any(|p| p.starts_with("(team_left")))
+            .expect("the team's full state");
+        torso(m)
+    };
+    let (a, b) = (with_team(&ours), with_team(&theirs));
+    println!("torso: ours {:?}, original {:?}", &a[12..15], &b[12..15]);
+    assert!(
+        (a[12] - b[12]).abs() < 0.25 && (a[13] - b[13]).abs() < 0.25,
+        "{a:?} {b:?}"
+    );
+    assert!(
+        (a[14] - b[14]).abs() < 0.02,
+        "torso height {} vs {}",
+        a[14],
+        b[14]
+    );
+    assert!(
+        a[10] > 0.999 && b[10] > 0.999,
+        "upright: {} and {}",
+        a[10],
+        b[10]
+    );
     // Updates: the same structure (which matrices are sent depends on the physics).
     let their_updates: Vec<String> = theirs
         .iter()
