@@ -220,6 +220,11 @@ impl Simulation {
             .is_none_or(|a| a.disconnected || a.is_synced())
     }
 
+    /// Whether the agent's robot exists (its scene was imported); only such agents get percepts.
+    pub fn agent_has_robot(&self, id: AgentId) -> bool {
+        self.agent(id).is_some_and(|a| a.body.is_some())
+    }
+
     /// The agents currently connected.
     pub fn agents(&self) -> impl Iterator<Item = AgentId> + '_ {
         self.state

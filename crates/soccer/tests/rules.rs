@@ -231,3 +231,15 @@ fn disconnected_robots_are_recycled() {
     let m = next_message(&mut sim, second);
     assert!(m.starts_with(b"(time"));
 }
+
+#[test]
+fn only_agents_with_a_robot_get_percepts() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let silent = sim.connect_agent();
+    let player = join(&mut sim, 0, "T", 1);
+    sim.step();
+    assert!(!sim.agent_has_robot(silent));
+    assert!(sim.agent_has_robot(player));
+    assert!(sim.percept(silent).is_none());
+    assert!(sim.percept(player).is_some());
+}
