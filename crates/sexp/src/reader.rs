@@ -505,6 +505,10 @@ impl<'a> Cursor<'a> {
         let start = self.pos;
         let src = self.src;
         let mut i = start + usize::from(byte == b'-');
+        if let Some((magnitude, end)) = two_decimal_word(src, i) {
+            self.pos = end;
+            return Some(if byte == b'-' { -magnitude } else { magnitude });
+        }
         let mut mantissa: u32 = 0;
         let digits_start = i;
         while let Some(d) = src.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
@@ -557,6 +561,50 @@ impl<'a> Cursor<'a> {
         self.fail(ParseErrorKind::UnclosedList, self.src.len());
         false
     }
+}
+
+/// Reads `d.dd` to `ddddd.dd` followed by white space or a parenthesis at `src[i..]`, eight bytes
+/// at a time with no per-digit branch (the shape of every percept number), or `None`.
+///
+/// The integer digits are right-aligned into a word and combined with the classic multiply-shift
+/// steps; the value is then `(int * 100 + frac) / 100`, one correctly rounded `f32` division since
+/// the numerator stays below 2^24.
+#[inline(always)]
+fn two_decimal_word(src: &[u8], i: usize) -> Option<(f32, usize)> {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    let chunk = src.get(i..i + 8)?;
+    let word = u64::from_le_bytes(chunk.try_into().ok()?);
+    let dots = word ^ (ONES * b'.' as u64);
+    let dot_mask = dots.wrapping_sub(ONES) & !dots & (ONES << 7);
+    if dot_mask == 0 {
+        return None;
+    }
+    let point = (dot_mask.trailing_zeros() / 8) as usize;
+    if !(1..=5).contains(&point) {
+        return None;
+    }
+    let tens = chunk[point + 1].wrapping_sub(b'0');
+    let ones = chunk[point + 2].wrapping_sub(b'0');
+    let after = *src.get(i + point + 3).unwrap_or(&b' ');
+    if tens > 9 || ones > 9 || CLASS[after as usize] == Class::Atom {
+        return None;
+    }
+    // The integer digits, most significant first, as the high `point` bytes of a word of eight.
+    let int_bytes = word & ((1u64 << (8 * point)) - 1);
+    let digits = int_bytes.wrapping_sub(ONES * b'0' as u64 & ((1u64 << (8 * point)) - 1));
+    // Every one of them must be 0..=9.
+    if (digits | digits.wrapping_add(ONES * 0x76 & ((1u64 << (8 * point)) - 1))) & (ONES << 7) != 0
+    {
+        return None;
+    }
+    let aligned = digits << (8 * (8 - point));
+    let pairs = (aligned.wrapping_mul(10)).wrapping_add(aligned >> 8);
+    let value = ((pairs & 0x0000_00FF_0000_00FF)
+        .wrapping_mul(100 + (1_000_000 << 32))
+        .wrapping_add(((pairs >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32))))
+        >> 32;
+    let mantissa = value as u32 * 100 + tens as u32 * 10 + ones as u32;
+    Some((mantissa as f32 / 100.0, i + point + 3))
 }
 
 /// Powers of ten that are exact in `f32` (5^10 < 2^24).
@@ -920,6 +968,47 @@ mod tests {
             stray.error().map(|e| (e.kind, e.offset)),
             Some((ParseErrorKind::UnexpectedClose, 5))
         );
+    }
+
+    #[test]
+    fn the_cursor_reads_every_number_like_str_parse() {
+        let mut texts: Vec<String> = Vec::new();
+        for i in (0..10_000_000u32).step_by(7919) {
+            texts.push(format!("{}.{:02}", i / 100, i % 100));
+            texts.push(format!("-{}.{:02}", i / 100, i % 100));
+            texts.push(format!("{}.{:03}", i / 1000, i % 1000));
+        }
+        texts.extend(
+            [
+                "0.00",
+                "-0.00",
+                "99999.99",
+                "123456.78",
+                "1.5",
+                "12",
+                "1e3",
+                "1.2.3",
+                "1.x5",
+                "a.bc",
+                "00012.34",
+            ]
+            .map(String::from),
+        );
+        for text in &texts {
+            for tail in [")", " ", "", "x)"] {
+                let src = format!("(v {text}{tail}");
+                let mut c = Cursor::new(src.as_bytes());
+                c.enter();
+                let expected = format!("{text}{}", if tail == "x)" { "x" } else { "" })
+                    .parse::<f32>()
+                    .ok();
+                assert_eq!(
+                    c.f32().map(f32::to_bits),
+                    expected.map(f32::to_bits),
+                    "{src:?}"
+                );
+            }
+        }
     }
 
     #[test]
