@@ -590,11 +590,10 @@ fn two_decimal_word(src: &[u8], i: usize) -> Option<(f32, usize)> {
         return None;
     }
     // The integer digits, most significant first, as the high `point` bytes of a word of eight.
-    let int_bytes = word & ((1u64 << (8 * point)) - 1);
-    let digits = int_bytes.wrapping_sub(ONES * b'0' as u64 & ((1u64 << (8 * point)) - 1));
-    // Every one of them must be 0..=9.
-    if (digits | digits.wrapping_add(ONES * 0x76 & ((1u64 << (8 * point)) - 1))) & (ONES << 7) != 0
-    {
+    let low = (1u64 << (8 * point)) - 1;
+    let digits = (word & low).wrapping_sub((ONES * b'0' as u64) & low);
+    // Every one of them must be 0..=9 (a byte of 10 or more reaches 0x80 when 0x76 is added).
+    if (digits | digits.wrapping_add((ONES * 0x76) & low)) & (ONES << 7) != 0 {
         return None;
     }
     let aligned = digits << (8 * (8 - point));
