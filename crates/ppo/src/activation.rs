@@ -55,11 +55,14 @@ pub fn tanh(x: f32) -> f32 {
     if x.is_nan() { x } else { signed }
 }
 
-/// Applies [`tanh`] to every element.
+/// Applies [`tanh`] to every element (vectorised with AVX2 where available; the results are the same
+/// either way, since no operation is fused).
 pub fn tanh_in_place(values: &mut [f32]) {
-    for v in values {
-        *v = tanh(*v);
-    }
+    pulp::Arch::new().dispatch(|| {
+        for v in values.iter_mut() {
+            *v = tanh(*v);
+        }
+    });
 }
 
 /// The candle operation: forward with [`tanh`], backward `grad * (1 - y^2)`.

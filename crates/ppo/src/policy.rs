@@ -329,11 +329,14 @@ impl ActorCritic {
                 .zip(output.chunks_exact_mut(layer.outputs))
             {
                 y.copy_from_slice(b);
-                for (xk, w_row) in x.iter().zip(w.chunks_exact(layer.outputs)) {
-                    for (yj, wj) in y.iter_mut().zip(w_row) {
-                        *yj += xk * wj;
+                // AVX2 where available; plain multiply-then-add either way (no fusing), so the same numbers.
+                pulp::Arch::new().dispatch(|| {
+                    for (xk, w_row) in x.iter().zip(w.chunks_exact(layer.outputs)) {
+                        for (yj, wj) in y.iter_mut().zip(w_row) {
+                            *yj += xk * wj;
+                        }
                     }
-                }
+                });
                 if i + 1 < layers.len() {
                     tanh_in_place(y);
                 }
