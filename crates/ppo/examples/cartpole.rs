@@ -10,7 +10,6 @@ use ppo::{PpoConfig, Preset};
 
 /// Train PPO on CartPole-v1 and print `PASS cartpole seed=S steps=N mean_return=X` or `FAIL ...`.
 #[derive(Parser)]
-#[command(about)]
 struct Cli {
     #[command(flatten)]
     task: TaskArgs,

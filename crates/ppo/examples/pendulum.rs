@@ -10,7 +10,6 @@ use ppo::{PpoConfig, Preset};
 
 /// Train PPO on Pendulum-v1 and print `PASS pendulum seed=S steps=N mean_return=X` or `FAIL ...`.
 #[derive(Parser)]
-#[command(about)]
 struct Cli {
     #[command(flatten)]
     task: TaskArgs,

@@ -8,7 +8,6 @@ use std::path::PathBuf;
 
 /// Plot the mean return column of one or more training CSVs against global_step.
 #[derive(Parser)]
-#[command(about)]
 struct Cli {
     /// One or more CSV files written by training runs (one line each), then the output PNG.
     #[arg(required = true, num_args = 2.., value_name = "PATH")]

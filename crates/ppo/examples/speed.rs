@@ -11,7 +11,6 @@ use std::time::Instant;
 
 /// Train CartPole-v1 with the ppo2 preset for a fixed number of iterations and report steps per second.
 #[derive(Parser)]
-#[command(about)]
 struct Cli {
     /// Parallel environments.
     #[arg(long, default_value_t = 8)]
