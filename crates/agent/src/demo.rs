@@ -129,7 +129,11 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
         }
         if let Some(trainer) = trainer.as_mut() {
             // Sent before the agent's reply, as in the recording.
-            let mirror = if world.side.as_deref() == Some("right") { -1.0 } else { 1.0 };
+            let mirror = if world.side.as_deref() == Some("right") {
+                -1.0
+            } else {
+                1.0
+            };
             let ball = [BALL_START[0], mirror * BALL_START[1], BALL_START[2]];
             let sent = match k {
                 49 => trainer.play_mode("PlayOn").map(|()| true)?,
