@@ -14,18 +14,20 @@ use sparkrl_tests::{Direction, transcript};
 const TIMEOUT: Duration = Duration::from_secs(10);
 const STALL: Duration = Duration::from_millis(500);
 
-/// A well-behaved agent that answers `(syn)` on its own thread; returns how many messages it got.
+/// A well-behaved agent that answers `(syn)` on its own thread; returns how many messages it got
+/// after its start-up (init and beam).
 fn bystander(addr: std::net::SocketAddr, messages: u64) -> std::thread::JoinHandle<u64> {
     std::thread::spawn(move || {
         let mut agent = Client::connect(addr, TIMEOUT);
         agent.start_robot(0, 5, "Bystanders", -6.0);
+        let before = agent.received;
         for _ in 0..messages {
             if agent.recv().is_err() {
                 break;
             }
             agent.send(b"(syn)");
         }
-        agent.received
+        agent.received - before
     })
 }
 
@@ -212,9 +214,9 @@ fn a_silent_agent_stalls_the_others_only_for_the_stall_timeout() {
         silent.send(b"(syn)");
     }
     // Now it stops answering (and reading). The good agent is waited on normally ...
+    let start = Instant::now();
     let mut good = Client::connect(server.agents, TIMEOUT);
     good.start_robot(0, 3, "Good", -4.0);
-    let start = Instant::now();
     for _ in 0..60 {
         good.expect();
         good.send(b"(syn)");

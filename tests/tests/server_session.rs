@@ -27,12 +27,18 @@ fn a_normal_agent_session_gets_percepts_with_the_right_predicates() {
         let joints = names.iter().filter(|n| *n == "HJ").count();
         assert_eq!(joints, 24, "type 4 has 24 hinge joints (message {})", k + 1);
     }
-    // The first message after init carries the uniform number and side.
-    let after_init = String::from_utf8_lossy(&messages[2]);
-    assert!(
-        after_init.contains("(unum 1)") && after_init.contains("(team left)"),
-        "{after_init}"
-    );
+    // Exactly one message, the first after init took effect, carries the number and side.
+    let with_unum: Vec<usize> = messages
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| {
+            let text = String::from_utf8_lossy(m);
+            text.contains("(unum 1)") && text.contains("(team left)")
+        })
+        .map(|(k, _)| k + 1)
+        .collect();
+    assert_eq!(with_unum.len(), 1, "messages with unum: {with_unum:?}");
+    assert!(with_unum[0] <= 4, "unum first in message {}", with_unum[0]);
     // See comes in every third message, starting with the first.
     let sees: Vec<bool> = messages
         .iter()

@@ -69,6 +69,37 @@ pub fn in_process(agents: usize, cycles: u64, seed: u64) -> f64 {
     cycles as f64 / start.elapsed().as_secs_f64()
 }
 
+/// The loopback limit: round trips per second of a 2 KB message answered with 5 bytes between two
+/// threads over TCP (what a sync-mode cycle costs with a server that does no work at all).
+pub fn loopback_round_trips(count: u64) -> anyhow::Result<f64> {
+    use std::io::{Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0")?;
+    let addr = listener.local_addr()?;
+    let echo = std::thread::spawn(move || -> std::io::Result<()> {
+        let (mut stream, _) = listener.accept()?;
+        stream.set_nodelay(true)?;
+        let mut message = vec![0u8; 2048];
+        for _ in 0..count {
+            stream.read_exact(&mut message)?;
+            stream.write_all(b"(syn)")?;
+        }
+        Ok(())
+    });
+    let mut stream = TcpStream::connect(addr)?;
+    stream.set_nodelay(true)?;
+    let message = vec![b'x'; 2048];
+    let mut reply = [0u8; 5];
+    let start = Instant::now();
+    for _ in 0..count {
+        stream.write_all(&message)?;
+        stream.read_exact(&mut reply)?;
+    }
+    let rate = count as f64 / start.elapsed().as_secs_f64();
+    echo.join()
+        .map_err(|_| anyhow::anyhow!("echo thread panicked"))??;
+    Ok(rate)
+}
+
 /// Result of a TCP load run.
 #[derive(Clone, Copy, Debug)]
 pub struct TcpBench {

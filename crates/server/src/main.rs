@@ -108,9 +108,10 @@ fn main() -> anyhow::Result<()> {
         }) => {
             anyhow::ensure!(agents >= 1 && agents <= 22, "--agents must be 1..22");
             let exe: PathBuf = std::env::current_exe().context("finding this binary")?;
+            let limit = bench::loopback_round_trips(cycles)?;
             let r = bench::tcp(&exe, agents, cycles)?;
             println!(
-                "bench tcp agents={agents} cycles={cycles} cycles_per_s={:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
+                "bench tcp agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
                 r.cycles_per_s, r.server_cpu_ms_per_cycle, r.server_rss_mib, r.server_peak_rss_mib
             );
             Ok(())

@@ -333,17 +333,24 @@ impl<E: Engine> SimLoop<E> {
         }
     }
 
+    /// Sync mode: whether some agent can be waited for (not stalled, and sent a message by the
+    /// last step). When none can, the loop keeps the real-time pace instead of spinning.
+    pub fn anyone_awaitable(&self) -> bool {
+        self.agents.values().any(|s| !s.stalled && s.owes_reply)
+    }
+
     /// Runs until Ctrl-C (an [`Event::Shutdown`]), a `(killsim)`, or every event sender gone;
     /// returns the engine.
     ///
     /// Real time: one step every 20 ms; when a step runs late the missed ticks are skipped, not
     /// caught up (the original's lag dropping). Sync mode: steps as soon as the agents have synced;
-    /// with no agent connected it idles at the real-time pace instead of spinning.
+    /// while no agent can be waited for (none connected, none with a robot yet, all stalled) it
+    /// keeps the real-time pace instead of spinning.
     pub async fn run(mut self, mut events: mpsc::UnboundedReceiver<Event>) -> (E, LoopStats) {
         let mut ticker = tokio::time::interval(CYCLE);
         ticker.set_missed_tick_behavior(MissedTickBehavior::Skip);
         loop {
-            let flow = if self.config.sync && !self.agents.is_empty() {
+            let flow = if self.config.sync && self.anyone_awaitable() {
                 self.wait_for_sync(&mut events).await
             } else {
                 self.wait_for_tick(&mut ticker, &mut events).await
@@ -354,12 +361,12 @@ impl<E: Engine> SimLoop<E> {
             }
             self.step_and_send();
             if self.engine.quit_requested() {
-                tracing::info!(
-                    cycle = self.engine.cycle(),
-                    "a trainer sent (killsim): shutting down"
-                );
+                tracing::info!(cycle = self.engine.cycle(), "a trainer sent (killsim): shutting down");
                 break;
             }
+            // The connection tasks share this thread: let them move the bytes of this cycle
+            // (a sync-mode cycle whose agents are all synced already would otherwise never yield).
+            tokio::task::yield_now().await;
         }
         (self.engine, self.stats)
     }
@@ -378,8 +385,8 @@ impl<E: Engine> SimLoop<E> {
                     None => return Flow::Stop,
                 },
             }
-            // An agent connecting in sync mode ends the idle pacing.
-            if self.config.sync && !self.agents.is_empty() {
+            // A stalled agent speaking again ends the idle pacing of sync mode.
+            if self.config.sync && self.anyone_awaitable() {
                 return Flow::Continue;
             }
         }

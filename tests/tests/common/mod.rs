@@ -34,8 +34,14 @@ impl TestServer {
         })
     }
 
-    /// Starts the server with `config` (use ports 0).
+    /// Starts the server with `config` (use ports 0). `SPARK_TEST_LOG=debug` shows its log.
     pub fn start(config: ServerConfig) -> TestServer {
+        if let Ok(filter) = std::env::var("SPARK_TEST_LOG") {
+            let _ = tracing_subscriber::fmt()
+                .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
+                .with_test_writer()
+                .try_init();
+        }
         let (addrs_tx, addrs_rx) = std::sync::mpsc::channel();
         let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
         let thread = std::thread::spawn(move || {
@@ -225,7 +231,7 @@ pub fn predicate_names(message: &[u8]) -> Vec<String> {
 
 /// The angle of joint perceptor `name` in a message.
 pub fn joint_angle(message: &[u8], name: &str) -> Option<f32> {
-    let doc = sexp::parse(message);
+    let doc = sexp::parse(message).doc;
     doc.lists()
         .filter(|l| l.name() == Some("HJ"))
         .find(|l| l.value_of("n").and_then(|a| a.as_str()) == Some(name))
@@ -235,7 +241,7 @@ pub fn joint_angle(message: &[u8], name: &str) -> Option<f32> {
 
 /// The play mode of a message's GS.
 pub fn play_mode(message: &[u8]) -> Option<String> {
-    let doc = sexp::parse(message);
+    let doc = sexp::parse(message).doc;
     let gs = doc.find("GS")?;
     gs.value_of("pm")
         .and_then(|a| a.as_str())
