@@ -223,7 +223,10 @@ fn a_silent_agent_stalls_the_others_only_for_the_stall_timeout() {
     }
     let elapsed = start.elapsed();
     // ... one stall timeout (once the silent agent's free cycles are over), then full speed.
-    assert!(elapsed >= STALL, "never waited for the silent agent: {elapsed:?}");
+    assert!(
+        elapsed >= STALL,
+        "never waited for the silent agent: {elapsed:?}"
+    );
     assert!(
         elapsed < STALL * 3 + Duration::from_secs(3),
         "stalled too long: {elapsed:?}"

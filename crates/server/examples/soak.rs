@@ -166,8 +166,14 @@ fn good_agent(
     let mut writer = FrameWriter::new(clone);
     let mut reader = FrameReader::new(stream);
     let team = if i < 11 { "SoakLeft" } else { "SoakRight" };
-    let (x, y) = (-1.5 - 2.0 * ((i % 11) / 4) as f32, -6.0 + 4.0 * ((i % 11) % 4) as f32);
-    if writer.write_frame(b"(scene rsg/agent/nao/nao.rsg)").is_err() {
+    let (x, y) = (
+        -1.5 - 2.0 * ((i % 11) / 4) as f32,
+        -6.0 + 4.0 * ((i % 11) % 4) as f32,
+    );
+    if writer
+        .write_frame(b"(scene rsg/agent/nao/nao.rsg)")
+        .is_err()
+    {
         return 0;
     }
     let mut k = 0;
@@ -207,7 +213,9 @@ fn hostile_client(addr: SocketAddr, seed: u64) {
     match rng.random_range(0..6) {
         // Random bytes.
         0 => {
-            let bytes: Vec<u8> = (0..rng.random_range(1..4000)).map(|_| rng.random()).collect();
+            let bytes: Vec<u8> = (0..rng.random_range(1..4000))
+                .map(|_| rng.random())
+                .collect();
             let _ = stream.write_all(&bytes);
         }
         // A frame cut short, then gone.

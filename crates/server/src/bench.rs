@@ -16,7 +16,11 @@ use soccer::{SimConfig, Simulation};
 /// Where robot `i` of a benchmark is beamed: alternately on two teams of up to 11, rows 2 m apart
 /// on the own half.
 pub fn bench_beam(i: usize) -> (String, u8, [f32; 3]) {
-    let team = if i % 2 == 0 { "BenchLeft" } else { "BenchRight" };
+    let team = if i % 2 == 0 {
+        "BenchLeft"
+    } else {
+        "BenchRight"
+    };
     let k = i / 2;
     let x = -1.5 - 2.0 * (k / 4) as f32;
     let y = -6.0 + 4.0 * (k % 4) as f32;
@@ -258,7 +262,9 @@ mod tests {
             }
         }
         assert_eq!(spots.iter().filter(|s| s.0 == "BenchLeft").count(), 11);
-        let hetero = (0..22).filter(|i| bench_scene(*i).contains("hetero")).count();
+        let hetero = (0..22)
+            .filter(|i| bench_scene(*i).contains("hetero"))
+            .count();
         assert_eq!(hetero, 8);
     }
 

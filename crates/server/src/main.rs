@@ -81,7 +81,11 @@ fn parse_seconds(text: &str) -> Result<f64, String> {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     // Benchmarks log only problems unless RUST_LOG says otherwise.
-    let default_level = if cli.command.is_some() { "warn" } else { "info" };
+    let default_level = if cli.command.is_some() {
+        "warn"
+    } else {
+        "info"
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()

@@ -24,6 +24,12 @@ use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
 /// The length of one simulation cycle in real time (rcssserver3d's `SimStep`).
 pub const CYCLE: Duration = Duration::from_millis(20);
 
+/// Sync mode: how long the loop waits for the reply of an agent that counts as synced only by
+/// its free cycles (it has not answered its last message yet). Prompt agents thus get their
+/// replies realised in the next cycle, as in the original's recordings; an agent that never
+/// answers in its free cycles costs at most this much per cycle.
+pub const FREE_CYCLE_GRACE: Duration = Duration::from_millis(20);
+
 /// How the simulation task paces the game.
 #[derive(Clone, Copy, Debug)]
 pub struct LoopConfig {
@@ -111,6 +117,8 @@ struct AgentSlot<A> {
     stalled: bool,
     /// The last step queued a message for it: only then can it be expected to answer.
     owes_reply: bool,
+    /// A frame from it arrived since its last message was queued.
+    replied: bool,
     /// When the current wait for its `(syn)` began (its last percept, or its rejoining).
     waiting_since: Instant,
 }
@@ -195,6 +203,7 @@ impl<E: Engine> SimLoop<E> {
                     peer: Peer::new(handle),
                     stalled: false,
                     owes_reply: false,
+                    replied: false,
                     waiting_since: Instant::now(),
                 };
                 self.agents.insert(key, slot);
@@ -215,6 +224,7 @@ impl<E: Engine> SimLoop<E> {
         if let Some(slot) = self.agents.get_mut(&key) {
             self.engine.push_agent_message(slot.id, payload);
             slot.peer.held += payload.len().max(1);
+            slot.replied = true;
             if slot.stalled {
                 slot.stalled = false;
                 slot.waiting_since = Instant::now();
@@ -265,7 +275,15 @@ impl<E: Engine> SimLoop<E> {
         let timeout = self.config.stall_timeout;
         let mut earliest: Option<Instant> = None;
         for (key, slot) in &mut self.agents {
-            if slot.stalled || !slot.owes_reply || self.engine.agent_synced(slot.id) {
+            if slot.stalled || !slot.owes_reply {
+                continue;
+            }
+            if self.engine.agent_synced(slot.id) {
+                // Synced by a (syn), or only by its free cycles: then give it a moment to answer.
+                let grace = slot.waiting_since + FREE_CYCLE_GRACE;
+                if !slot.replied && grace > now {
+                    earliest = Some(earliest.map_or(grace, |e| e.min(grace)));
+                }
                 continue;
             }
             let deadline = slot.waiting_since + timeout;
@@ -314,6 +332,7 @@ impl<E: Engine> SimLoop<E> {
         for slot in self.agents.values_mut() {
             slot.peer.release();
             slot.owes_reply = false;
+            slot.replied = false;
             if let Some(percept) = self.engine.percept(slot.id) {
                 if slot.peer.send(percept) {
                     slot.owes_reply = true;
@@ -361,7 +380,10 @@ impl<E: Engine> SimLoop<E> {
             }
             self.step_and_send();
             if self.engine.quit_requested() {
-                tracing::info!(cycle = self.engine.cycle(), "a trainer sent (killsim): shutting down");
+                tracing::info!(
+                    cycle = self.engine.cycle(),
+                    "a trainer sent (killsim): shutting down"
+                );
                 break;
             }
             // The connection tasks share this thread: let them move the bytes of this cycle

@@ -237,7 +237,10 @@ async fn an_agent_that_was_sent_nothing_is_not_waited_for() {
     send(&events, &a, b"(syn)");
     let start = tokio::time::Instant::now();
     assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
-    assert!(start.elapsed() < Duration::from_millis(1), "waited for an agent sent nothing");
+    assert!(
+        start.elapsed() < Duration::from_millis(1),
+        "waited for an agent sent nothing"
+    );
     assert!(!sim.is_stalled(late.key));
     // Once it has been sent a message, it is waited for.
     sim.step_and_send();
