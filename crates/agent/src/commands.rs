@@ -133,9 +133,9 @@ mod tests {
         assert_eq!(c.as_bytes(), b"(beam -0.2 0 0)(syn)");
         c.clear()
             .syn()
-            .joint("lle2", -0.5236)
+            .joint("lle2", -0.25)
             .joint("rle6", f32::NAN)
             .say("hi");
-        assert_eq!(c.as_bytes(), b"(syn)(lle2 -0.5236)(rle6 0)(say hi)");
+        assert_eq!(c.as_bytes(), b"(syn)(lle2 -0.25)(rle6 0)(say hi)");
     }
 }

@@ -65,6 +65,8 @@ pub fn kick_commands(k: u64, c: &mut Commands) {
             .joint("rle5", ankle);
     };
     match k {
+        // The recording's 0.5236, not pi/6: the wire text must be the same.
+        #[allow(clippy::approx_constant)]
         60..=79 => hips_and_ankles(c, 0.5236),
         80 => hips_and_ankles(c, 0.0),
         81..=89 => kicking_leg(c, -2.0, -6.0, 2.0),
@@ -148,10 +150,8 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
             Role::Kicker => (53..60).contains(&k),
             Role::Watcher => since_play_on.is_some_and(|n| (4..30).contains(&n)),
         };
-        if before_kick {
-            if let Some((_, ball)) = world.ball_field {
-                report.ball_before = Some(ball);
-            }
+        if let (true, Some((_, ball))) = (before_kick, world.ball_field) {
+            report.ball_before = Some(ball);
         }
         commands.clear();
         match k {

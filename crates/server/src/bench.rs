@@ -16,7 +16,7 @@ use soccer::{SimConfig, Simulation};
 /// Where robot `i` of a benchmark is beamed: alternately on two teams of up to 11, rows 2 m apart
 /// on the own half.
 pub fn bench_beam(i: usize) -> (String, u8, [f32; 3]) {
-    let team = if i % 2 == 0 {
+    let team = if i.is_multiple_of(2) {
         "BenchLeft"
     } else {
         "BenchRight"

@@ -100,7 +100,7 @@ fn main() -> anyhow::Result<()> {
             cycles,
             tcp: false,
         }) => {
-            anyhow::ensure!(agents >= 1 && agents <= 22, "--agents must be 1..22");
+            anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
             let rate = bench::in_process(agents, cycles, cli.serve.seed);
             println!("bench agents={agents} cycles={cycles} cycles_per_s={rate:.1}");
             Ok(())
@@ -110,7 +110,7 @@ fn main() -> anyhow::Result<()> {
             cycles,
             tcp: true,
         }) => {
-            anyhow::ensure!(agents >= 1 && agents <= 22, "--agents must be 1..22");
+            anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
             let exe: PathBuf = std::env::current_exe().context("finding this binary")?;
             let limit = bench::loopback_round_trips(cycles)?;
             let r = bench::tcp(&exe, agents, cycles)?;

@@ -344,10 +344,9 @@ impl<E: Engine> SimLoop<E> {
         }
         for slot in self.monitors.values_mut() {
             slot.peer.release();
-            if let Some(message) = self.engine.monitor_message(slot.id) {
-                if !slot.peer.send(message) {
-                    self.stats.dropped_messages += 1;
-                }
+            let message = self.engine.monitor_message(slot.id);
+            if message.is_some_and(|m| !slot.peer.send(m)) {
+                self.stats.dropped_messages += 1;
             }
         }
     }
