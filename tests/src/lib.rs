@@ -79,13 +79,7 @@ pub struct TranscriptError {
 
 impl fmt::Display for TranscriptError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}:{}: {}",
-            self.path.display(),
-            self.line,
-            self.reason
-        )
+        write!(f, "{}:{}: {}", self.path.display(), self.line, self.reason)
     }
 }
 
@@ -145,7 +139,9 @@ fn parse_line(raw: &str) -> Result<Line, String> {
         other => return Err(format!("unknown direction {other:?}")),
     };
     let conn = next("conn")?.to_string();
-    let t_wall = next("t_wall_s")?.parse().map_err(|e| format!("t_wall: {e}"))?;
+    let t_wall = next("t_wall_s")?
+        .parse()
+        .map_err(|e| format!("t_wall: {e}"))?;
     let len = next("len")?.parse().map_err(|e| format!("len: {e}"))?;
     let payload = unescape(next("payload")?)?;
     let note = fields
@@ -208,8 +204,8 @@ mod tests {
 
     #[test]
     fn parses_a_line_with_a_note() {
-        let line =
-            parse_line("65\tC>S\tA1\t2.2366\t18\t\\x00\\x00\\x00\\x03(syn)\t#short prefix").unwrap();
+        let line = parse_line("65\tC>S\tA1\t2.2366\t18\t\\x00\\x00\\x00\\x03(syn)\t#short prefix")
+            .unwrap();
         assert_eq!(line.cycle, 65);
         assert_eq!(line.dir, Direction::ClientToServer);
         assert_eq!(line.payload, b"\0\0\0\x03(syn)".to_vec());
