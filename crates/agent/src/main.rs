@@ -131,7 +131,10 @@ fn print_report(options: &DemoOptions, report: &demo::DemoReport) {
             xy(a),
             xy(b)
         ),
-        (_, Some(b), _) => println!("{who}: ball last placed at {} on the field", xy(b)),
+        (_, Some(b), _) => println!(
+            "{who}: ball last seen at {} on the field (not in view before the kick: too close to the feet)",
+            xy(b)
+        ),
         _ => match report.ball_last_seen {
             Some(p) => println!(
                 "{who}: ball last seen {:.2} m away (could not localise from the flags)",
