@@ -343,3 +343,33 @@ async fn shutdown_event_stops_the_loop() {
         .expect("the loop did not stop");
     assert_eq!(stats.cycles, 0);
 }
+
+#[tokio::test(start_paused = true)]
+async fn with_every_agent_stalled_sync_mode_keeps_the_real_time_pace() {
+    let (events, rx) = mpsc::unbounded_channel();
+    let sim = sync_loop();
+    let mut agent = connect(&events, 1, ClientKind::Agent, 1024);
+    let feeder = {
+        let events = events.clone();
+        tokio::spawn(async move {
+            // Answer the first few messages, then fall silent (still connected).
+            for _ in 0..8 {
+                if agent.outbox.recv().await.is_none() {
+                    return;
+                }
+                send(&events, &agent, b"(syn)");
+            }
+            tokio::time::sleep(Duration::from_secs(2)).await;
+            events.send(Event::Shutdown).unwrap();
+        })
+    };
+    let (_, stats) = sim.run(rx).await;
+    feeder.await.unwrap();
+    assert_eq!(stats.stalls, 1);
+    // 8 answered cycles, one stall timeout (0.5 s), then about 1.5 s at 50 cycles/s.
+    assert!(
+        (70..=90).contains(&stats.cycles),
+        "{} cycles: spinning or not stepping",
+        stats.cycles
+    );
+}
