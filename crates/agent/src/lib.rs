@@ -9,13 +9,16 @@
 //! - [`Trainer`]: trainer commands on the monitor port (play mode, ball, robots, quit).
 //! - [`demo`]: the demo agent of `spark-agent demo`.
 //!
-//! The in-process door to `soccer::Simulation` sits behind the `in-process` cargo feature, so a
-//! client that only talks TCP builds without the simulator.
+//! The in-process door to `soccer::Simulation` (module `in_process`, cargo feature `in-process`) hands
+//! the agent the same message bytes without a socket; a client that only talks TCP builds without
+//! the simulator.
 
 pub mod commands;
 pub mod connection;
 pub mod demo;
 pub mod error;
+#[cfg(feature = "in-process")]
+pub mod in_process;
 pub mod localise;
 pub mod percept;
 pub mod trainer;
