@@ -37,9 +37,16 @@ struct ServeArgs {
     /// Sync mode: no real-time timer; step as soon as every agent has sent (syn).
     #[arg(long)]
     sync: bool,
-    /// Random seed of the simulation (beam and vision noise).
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// Random seed of the simulation (beam and vision noise); overrides the configuration's `seed`.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Game configuration (TOML): any `naosoccersim.rb` variable in snake case, e.g.
+    /// `rule_half_time = 60.0`; missing keys keep the original's defaults (see --print-config).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Print the game configuration (the defaults, or --config's) as TOML and exit.
+    #[arg(long)]
+    print_config: bool,
     /// Address to listen on (0.0.0.0 for matches across machines).
     #[arg(long, default_value = "127.0.0.1")]
     bind: IpAddr,
@@ -78,8 +85,34 @@ fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
-fn main() -> anyhow::Result<()> {
+/// The game configuration: `--config FILE` (or the defaults), with `--seed` applied.
+fn sim_config(args: &ServeArgs) -> anyhow::Result<SimConfig> {
+    let mut config = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading the configuration {}", path.display()))?;
+            SimConfig::from_toml_str(&text).with_context(|| {
+                format!(
+                    "in {}: see `spark-server --print-config` for every key and its default",
+                    path.display()
+                )
+            })?
+        }
+        None => SimConfig::default(),
+    };
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    Ok(config)
+}
+
+/// Runs the server (or a subcommand) with the command line of this process.
+pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    if cli.serve.print_config {
+        print!("{}", sim_config(&cli.serve)?.to_toml_string());
+        return Ok(());
+    }
     // Benchmarks log only problems unless RUST_LOG says otherwise.
     let default_level = if cli.command.is_some() {
         "warn"
@@ -101,7 +134,7 @@ fn main() -> anyhow::Result<()> {
             tcp: false,
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
-            let rate = bench::in_process(agents, cycles, cli.serve.seed);
+            let rate = bench::in_process(agents, cycles, cli.serve.seed.unwrap_or(0));
             println!("bench agents={agents} cycles={cycles} cycles_per_s={rate:.1}");
             Ok(())
         }
@@ -124,6 +157,7 @@ fn main() -> anyhow::Result<()> {
 }
 
 fn serve(args: ServeArgs) -> anyhow::Result<()> {
+    let game = sim_config(&args)?;
     let config = ServerConfig {
         bind: args.bind,
         agent_port: args.agent_port,
@@ -150,13 +184,10 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
             agents = %server.agent_addr(),
             monitors = %server.monitor_addr(),
             sync = config.sync,
-            seed = args.seed,
+            seed = game.seed,
             "server started"
         );
-        let simulation = Simulation::new(SimConfig {
-            seed: args.seed,
-            ..SimConfig::default()
-        });
+        let simulation = Simulation::new(game);
         let shutdown = async {
             if tokio::signal::ctrl_c().await.is_ok() {
                 tracing::info!("Ctrl-C: shutting down");
