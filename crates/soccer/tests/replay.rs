@@ -307,11 +307,11 @@ fn d_two_teams_has_the_original_shapes_and_messages_heard() {
         );
         let mut differing = 0;
         let mut hears = (0, 0);
-        for k in 0..n {
-            if shape(&original[k].payload) != shape(&c.ours[k]) {
+        for (k, (line, mine)) in original.iter().zip(&c.ours).enumerate() {
+            if shape(&line.payload) != shape(mine) {
                 differing += 1;
             }
-            let (theirs, ours) = (heard(&original[k].payload), heard(&c.ours[k]));
+            let (theirs, ours) = (heard(&line.payload), heard(mine));
             hears.0 += theirs.len();
             hears.1 += ours.len();
             assert_eq!(theirs, ours, "{} message {}: hear", c.name, k + 1);
@@ -345,13 +345,9 @@ fn e_malformed_inputs_leave_the_message_shapes_intact() {
     let connections = replay_all(&lines, stall + 1);
     let a1 = &connections[0];
     let original = original_messages(&lines, "A1");
-    for k in 0..stall {
-        assert_eq!(
-            shape(&original[k].payload),
-            shape(&a1.ours[k]),
-            "A1 message {}",
-            k + 1
-        );
+    assert!(a1.ours.len() >= stall && original.len() >= stall);
+    for (k, (line, mine)) in original.iter().zip(&a1.ours).take(stall).enumerate() {
+        assert_eq!(shape(&line.payload), shape(mine), "A1 message {}", k + 1);
     }
     assert!(
         a1.ours.len() >= stall,

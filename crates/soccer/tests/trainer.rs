@@ -9,8 +9,11 @@ use sexp::parse;
 use soccer::{SimConfig, Simulation};
 use sparkrl_tests::{Direction, Line, transcript};
 
+/// `pm`, `t`, `sl`, `sr` of a message's GS.
+type Gs = (String, f32, i32, i32);
+
 /// `(pm ...)`, `t`, `sl`, `sr` of a message's GS.
-fn game_state(payload: &[u8]) -> (String, f32, i32, i32) {
+fn game_state(payload: &[u8]) -> Gs {
     let parsed = parse(payload);
     let gs = parsed.doc.find("GS").expect("every message has GS");
     let atom = |k: &str| gs.value_of(k).expect("GS field");
@@ -110,7 +113,7 @@ fn trainer_commands_act_in_the_second_message_after_they_are_sent() {
     );
 
     // Where each command's effect first shows: ours exactly at N+2, the original at N+1 or N+2.
-    let check = |n: usize, what: &str, holds: &dyn Fn(&(String, f32, i32, i32)) -> bool| {
+    let check = |n: usize, what: &str, holds: &dyn Fn(&Gs) -> bool| {
         let at = |stream: &dyn Fn(usize) -> Vec<u8>, k: usize| holds(&game_state(&stream(k)));
         let ours_at = |k: usize| ours[k - 1].clone();
         let theirs_at = |k: usize| original[k - 1].payload.clone();
