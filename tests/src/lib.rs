@@ -110,6 +110,41 @@ pub fn transcript_names() -> Option<Vec<String>> {
     Some(names)
 }
 
+/// The trainer commands a monitor connection (`MON`) sent, each with the number of agent messages
+/// received before it: from the recorder's note (`#sending at agent cycle N`, `#trainer command
+/// before reply to agent msg N`), or for a command without a note, by wall time against
+/// `agent_lines` (the same recording's agent file).
+pub fn trainer_commands(monitor_lines: &[Line], agent_lines: &[Line]) -> Vec<(u32, Vec<u8>)> {
+    let by_wall_time = |t: f64| {
+        agent_lines
+            .iter()
+            .filter(|l| l.dir == Direction::ServerToClient && l.t_wall <= t)
+            .count() as u32
+    };
+    let mut out = Vec::new();
+    let mut at = None;
+    for line in monitor_lines.iter().filter(|l| l.conn == "MON") {
+        match line.dir {
+            Direction::Note => {
+                let text = String::from_utf8_lossy(&line.payload).to_string();
+                at = [
+                    "#sending at agent cycle ",
+                    "#trainer command before reply to agent msg ",
+                ]
+                .iter()
+                .find_map(|prefix| text.strip_prefix(prefix))
+                .and_then(|n| n.trim().parse().ok());
+            }
+            Direction::ClientToServer => {
+                let n = at.take().unwrap_or_else(|| by_wall_time(line.t_wall));
+                out.push((n, line.payload.clone()));
+            }
+            Direction::ServerToClient => {}
+        }
+    }
+    out
+}
+
 /// Reads a transcript file.
 pub fn read_transcript(path: &Path) -> Result<Vec<Line>, TranscriptError> {
     let err = |line: usize, reason: String| TranscriptError {

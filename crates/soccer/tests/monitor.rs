@@ -114,38 +114,6 @@ fn time_of(message: &Message) -> f64 {
     time.trim_end_matches(')').parse().expect("a number")
 }
 
-/// The monitor commands with the agent message number they were sent after.
-fn monitor_commands(lines: &[Line], agent_lines: &[Line]) -> Vec<(u32, Vec<u8>)> {
-    let by_wall_time = |t: f64| {
-        agent_lines
-            .iter()
-            .filter(|l| l.dir == Direction::ServerToClient && l.t_wall <= t)
-            .count() as u32
-    };
-    let mut out = Vec::new();
-    let mut at = None;
-    for line in lines.iter().filter(|l| l.conn == "MON") {
-        match line.dir {
-            Direction::Note => {
-                let text = String::from_utf8_lossy(&line.payload).to_string();
-                at = [
-                    "#sending at agent cycle ",
-                    "#trainer command before reply to agent msg ",
-                ]
-                .iter()
-                .find_map(|prefix| text.strip_prefix(prefix))
-                .and_then(|n| n.trim().parse().ok());
-            }
-            Direction::ClientToServer => {
-                let n = at.take().unwrap_or_else(|| by_wall_time(line.t_wall));
-                out.push((n, line.payload.clone()));
-            }
-            Direction::ServerToClient => {}
-        }
-    }
-    out
-}
-
 fn server_messages(lines: &[Line]) -> Vec<Message> {
     lines
         .iter()
@@ -225,7 +193,7 @@ fn replay(
     monitor_lines: &[Line],
     (before_agent, wait): (usize, usize),
 ) -> (Vec<Message>, Simulation, usize) {
-    let commands = monitor_commands(monitor_lines, agent_lines);
+    let commands = sparkrl_tests::trainer_commands(monitor_lines, agent_lines);
     let agent_messages = agent_lines
         .iter()
         .filter(|l| l.dir == Direction::ServerToClient)

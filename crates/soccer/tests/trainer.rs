@@ -25,35 +25,6 @@ fn game_state(payload: &[u8]) -> Gs {
     )
 }
 
-/// The monitor commands with the agent message number they were sent after (from the recorder's
-/// note, or for a command without one, the last agent message received before it by wall time).
-fn monitor_commands(lines: &[Line], agent_lines: &[Line]) -> Vec<(u32, Vec<u8>)> {
-    let by_wall_time = |t: f64| {
-        agent_lines
-            .iter()
-            .filter(|l| l.dir == Direction::ServerToClient && l.t_wall <= t)
-            .count() as u32
-    };
-    let mut out = Vec::new();
-    let mut at = None;
-    for line in lines.iter().filter(|l| l.conn == "MON") {
-        match line.dir {
-            Direction::Note => {
-                let text = String::from_utf8_lossy(&line.payload).to_string();
-                at = text
-                    .strip_prefix("#sending at agent cycle ")
-                    .and_then(|n| n.trim().parse().ok());
-            }
-            Direction::ClientToServer => {
-                let n = at.take().unwrap_or_else(|| by_wall_time(line.t_wall));
-                out.push((n, line.payload.clone()));
-            }
-            Direction::ServerToClient => {}
-        }
-    }
-    out
-}
-
 #[test]
 fn trainer_commands_act_in_the_second_message_after_they_are_sent() {
     let (Some(agent_lines), Some(monitor_lines)) = (
@@ -62,7 +33,7 @@ fn trainer_commands_act_in_the_second_message_after_they_are_sent() {
     ) else {
         return;
     };
-    let commands = monitor_commands(&monitor_lines, &agent_lines);
+    let commands = sparkrl_tests::trainer_commands(&monitor_lines, &agent_lines);
     assert!(
         commands.len() >= 12,
         "the scenario's commands: {commands:?}"
