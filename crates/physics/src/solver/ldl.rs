@@ -289,27 +289,15 @@ fn lower_solve_rows(l: &M6, g: &mut M6, rows: usize) {
     }
 }
 
-/// `lower_solve_rows` for exactly `R` rows.
+/// `lower_solve_rows` for exactly `R` rows: the shared body with a constant count, so the loops
+/// are unrolled for the common six-row block.
 #[inline(always)]
 fn lower_solve_rows_n<const R: usize>(l: &Cols, g: &mut Cols) {
-    for i in 0..R {
-        let mut row = g[i];
-        for k in 0..i {
-            let f = l[k][i];
-            let gk = g[k];
-            for c in 0..6 {
-                row[c] -= f * gk[c];
-            }
-        }
-        let inv = l[i][i];
-        for v in row.iter_mut() {
-            *v *= inv;
-        }
-        g[i] = row;
-    }
+    lower_solve_rows_dyn(l, g, R);
 }
 
 /// `lower_solve_rows` for any row count (at most six).
+#[inline(always)]
 fn lower_solve_rows_dyn(l: &Cols, g: &mut Cols, rows: usize) {
     for i in 0..rows {
         let mut row = g[i];
