@@ -2,6 +2,40 @@
 
 use crate::play_mode::{PlayMode, Side};
 
+/// The kinds of foul, numbered as the monitor's `(foul IDX TYPE TEAM UNUM)` reports them.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum FoulKind {
+    /// Too many players near the ball (off with the original's defaults).
+    Crowding = 0,
+    /// A touch group larger than `MaxTouchGroupSize`.
+    Touching = 1,
+    /// Too many defenders in their own penalty area.
+    IllegalDefence = 2,
+    /// Too many attackers in the opponents' penalty area (not refereed by the original's rules).
+    IllegalAttack = 3,
+    /// Fallen for too long.
+    Incapable = 4,
+    /// The kick-off taker touched the ball twice.
+    KickOff = 5,
+    /// Running into an opponent.
+    Charging = 6,
+    /// The robot's own parts interpenetrated.
+    SelfCollision = 7,
+}
+
+/// A foul as the referee recorded it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FoulRecord {
+    /// Running number from 0.
+    pub index: u32,
+    /// What happened.
+    pub kind: FoulKind,
+    /// The offender's team.
+    pub side: Side,
+    /// The offender's uniform number.
+    pub unum: u32,
+}
+
 /// Play mode, game time, half, score and team names.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GameState {
@@ -17,10 +51,21 @@ pub struct GameState {
     pub score: [u32; 2],
     /// Team names, left and right, once claimed by an `init`.
     pub team_names: [Option<String>; 2],
-    /// The team that kicks off next.
+    /// The team that kicks off the first half when no team is named (left, unless a coin toss
+    /// chose).
     pub next_kick_off: Side,
     /// How many agents of each team asked for an initial position (for the automatic layout).
     pub init_positions_given: [u32; 2],
+    /// Seconds spent in BeforeKickOff with agents on the field (the automatic kick-off waits
+    /// `WaitBeforeKickOff` of it); the game clock stands meanwhile.
+    pub lead_time: f64,
+    /// The team that kicked off the first half (the other one kicks off the second).
+    pub first_half_kick_off: Option<Side>,
+    /// Every foul so far, in order (monitors are sent the new ones).
+    pub fouls: Vec<FoulRecord>,
+    /// Per team: seconds left during which a goal after its pass mode needs the ball cleared to
+    /// score (reported to monitors as `pass_mode_score_wait_left/right`).
+    pub pass_mode_score_wait: [Option<f64>; 2],
 }
 
 impl Default for GameState {
@@ -34,6 +79,10 @@ impl Default for GameState {
             team_names: [None, None],
             next_kick_off: Side::Left,
             init_positions_given: [0, 0],
+            lead_time: 0.0,
+            first_half_kick_off: None,
+            fouls: Vec::new(),
+            pass_mode_score_wait: [None, None],
         }
     }
 }
@@ -65,11 +114,40 @@ impl GameState {
         None
     }
 
-    /// The kick-off: `side`, or the team whose turn it is when `None`.
+    /// The kick-off: `side`, or by the half rule when `None` (the first half's team is
+    /// [`GameState::next_kick_off`], the second half's the other one).
     pub fn kick_off(&mut self, side: Option<Side>) {
-        let side = side.unwrap_or(self.next_kick_off);
+        let side = side.unwrap_or_else(|| self.half_kick_off_team());
+        if self.first_half_kick_off.is_none() && self.half == 1 {
+            self.first_half_kick_off = Some(side);
+        }
         self.set_play_mode(PlayMode::kick_off(side));
-        self.next_kick_off = side.opponent();
+    }
+
+    /// The team that kicks off the current half (when no team is named).
+    pub fn half_kick_off_team(&self) -> Side {
+        match (self.half, self.first_half_kick_off) {
+            (1, _) | (_, None) => self.next_kick_off,
+            (_, Some(first)) => first.opponent(),
+        }
+    }
+
+    /// Seconds since the play mode last changed.
+    pub fn mode_time(&self) -> f64 {
+        self.game_time - self.mode_changed_at
+    }
+
+    /// Records a foul and returns it.
+    pub fn record_foul(&mut self, kind: FoulKind, side: Side, unum: u32) -> &FoulRecord {
+        let index = self.fouls.len() as u32;
+        tracing::info!(?kind, side = side.percept_name(), unum, "foul");
+        self.fouls.push(FoulRecord {
+            index,
+            kind,
+            side,
+            unum,
+        });
+        &self.fouls[index as usize]
     }
 
     /// Advances the game clock by one cycle where it runs.
@@ -100,7 +178,9 @@ mod tests {
         assert_eq!(game.game_time, 0.0);
         game.kick_off(None);
         assert_eq!(game.play_mode, PlayMode::KickOffLeft);
-        assert_eq!(game.next_kick_off, Side::Right);
+        assert_eq!(game.half_kick_off_team(), Side::Left);
+        game.half = 2;
+        assert_eq!(game.half_kick_off_team(), Side::Right);
         game.advance_clock(0.02);
         assert!((game.game_time - 0.02).abs() < 1e-12);
     }

@@ -27,11 +27,12 @@ pub mod ids;
 pub mod monitor;
 pub mod perceptors;
 pub mod play_mode;
+pub mod referee;
 pub mod simulation;
 pub mod trainer;
 
 pub use config::{ConfigError, SimConfig};
-pub use game::GameState;
+pub use game::{FoulKind, FoulRecord, GameState};
 pub use ids::{AgentId, MonitorId};
 pub use play_mode::{PlayMode, Side};
 pub use simulation::{CYCLE, SimModel, SimState, Simulation};

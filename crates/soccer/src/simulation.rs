@@ -29,6 +29,7 @@ use crate::ids::{AgentId, MonitorId};
 use crate::monitor::{self, MonitorStream};
 use crate::perceptors::{self, Heard, PlayerView, VisionNoise, WorldView};
 use crate::play_mode::{PlayMode, Side};
+use crate::referee::{Order, PlayerSnapshot, Referee, Situation};
 use crate::trainer;
 
 /// The length of one cycle (s): one physics step per cycle.
@@ -82,6 +83,12 @@ pub struct SimState {
     pub full_state_requested: bool,
     /// A trainer sent `getAck`.
     pub ack_requested: bool,
+    /// The referee's memory.
+    pub referee: Referee,
+    /// Agents that asked for a pass mode this cycle.
+    pass_requests: Vec<AgentId>,
+    /// Which agent (by index) owns each geom, rebuilt every step.
+    geom_owner: Vec<Option<u32>>,
     rng: ChaCha8Rng,
     next_agent: u32,
     next_monitor: u32,
@@ -117,6 +124,9 @@ impl Simulation {
                 quit_requested: false,
                 full_state_requested: false,
                 ack_requested: false,
+                referee: Referee::new(&config),
+                pass_requests: Vec::new(),
+                geom_owner: Vec::new(),
                 rng,
                 next_agent: 1,
                 next_monitor: 1,
@@ -359,10 +369,7 @@ impl Simulation {
                 realise_beam(state, config, index, args);
             }
             if actions.pass {
-                tracing::debug!(
-                    agent = state.agents[index].id.0,
-                    "pass requested (pass mode is not refereed yet)"
-                );
+                state.pass_requests.push(state.agents[index].id);
             }
         }
         // BeforeKickOff: the ball is held at the centre once agents are on the field.
@@ -378,21 +385,18 @@ impl Simulation {
     }
 
     fn rules(&mut self) {
+        let config = &self.model.config;
         let state = &mut self.state;
         state.game.advance_clock(CYCLE);
-        if matches!(
-            state.game.play_mode,
-            PlayMode::KickOffLeft | PlayMode::KickOffRight
-        ) && ball_touched(state)
-        {
-            state.game.set_play_mode(PlayMode::PlayOn);
-        }
-        let half = self.model.config.rule_half_time;
-        if state.game.half == 1 && state.game.game_time >= half {
-            state.game.half = 2;
-            state.game.set_play_mode(PlayMode::BeforeKickOff);
-        } else if state.game.half == 2 && state.game.game_time >= 2.0 * half {
-            state.game.set_play_mode(PlayMode::GameOver);
+        let situation = situation(state);
+        state.pass_requests.clear();
+        let orders = state
+            .referee
+            .update(&mut state.game, &situation, config, state.cycle);
+        apply_orders(state, &orders);
+        if state.referee.quit_due(&state.game, config) && !state.quit_requested {
+            tracing::info!("game over: automatic quit");
+            state.quit_requested = true;
         }
     }
 
@@ -466,23 +470,108 @@ impl Simulation {
     }
 }
 
-/// Whether any robot part touched the ball in the last step.
-fn ball_touched(state: &SimState) -> bool {
-    let ball: GeomId = state.ball.geom;
-    state.world.contacts().iter().any(|c| {
-        let other = if c.geom_a == ball {
-            c.geom_b
-        } else if c.geom_b == ball {
-            c.geom_a
-        } else {
-            return false;
+/// What the referee sees after a step: ball, players, and who touched the ball or each other.
+pub(crate) fn situation(state: &mut SimState) -> Situation {
+    let world = &state.world;
+    state.geom_owner.clear();
+    state.geom_owner.resize(world.geom_count(), None);
+    let mut players = Vec::new();
+    for (index, agent) in state.agents.iter().enumerate() {
+        let (Some(body), Some(side)) = (agent.body.as_ref(), agent.side) else {
+            continue;
         };
-        state.agents.iter().any(|a| {
-            a.body
-                .as_ref()
-                .is_some_and(|b| b.robot.geoms().iter().flatten().any(|g| *g == other))
-        })
-    })
+        for geom in body.robot.geoms().iter().flatten() {
+            state.geom_owner[geom.index()] = Some(index as u32);
+        }
+        let torso = body.robot.torso();
+        players.push(PlayerSnapshot {
+            agent: agent.id,
+            side,
+            unum: agent.unum,
+            torso: world.body_pose(torso).translation.vector,
+            velocity: world.body_linvel(torso),
+        });
+    }
+    let ball_geom = state.ball.geom;
+    let owner = |g: GeomId| state.geom_owner.get(g.index()).copied().flatten();
+    let mut touchers: Vec<u32> = Vec::new();
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for contact in world.contacts() {
+        let (a, b) = (contact.geom_a, contact.geom_b);
+        if a == ball_geom || b == ball_geom {
+            let other = if a == ball_geom { b } else { a };
+            if let Some(k) = owner(other) {
+                touchers.push(k);
+            }
+        } else if let (Some(ka), Some(kb)) = (owner(a), owner(b))
+            && ka != kb
+        {
+            pairs.push((ka.min(kb), ka.max(kb)));
+        }
+    }
+    touchers.sort_unstable();
+    touchers.dedup();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let id = |k: u32| state.agents[k as usize].id;
+    Situation {
+        ball: world.body_pose(state.ball.body).translation.vector,
+        ball_velocity: world.body_linvel(state.ball.body),
+        players,
+        ball_touchers: touchers.into_iter().map(id).collect(),
+        player_contacts: pairs.into_iter().map(|(a, b)| (id(a), id(b))).collect(),
+        pass_requests: state.pass_requests.clone(),
+    }
+}
+
+/// Carries out the referee's orders.
+pub(crate) fn apply_orders(state: &mut SimState, orders: &[Order]) {
+    let SimState {
+        world,
+        agents,
+        ball,
+        ..
+    } = state;
+    let robot_of = |agent: AgentId| {
+        agents
+            .iter()
+            .find(|a| a.id == agent)
+            .and_then(|a| a.body.as_ref())
+            .map(|b| &b.robot)
+    };
+    for order in orders {
+        match order {
+            Order::PlaceBall(p) => {
+                world.set_body_pose(ball.body, Iso3::translation(p.x, p.y, p.z));
+                world.set_body_velocity(ball.body, Vec3::zeros(), Vec3::zeros());
+                world.enable_body(ball.body);
+            }
+            Order::MovePlayer { agent, torso } => {
+                if let Some(robot) = robot_of(*agent) {
+                    translate_robot(world, robot, *torso);
+                }
+            }
+            Order::Reposition { agent, torso, yaw } => {
+                if let Some(robot) = robot_of(*agent) {
+                    robot.move_upright(world, *torso, *yaw);
+                    for &b in robot.bodies() {
+                        world.enable_body(b);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Moves a robot rigidly without turning it so that its torso is at `torso`, and stops it.
+pub(crate) fn translate_robot(world: &mut World, robot: &Robot, torso: Vec3) {
+    let shift = torso - robot.torso_pose(world).translation.vector;
+    for &b in robot.bodies() {
+        let pose = Iso3::translation(shift.x, shift.y, shift.z) * world.body_pose(b);
+        world.set_body_pose(b, pose);
+        world.set_body_velocity(b, Vec3::zeros(), Vec3::zeros());
+        world.enable_body(b);
+    }
 }
 
 /// Builds (or recycles) the robot of agent `index`, free above the field until `init` places it.

@@ -47,12 +47,17 @@ pub struct GameReport {
     half: Option<u8>,
     score: [Option<u32>; 2],
     play_mode: Option<PlayMode>,
+    /// Fouls reported so far (a full state does not repeat old fouls).
+    fouls_sent: usize,
 }
 
 impl GameReport {
     /// Forget everything sent: the next report repeats all predicates (a full state).
     pub fn reset(&mut self) {
-        *self = GameReport::default();
+        *self = GameReport {
+            fouls_sent: self.fouls_sent,
+            ..GameReport::default()
+        };
     }
 
     /// Writes `(time T)` and whatever changed since the last report.
@@ -81,6 +86,24 @@ impl GameReport {
                 .close();
             self.play_mode = Some(game.play_mode);
         }
+        for (k, predicate) in ["pass_mode_score_wait_left", "pass_mode_score_wait_right"]
+            .iter()
+            .enumerate()
+        {
+            if let Some(left) = game.pass_mode_score_wait[k] {
+                w.open(predicate).g6(left as f32 as f64).close();
+            }
+        }
+        for foul in game.fouls.iter().skip(self.fouls_sent) {
+            // Teams as the original's TTeamIndex: 1 left, 2 right.
+            w.open("foul")
+                .int(foul.index as i64)
+                .int(foul.kind as i64)
+                .int(foul.side.index() as i64 + 1)
+                .int(foul.unum as i64)
+                .close();
+        }
+        self.fouls_sent = game.fouls.len();
     }
 }
 
@@ -117,6 +140,23 @@ mod tests {
             report(&mut r, &game),
             "(time 2.44)(team_left Test)(half 1)(score_left 2)(score_right 0)(play_mode 3)"
         );
+    }
+
+    #[test]
+    fn fouls_are_reported_once_and_pass_mode_waits_while_they_last() {
+        let mut game = GameState::default();
+        let mut r = GameReport::default();
+        report(&mut r, &game);
+        game.record_foul(crate::game::FoulKind::Incapable, crate::Side::Right, 7);
+        game.pass_mode_score_wait[0] = Some(8.5);
+        assert_eq!(
+            report(&mut r, &game),
+            "(time 0)(pass_mode_score_wait_left 8.5)(foul 0 4 2 7)"
+        );
+        game.pass_mode_score_wait[0] = None;
+        assert_eq!(report(&mut r, &game), "(time 0)");
+        r.reset();
+        assert!(!report(&mut r, &game).contains("foul"));
     }
 
     #[test]

@@ -4,9 +4,7 @@ use physics::Vec3;
 use sexp::List;
 
 use super::numbers;
-use crate::SimConfig;
-use crate::play_mode::PlayMode;
-use crate::simulation::SimState;
+use crate::simulation::{self, SimState};
 
 /// Sets the ball's position and/or velocity (spin zeroed) and wakes it up.
 pub fn ball(state: &mut SimState, list: &List<'_, '_>) {
@@ -28,30 +26,13 @@ pub fn ball(state: &mut SimState, list: &List<'_, '_>) {
     world.enable_body(body);
 }
 
-/// Drops the ball where it is: clamped into the field, out of the penalty areas' goal-side part,
-/// then PlayOn.
-pub fn drop_ball(state: &mut SimState, config: &SimConfig) {
-    let body = state.ball.body;
-    let mut p = state.world.body_pose(body).translation.vector;
-    let hl = config.field_length / 2.0;
-    let hw = config.field_width / 2.0;
-    p.y = p.y.clamp(-hw, hw);
-    p.x = p.x.clamp(-hl, hl);
-    // Inside a penalty area: the ball goes to the area's front corner on its side.
-    let (px, pw) = (
-        hl - config.penalty_length,
-        (config.penalty_width + config.goal_width) / 2.0,
-    );
-    if p.x.abs() > px && p.y.abs() < pw {
-        p.x = px * p.x.signum();
-        p.y = pw * if p.y < 0.0 { -1.0 } else { 1.0 };
-    }
-    p.z = config.ball_radius;
+/// Drops the ball where it is, as the referee does after a set piece that nobody takes: out of
+/// the penalty areas, both teams cleared from it, then PlayOn.
+pub fn drop_ball(state: &mut SimState) {
+    let situation = simulation::situation(state);
+    let mut orders = Vec::new();
     state
-        .world
-        .set_body_pose(body, physics::Iso3::translation(p.x, p.y, p.z));
-    state
-        .world
-        .set_body_velocity(body, Vec3::zeros(), Vec3::zeros());
-    state.game.set_play_mode(PlayMode::PlayOn);
+        .referee
+        .drop_ball(&mut state.game, &situation, &mut orders);
+    simulation::apply_orders(state, &orders);
 }

@@ -29,7 +29,7 @@ fn dispatch(state: &mut SimState, config: &SimConfig, list: &List<'_, '_>) {
         Some("kill") => agents::kill(state, list),
         Some("repos") => agents::repos(state, config, list),
         Some("ball") => ball::ball(state, list),
-        Some("dropBall") => ball::drop_ball(state, config),
+        Some("dropBall") => ball::drop_ball(state),
         Some("playMode") => game::play_mode(state, list),
         Some("kickOff") => game::kick_off(state, list),
         Some("time") => game::time(state, list),
