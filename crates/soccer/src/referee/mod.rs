@@ -31,6 +31,14 @@ pub use situation::{Order, PlayerSnapshot, Situation};
 const TOUCH_MARGIN: f64 = 0.03;
 /// Seconds after GameOver before an automatic quit.
 const QUIT_DELAY: f64 = 10.0;
+/// Clocks add 0.02 s per cycle in floating point: durations are compared with this slack so
+/// that 50 cycles make a second.
+const TIME_SLACK: f64 = 1e-6;
+
+/// Whether `elapsed` seconds have reached `duration`.
+fn reached(elapsed: f64, duration: f64) -> bool {
+    elapsed >= duration - TIME_SLACK
+}
 
 /// The last agent that touched the ball.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -122,7 +130,7 @@ impl Referee {
         config.automatic_quit
             && self
                 .game_over_at
-                .is_some_and(|t| game.lead_time - t >= QUIT_DELAY)
+                .is_some_and(|t| reached(game.lead_time - t, QUIT_DELAY))
     }
 
     /// One cycle of refereeing, after the physics step and the clock's advance.
@@ -254,7 +262,7 @@ impl Referee {
         if !config.start_any_field_position {
             self.clear_from_opponent_halves(situation, orders);
         }
-        if config.automatic_kick_off && game.lead_time >= config.wait_before_kick_off {
+        if config.automatic_kick_off && reached(game.lead_time, config.wait_before_kick_off) {
             game.kick_off(None);
             self.mode_seen = game.play_mode;
         }
@@ -320,16 +328,17 @@ impl Referee {
                     });
                 }
             }
-        } else if game.mode_time() > config.rule_drop_ball_time {
+        } else if game.mode_time() > config.rule_drop_ball_time + TIME_SLACK {
             self.drop_ball(game, situation, orders);
         }
     }
 
     fn play_on(&mut self, game: &mut GameState, situation: &Situation, orders: &mut Vec<Order>) {
-        self.update_kick_checks(situation);
+        // The goal is judged on the checks as they stood before this cycle's touches.
         if self.check_goal(game, situation, orders) {
             return;
         }
+        self.update_kick_checks(situation);
         if !self.pitch.ball_on_field(&situation.ball) {
             self.ball_out(game, situation, orders);
         } else if let Some(foul) = self.double_touch(situation) {
@@ -452,7 +461,7 @@ impl Referee {
     ) {
         let (team, indirect) = set_piece_team(game.play_mode);
         let pause = config.rule_kick_in_pause_time;
-        if game.mode_time() < pause {
+        if !reached(game.mode_time(), pause) {
             return;
         }
         clear_circle(
@@ -465,7 +474,7 @@ impl Referee {
         );
         if let Some(touch) = self.touched_since(game, pause + TOUCH_MARGIN) {
             self.kick_taken(game, touch, indirect);
-        } else if game.mode_time() > config.rule_drop_ball_time {
+        } else if game.mode_time() > config.rule_drop_ball_time + TIME_SLACK {
             self.drop_ball(game, situation, orders);
         } else {
             orders.push(Order::PlaceBall(self.spot));
@@ -487,7 +496,7 @@ impl Referee {
             Side::Right
         };
         let pause = config.rule_kick_in_pause_time;
-        if game.mode_time() < pause {
+        if !reached(game.mode_time(), pause) {
             return;
         }
         let area = self.pitch.penalty_area(team);
@@ -504,7 +513,7 @@ impl Referee {
                 Some(touch) => self.kick_taken(game, touch, false),
                 None => self.set_mode(game, PlayMode::PlayOn),
             }
-        } else if game.mode_time() > config.rule_drop_ball_time {
+        } else if game.mode_time() > config.rule_drop_ball_time + TIME_SLACK {
             self.drop_ball(game, situation, orders);
         } else if touch.is_none() {
             orders.push(Order::PlaceBall(self.spot));
@@ -548,7 +557,7 @@ impl Referee {
             self.pitch.free_kick_move_dist,
             orders,
         );
-        if game.mode_time() >= config.rule_goal_pause_time {
+        if reached(game.mode_time(), config.rule_goal_pause_time) {
             orders.push(Order::PlaceBall(self.pitch.centre_spot()));
             self.last_touch = None;
             game.kick_off(Some(conceded));
@@ -614,7 +623,7 @@ impl Referee {
             self.game_over_at.get_or_insert(game.lead_time);
             return;
         }
-        if game.half == 1 && game.game_time >= half {
+        if game.half == 1 && reached(game.game_time, half) {
             if config.single_half_time {
                 self.set_mode(game, PlayMode::GameOver);
             } else {
@@ -622,7 +631,7 @@ impl Referee {
                 game.lead_time = 0.0;
                 self.set_mode(game, PlayMode::BeforeKickOff);
             }
-        } else if game.half == 2 && game.game_time >= 2.0 * half {
+        } else if game.half == 2 && reached(game.game_time, 2.0 * half) {
             self.set_mode(game, PlayMode::GameOver);
         }
     }
@@ -672,3 +681,6 @@ fn set_piece_team(mode: PlayMode) -> (Side, bool) {
         _ => (Side::Left, false),
     }
 }
+
+#[cfg(test)]
+mod tests;
