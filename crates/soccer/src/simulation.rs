@@ -224,6 +224,15 @@ impl Simulation {
         monitor.stream.message()
     }
 
+    /// The monitor's last message could not be delivered (a slow monitor's outbox was full): its
+    /// next message is a full state, since updates only say what changed since the last one it
+    /// got.
+    pub fn monitor_message_dropped(&mut self, id: MonitorId) {
+        if let Some(monitor) = self.state.monitors.iter_mut().find(|m| m.id == id) {
+            monitor.stream.resend_full_state();
+        }
+    }
+
     /// Sync mode: whether the simulation may step without waiting for this agent.
     pub fn agent_synced(&self, id: AgentId) -> bool {
         self.agent(id)

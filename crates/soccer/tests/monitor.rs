@@ -422,6 +422,24 @@ fn any_number_of_monitors_get_their_own_stream() {
 }
 
 #[test]
+fn a_monitor_that_missed_a_message_gets_a_full_state_next() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let monitor = sim.connect_monitor();
+    for _ in 0..2 {
+        sim.step();
+    }
+    assert!(!cut(sim.monitor_message(monitor).unwrap()).full);
+    // The server could not deliver that update: the next message repeats everything.
+    sim.monitor_message_dropped(monitor);
+    sim.step();
+    sim.step();
+    assert!(cut(sim.monitor_message(monitor).unwrap()).full);
+    sim.step();
+    sim.step();
+    assert!(!cut(sim.monitor_message(monitor).unwrap()).full);
+}
+
+#[test]
 fn a1_and_a4_replays_send_the_originals_full_states_and_update_structure() {
     let mut checked = 0;
     for scenario in ["A1_v2", "A1_drop1m", "A4_kick3_seed42"] {

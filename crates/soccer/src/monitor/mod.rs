@@ -88,6 +88,11 @@ impl MonitorStream {
         self.has_message.then(|| self.writer.as_bytes())
     }
 
+    /// The last message was lost: the next one is a full state.
+    pub fn resend_full_state(&mut self) {
+        self.sent_keys = None;
+    }
+
     /// No message this cycle.
     pub fn clear(&mut self) {
         self.has_message = false;
