@@ -30,6 +30,33 @@ pub struct Utterance {
     pub text: String,
 }
 
+/// Joints frozen by a self-collision penalty.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointFreeze {
+    /// The joints, as indices into the robot model's joints.
+    pub joints: Vec<usize>,
+    /// Cycles since the freeze began.
+    pub elapsed: u64,
+    /// Cycles fully frozen.
+    pub frozen_cycles: u64,
+    /// Cycles of thawing afterwards.
+    pub thaw_cycles: u64,
+}
+
+impl JointFreeze {
+    /// How much of the commanded velocity the joints get now: 0 while frozen, rising linearly
+    /// to 1 while thawing; `None` once the freeze is over.
+    pub fn factor(&self) -> Option<f64> {
+        if self.elapsed < self.frozen_cycles {
+            Some(0.0)
+        } else if self.elapsed < self.frozen_cycles + self.thaw_cycles {
+            Some((self.elapsed - self.frozen_cycles) as f64 / self.thaw_cycles as f64)
+        } else {
+            None
+        }
+    }
+}
+
 /// The robot of an agent, with what its perceptors remember.
 #[derive(Clone, Debug)]
 pub struct Body {
@@ -37,6 +64,8 @@ pub struct Body {
     pub robot: Robot,
     /// The fixed calibration error of this agent's camera (head frame, m).
     pub calibration: Vec3,
+    /// A self-collision penalty being served.
+    pub freeze: Option<JointFreeze>,
 }
 
 /// An agent connection and everything the game knows of it.

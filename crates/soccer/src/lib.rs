@@ -28,6 +28,7 @@ pub mod monitor;
 pub mod perceptors;
 pub mod play_mode;
 pub mod referee;
+pub mod self_collision;
 pub mod simulation;
 pub mod trainer;
 

@@ -20,7 +20,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sexp::Writer;
 
-use crate::agent::{AgentSlot, Body};
+use crate::agent::{AgentSlot, Body, JointFreeze};
 use crate::config::SimConfig;
 use crate::effectors::{self, EffectorContext, beam_pose};
 use crate::field::{FieldMarks, build_static_world};
@@ -30,6 +30,7 @@ use crate::monitor::{self, MonitorStream};
 use crate::perceptors::{self, Heard, PlayerView, VisionNoise, WorldView};
 use crate::play_mode::{PlayMode, Side};
 use crate::referee::{Order, PlayerSnapshot, Referee, Situation};
+use crate::self_collision::self_collision_freezes;
 use crate::trainer;
 
 /// The length of one cycle (s): one physics step per cycle.
@@ -353,6 +354,7 @@ impl Simulation {
     fn pre_physics(&mut self) {
         let config = &self.model.config;
         let state = &mut self.state;
+        apply_joint_freezes(state);
         let deferred: Vec<_> = state
             .agents
             .iter_mut()
@@ -397,7 +399,10 @@ impl Simulation {
         let config = &self.model.config;
         let state = &mut self.state;
         state.game.advance_clock(CYCLE);
-        let situation = situation(state);
+        let tolerance = (config.foul_on_self_collisions
+            && Referee::judges_fouls(state.game.play_mode))
+        .then_some(config.self_collisions_tolerance);
+        let situation = situation(state, tolerance);
         state.pass_requests.clear();
         let orders = state
             .referee
@@ -479,8 +484,9 @@ impl Simulation {
     }
 }
 
-/// What the referee sees after a step: ball, players, and who touched the ball or each other.
-pub(crate) fn situation(state: &mut SimState) -> Situation {
+/// What the referee sees after a step: ball, players, and who touched the ball or each other;
+/// with a `self_collision_tolerance`, also whose robot's parts interpenetrate deeper than it.
+pub(crate) fn situation(state: &mut SimState, self_collision_tolerance: Option<f64>) -> Situation {
     let world = &state.world;
     state.geom_owner.clear();
     state.geom_owner.resize(world.geom_count(), None);
@@ -523,6 +529,19 @@ pub(crate) fn situation(state: &mut SimState) -> Situation {
     pairs.sort_unstable();
     pairs.dedup();
     let id = |k: u32| state.agents[k as usize].id;
+    let self_collisions = match self_collision_tolerance {
+        Some(tolerance) => state
+            .agents
+            .iter()
+            .filter(|a| a.side.is_some())
+            .filter_map(|a| {
+                let body = a.body.as_ref()?;
+                let joints = self_collision_freezes(world, &body.robot, tolerance);
+                (!joints.is_empty()).then_some((a.id, joints))
+            })
+            .collect(),
+        None => Vec::new(),
+    };
     Situation {
         ball: world.body_pose(state.ball.body).translation.vector,
         ball_velocity: world.body_linvel(state.ball.body),
@@ -530,6 +549,29 @@ pub(crate) fn situation(state: &mut SimState) -> Situation {
         ball_touchers: touchers.into_iter().map(id).collect(),
         player_contacts: pairs.into_iter().map(|(a, b)| (id(a), id(b))).collect(),
         pass_requests: state.pass_requests.clone(),
+        self_collisions,
+    }
+}
+
+/// Self-collision penalties: frozen joints get a zero (then a rising share of the commanded)
+/// velocity for this step; a finished freeze gives the joints their commands back.
+fn apply_joint_freezes(state: &mut SimState) {
+    let SimState { world, agents, .. } = state;
+    for body in agents.iter_mut().filter_map(|a| a.body.as_mut()) {
+        let Some(freeze) = body.freeze.as_mut() else {
+            continue;
+        };
+        let factor = freeze.factor();
+        for &j in &freeze.joints {
+            if let Some(&joint) = body.robot.joints().get(j) {
+                let commanded = body.robot.motor_velocity(j);
+                world.set_hinge_velocity(joint, commanded * factor.unwrap_or(1.0));
+            }
+        }
+        freeze.elapsed += 1;
+        if factor.is_none() {
+            body.freeze = None;
+        }
     }
 }
 
@@ -541,27 +583,46 @@ pub(crate) fn apply_orders(state: &mut SimState, orders: &[Order]) {
         ball,
         ..
     } = state;
-    let robot_of = |agent: AgentId| {
+    fn robot_of(agents: &[AgentSlot], agent: AgentId) -> Option<&Robot> {
         agents
             .iter()
             .find(|a| a.id == agent)
             .and_then(|a| a.body.as_ref())
             .map(|b| &b.robot)
-    };
+    }
     for order in orders {
         match order {
+            Order::FreezeJoints {
+                agent,
+                joints,
+                frozen_cycles,
+                thaw_cycles,
+            } => {
+                if let Some(body) = agents
+                    .iter_mut()
+                    .find(|a| a.id == *agent)
+                    .and_then(|a| a.body.as_mut())
+                {
+                    body.freeze = Some(JointFreeze {
+                        joints: joints.clone(),
+                        elapsed: 0,
+                        frozen_cycles: *frozen_cycles,
+                        thaw_cycles: *thaw_cycles,
+                    });
+                }
+            }
             Order::PlaceBall(p) => {
                 world.set_body_pose(ball.body, Iso3::translation(p.x, p.y, p.z));
                 world.set_body_velocity(ball.body, Vec3::zeros(), Vec3::zeros());
                 world.enable_body(ball.body);
             }
             Order::MovePlayer { agent, torso } => {
-                if let Some(robot) = robot_of(*agent) {
+                if let Some(robot) = robot_of(agents, *agent) {
                     translate_robot(world, robot, *torso);
                 }
             }
             Order::Reposition { agent, torso, yaw } => {
-                if let Some(robot) = robot_of(*agent) {
+                if let Some(robot) = robot_of(agents, *agent) {
                     robot.move_upright(world, *torso, *yaw);
                     for &b in robot.bodies() {
                         world.enable_body(b);
@@ -615,7 +676,11 @@ fn import_scene(state: &mut SimState, index: usize, robot_type: u8) {
     };
     let calibration = VisionNoise::default().draw_calibration(&mut state.rng);
     let agent = &mut state.agents[index];
-    agent.body = Some(Body { robot, calibration });
+    agent.body = Some(Body {
+        robot,
+        calibration,
+        freeze: None,
+    });
     agent.perceptor_cycle = 0;
     tracing::info!(agent = id.0, robot_type, "robot imported");
 }

@@ -243,3 +243,48 @@ fn only_agents_with_a_robot_get_percepts() {
     assert!(sim.percept(silent).is_none());
     assert!(sim.percept(player).is_some());
 }
+
+#[test]
+fn a_self_collision_is_a_foul_that_freezes_the_parts_joints_then_thaws_them() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let agent = join(&mut sim, 0, "Self", 2);
+    let trainer = sim.connect_monitor();
+    sim.push_monitor_message(trainer, b"(playMode PlayOn)");
+    sim.step();
+    assert!(sim.game().fouls.is_empty());
+    // Push the left thigh into the right one (as a wild leg swing would).
+    let robot = sim.robot(agent).unwrap().clone();
+    let model = robot.model();
+    let thigh = |name: &str| robot.bodies()[model.body_index(name).unwrap()];
+    let world = &mut sim.state_mut().world;
+    let right = world.body_pose(thigh("rthigh")).translation.vector;
+    world.set_body_pose(
+        thigh("lthigh"),
+        physics::Iso3::translation(right.x, right.y + 0.01, right.z),
+    );
+    sim.step();
+    let fouls = &sim.game().fouls;
+    assert_eq!(fouls.len(), 1, "{fouls:?}");
+    assert_eq!(fouls[0].kind, soccer::FoulKind::SelfCollision);
+    // The legs' commands count as 0 for 1 s, then come back over 2 s; the arms are free.
+    let lle1 = model.joint_by_effector("lle1").unwrap();
+    let rae1 = model.joint_by_effector("rae1").unwrap();
+    let velocity = |sim: &Simulation, j: usize| {
+        sim.world()
+            .hinge_velocity(sim.robot(agent).unwrap().joints()[j])
+    };
+    sim.push_agent_message(agent, b"(lle1 1.0)(rae1 1.0)(syn)");
+    sim.step();
+    assert_eq!(velocity(&sim, lle1), 0.0);
+    assert_eq!(velocity(&sim, rae1), 1.0);
+    for _ in 0..60 {
+        sim.step();
+    }
+    let thawing = velocity(&sim, lle1);
+    assert!(thawing > 0.0 && thawing < 0.3, "thawing: {thawing}");
+    for _ in 0..120 {
+        sim.step();
+    }
+    assert_eq!(velocity(&sim, lle1), 1.0);
+    assert_eq!(sim.game().fouls.len(), 1, "no second foul while frozen");
+}

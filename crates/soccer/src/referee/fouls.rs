@@ -39,6 +39,8 @@ pub struct PlayerRecord {
     pub penalty: Option<Penalty>,
     /// No charging foul against it before this game time (s).
     pub charging_immune_until: f64,
+    /// No new self-collision foul before this cycle (its joints are frozen or thawing).
+    pub frozen_until: u64,
 }
 
 impl PlayerRecord {
@@ -52,6 +54,7 @@ impl PlayerRecord {
             touching_since: None,
             penalty: None,
             charging_immune_until: f64::NEG_INFINITY,
+            frozen_until: 0,
         }
     }
 }
@@ -127,6 +130,9 @@ impl FoulReferee {
         self.touching(situation, config, pitch, &mut fouls);
         if config.use_charging {
             self.charging(situation, config, cycle, game_time, &mut fouls);
+        }
+        if config.foul_on_self_collisions {
+            self.self_collision(situation, cycle, &mut fouls);
         }
         fouls.retain(|f| !self.is_penalised(f.agent));
         let mut seen = Vec::new();
@@ -318,6 +324,27 @@ impl FoulReferee {
                 kind: FoulKind::Charging,
                 agent: charger,
             });
+        }
+    }
+
+    /// Parts of a robot interpenetrating (as the simulation found them), unless its joints are
+    /// still frozen from the last time.
+    fn self_collision(&self, situation: &Situation, cycle: u64, fouls: &mut Vec<FoulEvent>) {
+        for (agent, joints) in &situation.self_collisions {
+            let free = self.record(*agent).is_some_and(|r| cycle >= r.frozen_until);
+            if free && !joints.is_empty() {
+                fouls.push(FoulEvent {
+                    kind: FoulKind::SelfCollision,
+                    agent: *agent,
+                });
+            }
+        }
+    }
+
+    /// Freezes `agent`'s joints until `until` (no new self-collision foul before).
+    pub fn freeze(&mut self, agent: AgentId, until: u64) {
+        if let Some(r) = self.records.iter_mut().find(|r| r.agent == agent) {
+            r.frozen_until = until;
         }
     }
 

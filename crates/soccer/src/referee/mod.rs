@@ -125,6 +125,14 @@ impl Referee {
         &self.fouls
     }
 
+    /// Whether fouls are judged in `mode` (not while the game is paused).
+    pub fn judges_fouls(mode: PlayMode) -> bool {
+        !matches!(
+            mode,
+            PlayMode::BeforeKickOff | PlayMode::GameOver | PlayMode::GoalLeft | PlayMode::GoalRight
+        )
+    }
+
     /// Whether the game should end now (`AutomaticQuit`, 10 s after GameOver).
     pub fn quit_due(&self, game: &GameState, config: &SimConfig) -> bool {
         config.automatic_quit
@@ -149,10 +157,7 @@ impl Referee {
         if self.pitch.ball_on_field(&situation.ball) {
             self.last_in_field = situation.ball;
         }
-        let paused = matches!(
-            game.play_mode,
-            PlayMode::BeforeKickOff | PlayMode::GameOver | PlayMode::GoalLeft | PlayMode::GoalRight
-        );
+        let paused = !Self::judges_fouls(game.play_mode);
         let found = self.fouls.analyse(
             situation,
             config,
@@ -162,7 +167,7 @@ impl Referee {
             !paused,
         );
         for foul in found {
-            self.punish(game, situation, config, cycle, foul.kind, foul.agent);
+            self.punish(game, situation, config, cycle, &foul, &mut orders);
         }
         self.fouls
             .serve_penalties(situation, config, &self.pitch, cycle, &mut orders);
@@ -591,20 +596,40 @@ impl Referee {
         self.set_mode(game, PlayMode::PlayOn);
     }
 
-    /// Records a foul and starts the offender's penalty.
+    /// Records a foul and starts the offender's penalty: held in the air, then put beside the
+    /// field; for a self-collision its parts' joints are frozen instead.
     fn punish(
         &mut self,
         game: &mut GameState,
         situation: &Situation,
         config: &SimConfig,
         cycle: u64,
-        kind: FoulKind,
-        agent: AgentId,
+        foul: &fouls::FoulEvent,
+        orders: &mut Vec<Order>,
     ) {
-        let Some(p) = situation.player(agent) else {
+        let Some(p) = situation.player(foul.agent) else {
             return;
         };
-        game.record_foul(kind, p.side, p.unum);
+        game.record_foul(foul.kind, p.side, p.unum);
+        if foul.kind == FoulKind::SelfCollision {
+            let joints = situation
+                .self_collisions
+                .iter()
+                .find(|(a, _)| *a == foul.agent)
+                .map(|(_, j)| j.clone())
+                .unwrap_or_default();
+            let frozen_cycles = (config.self_collision_joint_frozen_time / CYCLE).round() as u64;
+            let thaw_cycles = (config.self_collision_joint_thaw_time / CYCLE).round() as u64;
+            self.fouls
+                .freeze(foul.agent, cycle + frozen_cycles + thaw_cycles);
+            orders.push(Order::FreezeJoints {
+                agent: foul.agent,
+                joints,
+                frozen_cycles,
+                thaw_cycles,
+            });
+            return;
+        }
         let held = situation
             .players
             .iter()
@@ -612,7 +637,8 @@ impl Referee {
             .count();
         let height = 1.0 + 0.01 * held as f64;
         let hold = (config.foul_hold_time / CYCLE).round() as u64;
-        self.fouls.penalise(agent, &p.torso, height, cycle + hold);
+        self.fouls
+            .penalise(foul.agent, &p.torso, height, cycle + hold);
     }
 
     /// Half time and the end of the game.

@@ -37,6 +37,9 @@ pub struct Situation {
     pub player_contacts: Vec<(AgentId, AgentId)>,
     /// Players who asked for a pass mode (`(pass)`) in this cycle.
     pub pass_requests: Vec<AgentId>,
+    /// Players whose robot's parts interpenetrate, with the joints (model indices) those parts
+    /// freeze as a penalty (only looked for while fouls are judged).
+    pub self_collisions: Vec<(AgentId, Vec<usize>)>,
 }
 
 impl Situation {
@@ -58,6 +61,18 @@ pub enum Order {
         agent: AgentId,
         /// The torso's new position (m).
         torso: Vec3,
+    },
+    /// Stop a player's joints (commands count as 0) for `frozen_cycles`, then let the commands
+    /// back in linearly over `thaw_cycles` (the self-collision penalty).
+    FreezeJoints {
+        /// The player.
+        agent: AgentId,
+        /// The joints, as indices into the robot model's joints.
+        joints: Vec<usize>,
+        /// Cycles fully frozen.
+        frozen_cycles: u64,
+        /// Cycles of thawing afterwards.
+        thaw_cycles: u64,
     },
     /// Put a player's robot upright at this point, facing `yaw` (rad), at rest.
     Reposition {

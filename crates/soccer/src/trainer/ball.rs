@@ -29,7 +29,7 @@ pub fn ball(state: &mut SimState, list: &List<'_, '_>) {
 /// Drops the ball where it is, as the referee does after a set piece that nobody takes: out of
 /// the penalty areas, both teams cleared from it, then PlayOn.
 pub fn drop_ball(state: &mut SimState) {
-    let situation = simulation::situation(state);
+    let situation = simulation::situation(state, None);
     let mut orders = Vec::new();
     state
         .referee
