@@ -31,6 +31,9 @@ pub trait Engine {
     fn percept(&self, id: Self::Agent) -> Option<&[u8]>;
     /// The message for this monitor after the last `step`, if any.
     fn monitor_message(&self, id: Self::Monitor) -> Option<&[u8]>;
+    /// That message could not be queued (the monitor is not reading): its next one must be a
+    /// full state, since updates are diffs against what it got.
+    fn monitor_message_dropped(&mut self, _id: Self::Monitor) {}
     /// Sync mode: the agent has sent `(syn)` since its last percept (or is in its free cycles).
     fn agent_synced(&self, id: Self::Agent) -> bool;
     /// Simulation time in seconds.

@@ -347,6 +347,7 @@ impl<E: Engine> SimLoop<E> {
             let message = self.engine.monitor_message(slot.id);
             if message.is_some_and(|m| !slot.peer.send(m)) {
                 self.stats.dropped_messages += 1;
+                self.engine.monitor_message_dropped(slot.id);
             }
         }
     }

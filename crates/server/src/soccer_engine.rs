@@ -35,6 +35,9 @@ impl Engine for Simulation {
     fn monitor_message(&self, id: MonitorId) -> Option<&[u8]> {
         Simulation::monitor_message(self, id)
     }
+    fn monitor_message_dropped(&mut self, id: MonitorId) {
+        Simulation::monitor_message_dropped(self, id)
+    }
     fn agent_synced(&self, id: AgentId) -> bool {
         Simulation::agent_synced(self, id)
     }
