@@ -1,10 +1,12 @@
-//! Faults and load soak (run with `--release`): 22 agents for 20 000 sync-mode cycles while
-//! hostile and flaky clients connect and disconnect in bursts (200 in all): random bytes,
-//! truncated frames, 0xffffffff length prefixes, half frames left hanging, clean leavers, and
-//! monitors. Checks that no well-behaved agent misses a cycle, that no gap between two cycles
-//! exceeds the stall timeout by much, and that memory stays flat. Prints one PASS or FAIL line.
+//! Faults and load soak (run with `--release`): 22 agents and 2 monitors for 20 000 sync-mode
+//! cycles while hostile and flaky clients connect and disconnect in bursts (200 in all): random
+//! bytes, truncated frames, 0xffffffff length prefixes, half frames left hanging, clean leavers,
+//! and monitors. The first monitor starts the game (`kickOff Left`), so the referee runs with
+//! every robot on the field. Checks that no well-behaved agent misses a cycle, that the reading
+//! monitors get every monitor step, that no gap between two cycles exceeds the stall timeout by
+//! much, and that memory stays flat. Prints one PASS or FAIL line.
 //!
-//! `cargo run --release -p server --example soak -- [--agents 22] [--cycles 20000]`
+//! `cargo run --release -p server --example soak -- [--agents 22] [--monitors 2] [--cycles 20000]`
 
 use std::io::Write;
 use std::net::{SocketAddr, TcpStream};
@@ -42,6 +44,7 @@ fn rss_mib() -> f64 {
 
 fn main() -> anyhow::Result<()> {
     let agents = arg("--agents", 22) as usize;
+    let monitors = arg("--monitors", 2) as usize;
     let cycles = arg("--cycles", 20_000);
     let (addr_tx, addr_rx) = std::sync::mpsc::channel();
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
@@ -84,6 +87,14 @@ fn main() -> anyhow::Result<()> {
         .map(|i| {
             let (progress, gap) = (progress.clone(), longest_gap_us.clone());
             std::thread::spawn(move || good_agent(agent_addr, i, cycles, &progress, &gap))
+        })
+        .collect();
+
+    // The reading monitors; the first one starts the game once every agent is on the field.
+    let watchers: Vec<_> = (0..monitors)
+        .map(|i| {
+            let progress = progress.clone();
+            std::thread::spawn(move || watching_monitor(monitor_addr, i == 0, &progress))
         })
         .collect();
 
@@ -130,12 +141,26 @@ fn main() -> anyhow::Result<()> {
     let rss_late = rss_mib();
     let _ = stop_tx.send(());
     let stats = server_thread.join().expect("server thread");
+    // A monitor message every second cycle; the ones a busy moment left in the socket count too.
+    let expected_monitor_messages = cycles / 2;
+    let mut slow_monitors = 0;
+    for (i, handle) in watchers.into_iter().enumerate() {
+        let got = handle.join().unwrap_or(0);
+        if got * 10 < expected_monitor_messages * 9 {
+            eprintln!("monitor {i} got {got} of about {expected_monitor_messages} messages");
+            slow_monitors += 1;
+        }
+    }
     let elapsed = start.elapsed().as_secs_f64();
     let gap = Duration::from_micros(longest_gap_us.load(Ordering::Relaxed));
     let growth = rss_late - rss_early;
-    let pass = missed == 0 && hostile == HOSTILE_TOTAL && gap < STALL * 3 && growth < 16.0;
+    let pass = missed == 0
+        && slow_monitors == 0
+        && hostile == HOSTILE_TOTAL
+        && gap < STALL * 3
+        && growth < 16.0;
     println!(
-        "{} soak agents={agents} cycles={cycles} hostile_clients={hostile} seconds={elapsed:.1} cycles_per_s={:.0} longest_gap_ms={} stalls={} dropped_messages={} rss_mib_at_10pct={rss_early:.1} rss_mib_at_end={rss_late:.1}",
+        "{} soak agents={agents} monitors={monitors} cycles={cycles} hostile_clients={hostile} seconds={elapsed:.1} cycles_per_s={:.0} longest_gap_ms={} stalls={} dropped_messages={} rss_mib_at_10pct={rss_early:.1} rss_mib_at_end={rss_late:.1}",
         if pass { "PASS" } else { "FAIL" },
         cycles as f64 / elapsed,
         gap.as_millis(),
@@ -201,6 +226,33 @@ fn good_agent(
         }
     }
     k
+}
+
+/// A monitor that reads every message until the server closes it; the first one also kicks
+/// off once the agents are on the field. Returns how many messages it got.
+fn watching_monitor(addr: SocketAddr, kicks_off: bool, progress: &AtomicU64) -> u64 {
+    let Ok(stream) = TcpStream::connect(addr) else {
+        return 0;
+    };
+    let _ = stream.set_read_timeout(Some(Duration::from_secs(30)));
+    let Ok(clone) = stream.try_clone() else {
+        return 0;
+    };
+    let mut writer = FrameWriter::new(clone);
+    let mut reader = FrameReader::new(stream);
+    let mut got = 0;
+    let mut kicked_off = !kicks_off;
+    while let Ok(Some(message)) = reader.read_frame() {
+        if !message.starts_with(b"((") {
+            eprintln!("a monitor message that is not (<predicates>)(...)(<scene>)");
+            return 0;
+        }
+        got += 1;
+        if !kicked_off && progress.load(Ordering::Relaxed) > 20 {
+            kicked_off = writer.write_frame(b"(kickOff Left)").is_ok();
+        }
+    }
+    got
 }
 
 /// One misbehaving client, chosen by `seed`.
