@@ -288,3 +288,17 @@ fn a_self_collision_is_a_foul_that_freezes_the_parts_joints_then_thaws_them() {
     assert_eq!(velocity(&sim, lle1), 1.0);
     assert_eq!(sim.game().fouls.len(), 1, "no second foul while frozen");
 }
+
+#[test]
+fn before_kick_off_a_player_beamed_into_the_opponents_half_is_put_back_in_its_own() {
+    // e_malformed's `(beam x y z)`: the arguments read as 0, the robot lands on the centre spot,
+    // and the original puts it down 2.5 m inside its own half.
+    let mut sim = Simulation::new(SimConfig::default());
+    let agent = join(&mut sim, 4, "Test", 1);
+    sim.push_agent_message(agent, b"(syn)(he1 abc)(beam x y z)");
+    for _ in 0..5 {
+        sim.step();
+    }
+    let x = torso(&sim, agent).x;
+    assert!((x + 2.5).abs() < 0.1, "torso at x = {x}");
+}
