@@ -159,13 +159,7 @@ fn benches(c: &mut Criterion) {
     let (mut from_tree, mut from_cursor) = (Percept::default(), Percept::default());
     decode(&parsed.doc, &mut from_tree);
     decode_cursor(sample, &mut from_cursor);
-    assert_eq!(from_tree.joints, from_cursor.joints);
-    assert_eq!(from_tree.seen, from_cursor.seen);
-    assert_eq!(from_tree.lines, from_cursor.lines);
-    assert_eq!(
-        (from_tree.time, from_tree.acc, from_tree.gyr),
-        (from_cursor.time, from_cursor.acc, from_cursor.gyr)
-    );
+    assert_eq!(format!("{from_tree:?}"), format!("{from_cursor:?}"));
     eprintln!(
         "typed decode sample: {} bytes, {} joints, {} objects, {} lines",
         sample.len(),

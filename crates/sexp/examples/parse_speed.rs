@@ -5,6 +5,8 @@
 //! with the cursor.
 //!
 //! `cargo run --release -p sexp --example parse_speed [-- PATH_TO_TRANSCRIPT.txt]`
+//!
+//! `PARSE_SPEED_REPS=N` sets the number of repetitions (for a run under callgrind).
 
 use std::time::Instant;
 
@@ -12,7 +14,50 @@ use std::time::Instant;
 mod percept_decoder;
 
 /// Repetitions; the best one is reported, which filters out time lost to other processes.
-const REPS: usize = 2000;
+const DEFAULT_REPS: usize = 2000;
+
+/// Decodes every server message of `messages` and of every transcript beside `path` with both
+/// decoders and panics unless they read the same values; returns the number of messages.
+fn check_decoders_agree(path: &std::path::Path, messages: &[Vec<u8>]) -> usize {
+    let mut all: Vec<Vec<u8>> = messages.to_vec();
+    let beside = path.parent().and_then(|dir| std::fs::read_dir(dir).ok());
+    for entry in beside.into_iter().flatten().flatten() {
+        let file = entry.path();
+        let is_transcript = file.extension().is_some_and(|e| e == "txt")
+            && file.file_stem().is_some_and(|s| s != "ball_goalframe");
+        if !is_transcript || file == path {
+            continue;
+        }
+        let lines = sparkrl_tests::read_transcript(&file).unwrap_or_default();
+        all.extend(
+            lines
+                .into_iter()
+                .filter(|l| l.dir == sparkrl_tests::Direction::ServerToClient)
+                .map(|l| l.payload),
+        );
+    }
+    let (mut players, mut heard) = (0, 0);
+    for m in &all {
+        let parsed = sexp::parse(m);
+        let (mut a, mut c) = Default::default();
+        percept_decoder::decode(&parsed.doc, &mut a);
+        percept_decoder::decode_cursor(m, &mut c);
+        let (a, c): (percept_decoder::Percept<'_>, percept_decoder::Percept<'_>) = (a, c);
+        assert_eq!(
+            format!("{a:?}"),
+            format!("{c:?}"),
+            "tree and cursor disagree on {}",
+            String::from_utf8_lossy(m)
+        );
+        players += c.players.len();
+        heard += c.hear.len();
+    }
+    assert!(
+        all.len() == messages.len() || (players > 0 && heard > 0),
+        "the recordings beside the transcript should show players and hear messages"
+    );
+    all.len()
+}
 
 fn main() {
     let path = std::env::args().nth(1).unwrap_or_else(|| {
@@ -36,9 +81,13 @@ fn main() {
         .collect();
     let bytes: usize = messages.iter().map(Vec::len).sum();
     let mut buffer = Vec::new();
+    let reps = std::env::var("PARSE_SPEED_REPS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(DEFAULT_REPS);
     let mut best = f64::INFINITY;
     let mut lists = 0usize;
-    for _ in 0..REPS {
+    for _ in 0..reps {
         let start = Instant::now();
         for m in &messages {
             let parsed = sexp::Document::parse_with(m, std::mem::take(&mut buffer));
@@ -52,25 +101,16 @@ fn main() {
         .min_by_key(|m| m.len().abs_diff(1500))
         .expect("at least one message");
     let mut percept = percept_decoder::Percept::default();
-    // The two decoders must agree on every message before their speed means anything.
-    for m in &messages {
-        let parsed = sexp::parse(m);
-        let (mut a, mut c) = Default::default();
-        percept_decoder::decode(&parsed.doc, &mut a);
-        percept_decoder::decode_cursor(m, &mut c);
-        let key = |p: &percept_decoder::Percept<'_>| {
-            format!(
-                "{:?}{:?}{:?}{:?}{:?}{:?}",
-                p.time, p.acc, p.gyr, p.joints, p.seen, p.lines
-            )
-        };
-        assert_eq!(key(&a), key(&c), "tree and cursor disagree");
-    }
+    // The two decoders must agree on every value of every server message recorded beside this
+    // transcript (players, `hear` and `FRP` appear in other recordings) before their speed means
+    // anything.
+    let checked = check_decoders_agree(std::path::Path::new(&path), &messages);
+    println!("decoders_agree messages={checked}");
 
     let mut best_tree = f64::INFINITY;
     let mut best_parse = f64::INFINITY;
     let mut best_cursor = f64::INFINITY;
-    for _ in 0..REPS {
+    for _ in 0..reps {
         let start = Instant::now();
         for _ in 0..10 {
             let parsed = sexp::Document::parse_with(
@@ -107,6 +147,6 @@ fn main() {
         messages.len(),
         bytes,
         bytes as f64 / best / 1e6,
-        lists / REPS
+        lists / reps
     );
 }

@@ -4,10 +4,10 @@
 
 #![allow(dead_code)]
 
-use sexp::{Cursor, Document, List};
+use sexp::{Atom, Cursor, Document, List};
 
 /// Everything an agent reads from one percept, as typed values.
-#[derive(Default)]
+#[derive(Debug, Default)]
 pub struct Percept<'a> {
     /// Simulation time (`time now`).
     pub time: f32,
@@ -33,6 +33,65 @@ pub struct Percept<'a> {
     pub seen: Vec<(&'a str, [f32; 3])>,
     /// Seen field lines: both ends in polar coordinates.
     pub lines: Vec<[f32; 6]>,
+    /// Seen players: team and uniform number.
+    pub players: Vec<(&'a str, i32)>,
+    /// Seen body parts of the players: index into `players`, part name, polar coordinates.
+    pub player_parts: Vec<(usize, &'a str, [f32; 3])>,
+    /// Heard messages.
+    pub hear: Vec<Heard<'a>>,
+}
+
+/// One `(hear TEAM TIME self|DIRECTION MESSAGE)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Heard<'a> {
+    /// The speaker's team (empty in the older form without it).
+    pub team: &'a str,
+    /// When it was said.
+    pub time: f32,
+    /// The direction of the speaker in degrees, `None` for `self`.
+    pub direction: Option<f32>,
+    /// The message bytes.
+    pub message: &'a [u8],
+}
+
+impl<'a> Heard<'a> {
+    /// Reads the atoms of a `hear` predicate (four of them, or three in the older form).
+    fn from_atoms(atoms: impl Iterator<Item = Atom<'a>>) -> Option<Heard<'a>> {
+        let mut slots: [Option<Atom<'a>>; 4] = [None; 4];
+        let mut count = 0;
+        for atom in atoms {
+            if let Some(slot) = slots.get_mut(count) {
+                *slot = Some(atom);
+            }
+            count += 1;
+        }
+        let (team, [time, speaker, message]) = match (count, slots) {
+            (4, [Some(team), Some(a), Some(b), Some(c)]) => (team.as_str()?, [a, b, c]),
+            (3, [Some(a), Some(b), Some(c), None]) => ("", [a, b, c]),
+            _ => return None,
+        };
+        let direction = match speaker.as_bytes() {
+            b"self" => None,
+            _ => Some(speaker.as_f32()?),
+        };
+        Some(Heard {
+            team,
+            time: time.as_f32()?,
+            direction,
+            message: message.as_bytes(),
+        })
+    }
+}
+
+/// Empties every list of `p` (their allocations are kept).
+fn clear(p: &mut Percept<'_>) {
+    p.joints.clear();
+    p.feet.clear();
+    p.seen.clear();
+    p.lines.clear();
+    p.players.clear();
+    p.player_parts.clear();
+    p.hear.clear();
 }
 
 fn floats<const N: usize>(list: Option<List<'_, '_>>) -> [f32; N] {
@@ -47,10 +106,7 @@ fn floats<const N: usize>(list: Option<List<'_, '_>>) -> [f32; N] {
 
 /// The typed decode over the tree, reading children by position.
 pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
-    p.joints.clear();
-    p.feet.clear();
-    p.seen.clear();
-    p.lines.clear();
+    clear(p);
     for list in doc.lists() {
         let mut parts = list.children();
         let Some(head) = parts.next().and_then(|e| e.as_atom()) else {
@@ -109,12 +165,34 @@ pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
                         let a: [f32; 3] = floats(object_parts.next().and_then(|e| e.as_list()));
                         let b: [f32; 3] = floats(object_parts.next().and_then(|e| e.as_list()));
                         p.lines.push([a[0], a[1], a[2], b[0], b[1], b[2]]);
+                    } else if name == b"P" {
+                        let (mut team, mut id) = ("", 0);
+                        let player = p.players.len();
+                        for part in object_parts.filter_map(|e| e.as_list()) {
+                            let value = part.atom_arg(0);
+                            match part.head().map(|h| h.as_bytes()) {
+                                Some(b"team") => {
+                                    team = value.and_then(|a| a.as_str()).unwrap_or("")
+                                }
+                                Some(b"id") => id = value.and_then(|a| a.as_i32()).unwrap_or(0),
+                                _ => {
+                                    let name = part.name().unwrap_or("");
+                                    p.player_parts
+                                        .push((player, name, floats(part.child("pol"))));
+                                }
+                            }
+                        }
+                        p.players.push((team, id));
                     } else {
                         let pol = object.child("pol");
                         p.seen
                             .push((std::str::from_utf8(name).unwrap_or(""), floats(pol)));
                     }
                 }
+            }
+            b"hear" => {
+                p.hear
+                    .extend(Heard::from_atoms(parts.map_while(|e| e.as_atom())));
             }
             _ => {}
         }
@@ -144,10 +222,7 @@ fn cursor_name<'a>(c: &mut Cursor<'a>) -> &'a str {
 /// The same typed decode with the cursor: each call expects the piece the server's layout puts
 /// there, so branches are predictable. Unknown children are left unread.
 pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
-    p.joints.clear();
-    p.feet.clear();
-    p.seen.clear();
-    p.lines.clear();
+    clear(p);
     let mut c = Cursor::new(src);
     loop {
         // The joint layout the server writes, `(HJ (n NAME) (ax DEG))`, read by template; anything
@@ -231,6 +306,32 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
                         }
                         let [a, b] = ends;
                         p.lines.push([a[0], a[1], a[2], b[0], b[1], b[2]]);
+                    } else if object.as_bytes() == b"P" {
+                        let (mut team, mut id) = ("", 0);
+                        let player = p.players.len();
+                        while let Some(part) = c.enter() {
+                            match part.as_bytes() {
+                                b"team" => team = cursor_name(&mut c),
+                                b"id" => {
+                                    id = c.atom().and_then(|a| a.as_i32()).unwrap_or(0);
+                                    c.leave();
+                                }
+                                _ => {
+                                    let mut pol = [0.0f32; 3];
+                                    while let Some(inner) = c.enter() {
+                                        if inner.as_bytes() == b"pol" {
+                                            cursor_floats(&mut c, &mut pol);
+                                        } else {
+                                            c.leave();
+                                        }
+                                    }
+                                    c.leave();
+                                    p.player_parts
+                                        .push((player, part.as_str().unwrap_or(""), pol));
+                                }
+                            }
+                        }
+                        p.players.push((team, id));
                     } else {
                         let mut pol = [0.0f32; 3];
                         while let Some(part) = c.enter() {
@@ -245,6 +346,9 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
                     c.leave();
                 }
             }
+            b"hear" => p
+                .hear
+                .extend(Heard::from_atoms(std::iter::from_fn(|| c.atom()))),
             _ => {}
         }
         c.leave();
