@@ -11,6 +11,8 @@
 //! The grammar and framing are described in `protocol/framing.md` at the workspace root.
 
 pub mod codec;
+mod cursor;
+mod decimal;
 pub mod error;
 pub mod framing;
 pub mod number;

@@ -13,7 +13,11 @@
 
 use std::ops::Range;
 
+use crate::decimal;
 use crate::error::{ParseError, ParseErrorKind};
+
+/// The cursor lives in its own module; it is reachable here too, where it used to be.
+pub use crate::cursor::Cursor;
 
 /// Index of "no node" in the arena's links.
 const NONE: u32 = u32::MAX;
@@ -291,8 +295,8 @@ impl<'d, 'a> Element<'d, 'a> {
 /// An atom: a borrowed run of bytes with typed accessors.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub struct Atom<'a> {
-    bytes: &'a [u8],
-    offset: usize,
+    pub(crate) bytes: &'a [u8],
+    pub(crate) offset: usize,
 }
 
 impl<'a> Atom<'a> {
@@ -310,7 +314,7 @@ impl<'a> Atom<'a> {
     ///
     /// Correctly rounded, like `str::parse`; the short decimals of percepts take a fast path.
     pub fn as_f32(&self) -> Option<f32> {
-        short_decimal_f32(self.bytes).or_else(|| self.as_str()?.parse().ok())
+        decimal::short_decimal_f32(self.bytes).or_else(|| self.as_str()?.parse().ok())
     }
 
     /// The atom as an `f64`, or `None`.
@@ -341,7 +345,7 @@ impl std::fmt::Debug for Atom<'_> {
 /// no longer a per-byte branch. A word's lowest flagged byte is exact: the bit tricks can only
 /// misflag bytes above a real hit.
 #[inline(always)]
-fn atom_end(src: &[u8], mut pos: usize) -> usize {
+pub(crate) fn atom_end(src: &[u8], mut pos: usize) -> usize {
     const ONES: u64 = 0x0101_0101_0101_0101;
     const HIGHS: u64 = 0x8080_8080_8080_8080;
     while let Some(chunk) = src.get(pos..pos + 8) {
@@ -361,312 +365,6 @@ fn atom_end(src: &[u8], mut pos: usize) -> usize {
         pos += 1;
     }
     pos
-}
-
-/// A cursor for decoders that know the layout they expect: each call reads one expected piece
-/// (`enter` a list, read an `atom`, `leave` the list) and says whether it was there.
-///
-/// This is the fastest way to read typed values: every call site expects one outcome, so the
-/// branches are predictable, and nothing is allocated. A decoder that finds something else can
-/// `leave` the list and go on; rcssserver3d's fault rules are kept as far as a cursor can (a
-/// stray top-level `)` ends the message; see [`Cursor::error`]).
-///
-/// ```
-/// let mut c = sexp::Cursor::new(b"(HJ (n hj1) (ax -1.50))(syn)");
-/// assert_eq!(c.enter().map(|h| h.as_bytes()), Some(&b"HJ"[..]));
-/// c.enter(); // (n
-/// assert_eq!(c.atom().and_then(|a| a.as_str()), Some("hj1"));
-/// c.leave();
-/// c.enter(); // (ax
-/// assert_eq!(c.f32(), Some(-1.5));
-/// c.leave();
-/// c.leave(); // HJ
-/// assert_eq!(c.enter().map(|h| h.as_bytes()), Some(&b"syn"[..]));
-/// ```
-#[derive(Clone, Debug)]
-pub struct Cursor<'a> {
-    src: &'a [u8],
-    pos: usize,
-    depth: usize,
-    error: Option<ParseError>,
-}
-
-impl<'a> Cursor<'a> {
-    /// A cursor at the start of `src`.
-    pub fn new(src: &'a [u8]) -> Self {
-        Cursor {
-            src,
-            pos: 0,
-            depth: 0,
-            error: None,
-        }
-    }
-
-    /// The fault found so far: a stray top-level `)` (the message ends there) or, once the end is
-    /// reached inside a list, the unclosed list.
-    pub fn error(&self) -> Option<ParseError> {
-        self.error
-    }
-
-    /// Nesting depth (0 between top-level lists).
-    pub fn depth(&self) -> usize {
-        self.depth
-    }
-
-    /// Skips white space and, at the top level, bare atoms; returns the next byte.
-    #[inline(always)]
-    fn peek(&mut self) -> Option<u8> {
-        loop {
-            let byte = *self.src.get(self.pos)?;
-            if byte <= 0x20 {
-                self.pos += 1;
-            } else if self.depth == 0 && byte != b'(' {
-                if byte == b')' {
-                    self.fail(ParseErrorKind::UnexpectedClose, self.pos);
-                    return None;
-                }
-                self.pos = atom_end(self.src, self.pos + 1);
-            } else {
-                return Some(byte);
-            }
-        }
-    }
-
-    fn fail(&mut self, kind: ParseErrorKind, offset: usize) {
-        self.error.get_or_insert(ParseError { kind, offset });
-        self.pos = self.src.len();
-    }
-
-    /// Enters the next list if one comes next in the current list (or at the top level) and
-    /// returns its head atom (empty for `((` or `()`); otherwise reads nothing and returns `None`.
-    #[inline]
-    pub fn enter(&mut self) -> Option<Atom<'a>> {
-        if self.peek()? != b'(' {
-            return None;
-        }
-        self.depth += 1;
-        let start = self.pos + 1;
-        self.pos = atom_end(self.src, start);
-        Some(Atom {
-            bytes: &self.src[start..self.pos],
-            offset: start,
-        })
-    }
-
-    /// Consumes `literal` if the input continues with exactly these bytes (after white space);
-    /// otherwise reads nothing. Parentheses in `literal` count towards the depth, so
-    /// `c.expect(b"(HJ (n ")` enters two lists. The fastest way through a fixed layout.
-    #[inline]
-    pub fn expect(&mut self, literal: &[u8]) -> bool {
-        if self.peek().is_none() {
-            return false;
-        }
-        let end = self.pos + literal.len();
-        if self.src.get(self.pos..end) != Some(literal) {
-            return false;
-        }
-        for &byte in literal {
-            if byte == b'(' {
-                self.depth += 1;
-            } else if byte == b')' {
-                // A literal never closes more than it is inside of; saturate to stay safe.
-                self.depth = self.depth.saturating_sub(1);
-            }
-        }
-        self.pos = end;
-        true
-    }
-
-    /// Reads the next atom of the current list, or `None` if a list or the list's end comes next.
-    #[inline]
-    pub fn atom(&mut self) -> Option<Atom<'a>> {
-        let byte = self.peek()?;
-        if byte == b'(' || byte == b')' {
-            return None;
-        }
-        let start = self.pos;
-        self.pos = atom_end(self.src, start + 1);
-        Some(Atom {
-            bytes: &self.src[start..self.pos],
-            offset: start,
-        })
-    }
-
-    /// Reads the next atom as an `f32` (`None` if there is none or it is not a number).
-    ///
-    /// The number is read while the atom is scanned (one pass over its bytes) when it has the
-    /// short decimal shape of percepts; anything else takes the general path.
-    #[inline]
-    pub fn f32(&mut self) -> Option<f32> {
-        let byte = self.peek()?;
-        if byte == b'(' || byte == b')' {
-            return None;
-        }
-        let start = self.pos;
-        let src = self.src;
-        let mut i = start + usize::from(byte == b'-');
-        if let Some((magnitude, end)) = two_decimal_word(src, i) {
-            self.pos = end;
-            return Some(if byte == b'-' { -magnitude } else { magnitude });
-        }
-        let mut mantissa: u32 = 0;
-        let digits_start = i;
-        while let Some(d) = src.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as u32);
-            i += 1;
-        }
-        let int_digits = i - digits_start;
-        let mut decimals = 0;
-        if src.get(i) == Some(&b'.') {
-            i += 1;
-            while let Some(d) = src.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
-                mantissa = mantissa.wrapping_mul(10).wrapping_add(d as u32);
-                i += 1;
-                decimals += 1;
-            }
-        }
-        let ends_here = src.get(i).is_none_or(|&b| CLASS[b as usize] != Class::Atom);
-        if ends_here && int_digits + decimals <= 7 && int_digits + decimals > 0 {
-            self.pos = i;
-            // Fewer than 2^24 and an exact power of ten: one correctly rounded division.
-            let magnitude = mantissa as f32 / POW10_F32[decimals];
-            return Some(if byte == b'-' { -magnitude } else { magnitude });
-        }
-        self.pos = atom_end(src, start + 1);
-        Atom {
-            bytes: &src[start..self.pos],
-            offset: start,
-        }
-        .as_f32()
-    }
-
-    /// Skips what is left of the current list, nested lists included, and its `)`. Returns
-    /// `false` if the input ended first (recorded as an unclosed list) or there is no open list.
-    pub fn leave(&mut self) -> bool {
-        if self.depth == 0 {
-            return false;
-        }
-        let target = self.depth - 1;
-        while let Some(&byte) = self.src.get(self.pos) {
-            self.pos += 1;
-            if byte == b'(' {
-                self.depth += 1;
-            } else if byte == b')' {
-                self.depth -= 1;
-                if self.depth == target {
-                    return true;
-                }
-            }
-        }
-        self.fail(ParseErrorKind::UnclosedList, self.src.len());
-        false
-    }
-}
-
-/// Reads `d.dd` to `ddddd.dd` followed by white space or a parenthesis at `src[i..]`, eight bytes
-/// at a time with no per-digit branch (the shape of every percept number), or `None`.
-///
-/// The integer digits are right-aligned into a word and combined with the classic multiply-shift
-/// steps; the value is then `(int * 100 + frac) / 100`, one correctly rounded `f32` division since
-/// the numerator stays below 2^24.
-#[inline(always)]
-fn two_decimal_word(src: &[u8], i: usize) -> Option<(f32, usize)> {
-    const ONES: u64 = 0x0101_0101_0101_0101;
-    let chunk = src.get(i..i + 8)?;
-    let word = u64::from_le_bytes(chunk.try_into().ok()?);
-    let dots = word ^ (ONES * b'.' as u64);
-    let dot_mask = dots.wrapping_sub(ONES) & !dots & (ONES << 7);
-    if dot_mask == 0 {
-        return None;
-    }
-    let point = (dot_mask.trailing_zeros() / 8) as usize;
-    if !(1..=5).contains(&point) {
-        return None;
-    }
-    let tens = chunk[point + 1].wrapping_sub(b'0');
-    let ones = chunk[point + 2].wrapping_sub(b'0');
-    let after = *src.get(i + point + 3).unwrap_or(&b' ');
-    if tens > 9 || ones > 9 || CLASS[after as usize] == Class::Atom {
-        return None;
-    }
-    // The integer digits, most significant first, as the high `point` bytes of a word of eight.
-    let low = (1u64 << (8 * point)) - 1;
-    let digits = (word & low).wrapping_sub((ONES * b'0' as u64) & low);
-    // Every one of them must be 0..=9 (a byte of 10 or more reaches 0x80 when 0x76 is added).
-    if (digits | digits.wrapping_add((ONES * 0x76) & low)) & (ONES << 7) != 0 {
-        return None;
-    }
-    let aligned = digits << (8 * (8 - point));
-    let pairs = (aligned.wrapping_mul(10)).wrapping_add(aligned >> 8);
-    let value = ((pairs & 0x0000_00FF_0000_00FF)
-        .wrapping_mul(100 + (1_000_000 << 32))
-        .wrapping_add(((pairs >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32))))
-        >> 32;
-    let mantissa = value as u32 * 100 + tens as u32 * 10 + ones as u32;
-    Some((mantissa as f32 / 100.0, i + point + 3))
-}
-
-/// Powers of ten that are exact in `f32` (5^10 < 2^24).
-const POW10_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
-
-/// Parses `-?digits[.digits]` with at most 7 digits in all, or returns `None`.
-///
-/// With fewer than 2^24 as the digit value and an exact power of ten, one IEEE `f32` division
-/// is correctly rounded: the same result as `str::parse`, several times faster.
-fn short_decimal_f32(bytes: &[u8]) -> Option<f32> {
-    let (negative, digits) = match bytes.split_first() {
-        Some((b'-', rest)) => (true, rest),
-        _ => (false, bytes),
-    };
-    // The percept shape, `d.dd` to `ddddd.dd`: no per-digit search for the point.
-    if let [int @ .., b'.', tens, ones] = digits
-        && !int.is_empty()
-        && int.len() <= 5
-    {
-        let digit = |b: u8| b.wrapping_sub(b'0') as u32;
-        let (t, o) = (digit(*tens), digit(*ones));
-        let mut mantissa = 0u32;
-        let mut valid = t < 10 && o < 10;
-        for &b in int {
-            let d = digit(b);
-            valid &= d < 10;
-            mantissa = mantissa * 10 + d;
-        }
-        if valid {
-            let magnitude = (mantissa * 100 + t * 10 + o) as f32 / 100.0;
-            return Some(if negative { -magnitude } else { magnitude });
-        }
-        return general_short_decimal(negative, digits);
-    }
-    general_short_decimal(negative, digits)
-}
-
-/// The general case of [`short_decimal_f32`]: any position of the point.
-fn general_short_decimal(negative: bool, digits: &[u8]) -> Option<f32> {
-    if digits.is_empty() || digits.len() > 8 {
-        return None;
-    }
-    let mut mantissa: u32 = 0;
-    let mut count = 0usize;
-    let mut decimals: Option<usize> = None;
-    for &b in digits {
-        match b {
-            b'0'..=b'9' => {
-                mantissa = mantissa * 10 + (b - b'0') as u32;
-                count += 1;
-                if let Some(d) = decimals.as_mut() {
-                    *d += 1;
-                }
-            }
-            b'.' if decimals.is_none() => decimals = Some(0),
-            _ => return None,
-        }
-    }
-    if count == 0 || count > 7 {
-        return None;
-    }
-    let magnitude = mantissa as f32 / POW10_F32[decimals.unwrap_or(0)];
-    Some(if negative { -magnitude } else { magnitude })
 }
 
 /// The iterative scanner. No stack of its own: while a list is open, its node's `next` field holds
@@ -860,31 +558,6 @@ mod tests {
     }
 
     #[test]
-    fn the_fast_float_path_agrees_with_str_parse() {
-        let mut texts: Vec<String> = Vec::new();
-        for i in (0..10_000_000u32).step_by(997) {
-            texts.push(format!("{}.{:02}", i / 100, i % 100));
-            texts.push(format!("-{}.{:03}", i / 1000, i % 1000));
-            texts.push(format!("{i}"));
-        }
-        texts.extend(
-            [
-                "0.", ".5", "-.5", "1234567", "12345678", "1.5e3", "-", ".", "1.2.3",
-            ]
-            .map(String::from),
-        );
-        for text in &texts {
-            let atom = Atom {
-                bytes: text.as_bytes(),
-                offset: 0,
-            };
-            let expected = text.parse::<f32>().ok();
-            let got = atom.as_f32();
-            assert_eq!(got.map(f32::to_bits), expected.map(f32::to_bits), "{text}");
-        }
-    }
-
-    #[test]
     fn the_word_scanner_agrees_with_the_byte_table() {
         let mut state = 0x9e37_79b9_7f4a_7c15_u64;
         for _ in 0..20_000 {
@@ -908,104 +581,6 @@ mod tests {
                     expected += 1;
                 }
                 assert_eq!(atom_end(&bytes, start), expected, "{bytes:?} from {start}");
-            }
-        }
-    }
-
-    #[test]
-    fn the_cursor_reads_expected_layouts_and_recovers() {
-        let mut c = Cursor::new(b"junk (GS (sl 0) (t 1.25) (pm PlayOn)) (x (y (z))) (a 1");
-        assert_eq!(c.enter().unwrap().as_bytes(), b"GS");
-        assert_eq!(c.atom(), None); // a list comes next, not an atom
-        assert_eq!(c.enter().unwrap().as_bytes(), b"sl");
-        assert_eq!(c.atom().unwrap().as_i32(), Some(0));
-        assert_eq!(c.atom(), None); // the list ends here
-        assert!(c.leave());
-        assert_eq!(c.enter().unwrap().as_bytes(), b"t");
-        assert_eq!(c.f32(), Some(1.25));
-        assert!(c.leave());
-        assert!(c.leave()); // the rest of GS, (pm PlayOn) included
-        assert_eq!(c.depth(), 0);
-        assert_eq!(c.enter().unwrap().as_bytes(), b"x");
-        assert!(c.leave()); // nested lists skipped
-        assert_eq!(c.enter().unwrap().as_bytes(), b"a");
-        assert!(!c.leave());
-        assert_eq!(
-            c.error().map(|e| e.kind),
-            Some(ParseErrorKind::UnclosedList)
-        );
-        assert_eq!(c.enter(), None);
-
-        let mut numbers = Cursor::new(b"(v 1.25 -0.00 12 1e3 abc 12345678 -7.5)");
-        numbers.enter();
-        let values: Vec<Option<u32>> = (0..7).map(|_| numbers.f32().map(f32::to_bits)).collect();
-        let expected: Vec<Option<u32>> = ["1.25", "-0.00", "12", "1e3", "abc", "12345678", "-7.5"]
-            .iter()
-            .map(|t| t.parse::<f32>().ok().map(f32::to_bits))
-            .collect();
-        assert_eq!(values, expected);
-        assert_eq!(numbers.f32(), None);
-        assert!(numbers.leave());
-
-        let mut layout = Cursor::new(b"(HJ (n hj1) (ax -1.50))(HJ (x 1))");
-        assert!(layout.expect(b"(HJ (n "));
-        assert_eq!(layout.depth(), 2);
-        assert_eq!(layout.atom().unwrap().as_bytes(), b"hj1");
-        assert!(layout.expect(b") (ax "));
-        assert_eq!(layout.f32(), Some(-1.5));
-        assert!(layout.expect(b"))"));
-        assert_eq!(layout.depth(), 0);
-        assert!(layout.expect(b"(HJ "));
-        assert!(!layout.expect(b"(n "), "a different layout reads nothing");
-        assert_eq!(layout.enter().unwrap().as_bytes(), b"x");
-
-        let mut stray = Cursor::new(b"(syn))(he1 1)");
-        assert!(stray.enter().is_some());
-        assert!(stray.leave());
-        assert_eq!(stray.enter(), None);
-        assert_eq!(
-            stray.error().map(|e| (e.kind, e.offset)),
-            Some((ParseErrorKind::UnexpectedClose, 5))
-        );
-    }
-
-    #[test]
-    fn the_cursor_reads_every_number_like_str_parse() {
-        let mut texts: Vec<String> = Vec::new();
-        for i in (0..10_000_000u32).step_by(7919) {
-            texts.push(format!("{}.{:02}", i / 100, i % 100));
-            texts.push(format!("-{}.{:02}", i / 100, i % 100));
-            texts.push(format!("{}.{:03}", i / 1000, i % 1000));
-        }
-        texts.extend(
-            [
-                "0.00",
-                "-0.00",
-                "99999.99",
-                "123456.78",
-                "1.5",
-                "12",
-                "1e3",
-                "1.2.3",
-                "1.x5",
-                "a.bc",
-                "00012.34",
-            ]
-            .map(String::from),
-        );
-        for text in &texts {
-            for tail in [")", " ", "", "x)"] {
-                let src = format!("(v {text}{tail}");
-                let mut c = Cursor::new(src.as_bytes());
-                c.enter();
-                let expected = format!("{text}{}", if tail == "x)" { "x" } else { "" })
-                    .parse::<f32>()
-                    .ok();
-                assert_eq!(
-                    c.f32().map(f32::to_bits),
-                    expected.map(f32::to_bits),
-                    "{src:?}"
-                );
             }
         }
     }

@@ -115,6 +115,37 @@ proptest! {
     }
 
     #[test]
+    fn the_cursor_and_atoms_read_numbers_like_str_parse(
+        numbers in prop::collection::vec(
+            "-?[0-9]{1,4}\\.[0-9]{1,3}|-?[0-9]{1,8}|[-0-9.e+x]{1,9}",
+            1..8,
+        ),
+        spaces in prop::collection::vec(1usize..3, 8),
+    ) {
+        // Percept shapes (`-ddd.dd`), other decimals, integers and junk, after one or two
+        // spaces, the last one right before the end of the input.
+        let mut src = String::from("(v");
+        for (number, count) in numbers.iter().zip(&spaces) {
+            src.push_str(&" ".repeat(*count));
+            src.push_str(number);
+        }
+        src.push(')');
+        let expected: Vec<Option<u32>> =
+            numbers.iter().map(|n| n.parse::<f32>().ok().map(f32::to_bits)).collect();
+        let mut cursor = Cursor::new(src.as_bytes());
+        cursor.enter();
+        let read: Vec<Option<u32>> =
+            numbers.iter().map(|_| cursor.f32().map(f32::to_bits)).collect();
+        prop_assert_eq!(&read, &expected, "cursor on {}", src);
+        prop_assert!(cursor.leave());
+        let parsed = parse(src.as_bytes());
+        let list = parsed.doc.lists().next().unwrap();
+        let atoms: Vec<Option<u32>> =
+            list.args().map(|a| a.as_atom().unwrap().as_f32().map(f32::to_bits)).collect();
+        prop_assert_eq!(&atoms, &expected, "atoms of {}", src);
+    }
+
+    #[test]
     fn paren_heavy_bytes_never_panic(bytes in prop::collection::vec(prop::sample::select(vec![b'(', b')', b' ', b'a', b'1']), 0..256)) {
         let parsed = parse(&bytes);
         let _ = parsed.doc.lists().map(|l| l.children().count()).sum::<usize>();

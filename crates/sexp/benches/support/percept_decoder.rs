@@ -199,42 +199,153 @@ pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
     }
 }
 
-/// Reads the values of the list just entered into `out` and leaves it.
-#[inline]
-fn cursor_floats(c: &mut Cursor<'_>, out: &mut [f32]) {
+/// Reads the values of the list just entered into `out` (a slot whose atom is not a number
+/// reads 0, as in the tree decoder) and leaves the list.
+#[inline(always)]
+fn cursor_floats<const N: usize>(c: &mut Cursor<'_>) -> [f32; N] {
+    let mut out = [0.0; N];
     for slot in out.iter_mut() {
-        match c.f32() {
-            Some(v) => *slot = v,
-            None => break,
-        }
+        *slot = c.f32().unwrap_or(0.0);
     }
     c.leave();
+    out
+}
+
+/// The values of the next child list, whatever its head (the ends of a line are read by
+/// position): `(pol ...)` by template, anything else through `enter`.
+#[inline(always)]
+fn cursor_next_floats(c: &mut Cursor<'_>) -> [f32; 3] {
+    if c.expect(b"(pol ") || c.enter().is_some() {
+        cursor_floats(c)
+    } else {
+        [0.0; 3]
+    }
+}
+
+/// The values of the first child list named `pol`, leaving the list entered last: the layout
+/// `(pol ...)` first by template, else a search of the children.
+#[inline(always)]
+fn cursor_pol(c: &mut Cursor<'_>) -> [f32; 3] {
+    if c.expect(b"(pol ") {
+        return cursor_floats(c);
+    }
+    let mut pol = None;
+    while let Some(part) = c.enter() {
+        if part.as_bytes() == b"pol" && pol.is_none() {
+            pol = Some(cursor_floats(c));
+        } else {
+            c.leave();
+        }
+    }
+    pol.unwrap_or_default()
 }
 
 /// The name in `(n NAME)` or `(team NAME)`, leaving the list.
 #[inline]
 fn cursor_name<'a>(c: &mut Cursor<'a>) -> &'a str {
-    let name = c.atom().and_then(|a| a.as_str()).unwrap_or("");
+    let name = c.atom_str().unwrap_or("");
     c.leave();
     name
 }
 
+/// The rest of `(HJ ...)` after its first child, by head; leaves the `HJ`.
+fn cursor_joint_rest<'a>(c: &mut Cursor<'a>, mut name: &'a str) -> (&'a str, f32) {
+    let mut angle = 0.0;
+    while let Some(child) = c.enter() {
+        match child.as_bytes() {
+            b"n" => name = cursor_name(c),
+            b"ax" => [angle] = cursor_floats(c),
+            _ => {
+                c.leave();
+            }
+        }
+    }
+    c.leave();
+    (name, angle)
+}
+
+/// `(P (team NAME) (id N) (PART (pol ...)) ...)` after its head; leaves the `P`.
+fn cursor_player<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>) {
+    let (mut team, mut id) = ("", 0);
+    let player = p.players.len();
+    while let Some(part) = c.enter() {
+        match part.as_bytes() {
+            b"team" => team = cursor_name(c),
+            b"id" => {
+                id = c.atom().and_then(|a| a.as_i32()).unwrap_or(0);
+                c.leave();
+            }
+            _ => {
+                let pol = cursor_pol(c);
+                c.leave();
+                p.player_parts
+                    .push((player, c.text_of(part).unwrap_or(""), pol));
+            }
+        }
+    }
+    p.players.push((team, id));
+    c.leave();
+}
+
+/// `(See OBJECT ...)` after its head; leaves the `See`.
+fn cursor_see<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>) {
+    loop {
+        // Lines are most of what is seen: `(L (pol ...) (pol ...))` by template.
+        if c.expect(b"(L (pol ") {
+            let [a0, a1, a2] = cursor_floats(c);
+            let [b0, b1, b2] = cursor_next_floats(c);
+            p.lines.push([a0, a1, a2, b0, b1, b2]);
+            c.leave();
+            continue;
+        }
+        let Some(object) = c.enter() else {
+            break;
+        };
+        match object.as_bytes() {
+            b"L" => {
+                let [a0, a1, a2] = cursor_next_floats(c);
+                let [b0, b1, b2] = cursor_next_floats(c);
+                p.lines.push([a0, a1, a2, b0, b1, b2]);
+                c.leave();
+            }
+            b"P" => cursor_player(c, p),
+            _ => {
+                let pol = cursor_pol(c);
+                p.seen.push((c.text_of(object).unwrap_or(""), pol));
+                c.leave();
+            }
+        }
+    }
+    c.leave();
+}
+
 /// The same typed decode with the cursor: each call expects the piece the server's layout puts
-/// there, so branches are predictable. Unknown children are left unread.
+/// there, so branches are predictable; the most frequent layouts (joints, lines, `(pol ...)`) are
+/// read by template with [`Cursor::expect`], and whatever differs from a template goes on through
+/// the general path (by head, any spacing). Unknown children are left unread.
 pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
     clear(p);
-    let mut c = Cursor::new(src);
+    // One UTF-8 check for the whole message: names are then slices of it, with no check each.
+    let mut c = match std::str::from_utf8(src) {
+        Ok(text) => Cursor::from_text(text),
+        Err(_) => Cursor::new(src),
+    };
     loop {
-        // The joint layout the server writes, `(HJ (n NAME) (ax DEG))`, read by template; anything
-        // else goes through the general path below.
+        // The joint layout the server writes, `(HJ (n NAME) (ax DEG))`, by template.
         if c.expect(b"(HJ (n ") {
-            let name = c.atom().and_then(|a| a.as_str()).unwrap_or("");
-            let mut angle = 0.0;
-            if c.expect(b") (ax ") {
-                angle = c.f32().unwrap_or(0.0);
-            }
-            while c.depth() > 0 && c.leave() {}
-            p.joints.push((name, angle));
+            let name = c.atom_str().unwrap_or("");
+            let joint = if c.expect(b") (ax ") {
+                let angle = c.f32().unwrap_or(0.0);
+                if !c.expect(b"))") {
+                    c.leave();
+                    c.leave();
+                }
+                (name, angle)
+            } else {
+                c.leave();
+                cursor_joint_rest(&mut c, name)
+            };
+            p.joints.push(joint);
             continue;
         }
         let Some(head) = c.enter() else {
@@ -242,115 +353,62 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
         };
         match head.as_bytes() {
             b"HJ" => {
-                let (mut name, mut angle) = ("", 0.0);
-                while let Some(child) = c.enter() {
-                    match child.as_bytes() {
-                        b"n" => name = cursor_name(&mut c),
-                        b"ax" => cursor_floats(&mut c, std::slice::from_mut(&mut angle)),
-                        _ => {
-                            c.leave();
-                        }
-                    }
-                }
-                p.joints.push((name, angle));
+                let joint = cursor_joint_rest(&mut c, "");
+                p.joints.push(joint);
             }
+            b"See" => cursor_see(&mut c, p),
             b"time" | b"GYR" | b"ACC" => {
                 while let Some(child) = c.enter() {
                     match child.as_bytes() {
-                        b"now" => cursor_floats(&mut c, std::slice::from_mut(&mut p.time)),
-                        b"rt" => cursor_floats(&mut c, &mut p.gyr),
-                        b"a" => cursor_floats(&mut c, &mut p.acc),
+                        b"now" => [p.time] = cursor_floats(&mut c),
+                        b"rt" => p.gyr = cursor_floats(&mut c),
+                        b"a" => p.acc = cursor_floats(&mut c),
                         _ => {
                             c.leave();
                         }
                     }
                 }
+                c.leave();
             }
             b"GS" => {
                 while let Some(child) = c.enter() {
                     let value = c.atom();
                     match child.as_bytes() {
                         b"unum" => p.unum = value.and_then(|a| a.as_i32()),
-                        b"team" => p.team = value.and_then(|a| a.as_str()),
+                        b"team" => p.team = value.and_then(|a| c.text_of(a)),
                         b"sl" => p.score[0] = value.and_then(|a| a.as_i32()).unwrap_or(0),
                         b"sr" => p.score[1] = value.and_then(|a| a.as_i32()).unwrap_or(0),
                         b"t" => p.game_time = value.and_then(|a| a.as_f32()).unwrap_or(0.0),
-                        b"pm" => p.play_mode = value.and_then(|a| a.as_str()).unwrap_or(""),
+                        b"pm" => p.play_mode = value.and_then(|a| c.text_of(a)).unwrap_or(""),
                         _ => {}
                     }
                     c.leave();
                 }
+                c.leave();
             }
             b"FRP" => {
                 let (mut name, mut centre, mut force) = ("", [0.0f32; 3], [0.0f32; 3]);
                 while let Some(child) = c.enter() {
                     match child.as_bytes() {
                         b"n" => name = cursor_name(&mut c),
-                        b"c" => cursor_floats(&mut c, &mut centre),
-                        b"f" => cursor_floats(&mut c, &mut force),
+                        b"c" => centre = cursor_floats(&mut c),
+                        b"f" => force = cursor_floats(&mut c),
                         _ => {
                             c.leave();
                         }
                     }
                 }
                 p.feet.push((name, centre, force));
+                c.leave();
             }
-            b"See" => {
-                while let Some(object) = c.enter() {
-                    if object.as_bytes() == b"L" {
-                        let mut ends = [[0.0f32; 3]; 2];
-                        for end in ends.iter_mut() {
-                            if c.enter().is_some() {
-                                cursor_floats(&mut c, end);
-                            }
-                        }
-                        let [a, b] = ends;
-                        p.lines.push([a[0], a[1], a[2], b[0], b[1], b[2]]);
-                    } else if object.as_bytes() == b"P" {
-                        let (mut team, mut id) = ("", 0);
-                        let player = p.players.len();
-                        while let Some(part) = c.enter() {
-                            match part.as_bytes() {
-                                b"team" => team = cursor_name(&mut c),
-                                b"id" => {
-                                    id = c.atom().and_then(|a| a.as_i32()).unwrap_or(0);
-                                    c.leave();
-                                }
-                                _ => {
-                                    let mut pol = [0.0f32; 3];
-                                    while let Some(inner) = c.enter() {
-                                        if inner.as_bytes() == b"pol" {
-                                            cursor_floats(&mut c, &mut pol);
-                                        } else {
-                                            c.leave();
-                                        }
-                                    }
-                                    c.leave();
-                                    p.player_parts
-                                        .push((player, part.as_str().unwrap_or(""), pol));
-                                }
-                            }
-                        }
-                        p.players.push((team, id));
-                    } else {
-                        let mut pol = [0.0f32; 3];
-                        while let Some(part) = c.enter() {
-                            if part.as_bytes() == b"pol" {
-                                cursor_floats(&mut c, &mut pol);
-                            } else {
-                                c.leave();
-                            }
-                        }
-                        p.seen.push((object.as_str().unwrap_or(""), pol));
-                    }
-                    c.leave();
-                }
+            b"hear" => {
+                p.hear
+                    .extend(Heard::from_atoms(std::iter::from_fn(|| c.atom())));
+                c.leave();
             }
-            b"hear" => p
-                .hear
-                .extend(Heard::from_atoms(std::iter::from_fn(|| c.atom()))),
-            _ => {}
+            _ => {
+                c.leave();
+            }
         }
-        c.leave();
     }
 }
