@@ -151,19 +151,31 @@ impl<'a> Cursor<'a> {
     pub fn expect(&mut self, literal: &[u8]) -> bool {
         // Inline: the literal right here or after one space, where the general path would look
         // for it too (it skips white space, and bare atoms only at the top level before a `(`).
-        // When the byte there is one the general path would stop at too (not white space, and
-        // at the top level a `(`), the answer found here is final.
-        let at = self.pos + usize::from(self.src.get(self.pos) == Some(&b' '));
-        match self.src.get(at) {
-            Some(&byte) if byte > 0x20 && (self.depth > 0 || byte == b'(') => {
-                if self.src.get(at..at + literal.len()) != Some(literal) {
-                    return false;
-                }
-                self.consume(literal, at);
-                true
+        // A match moves the position by a constant, with no wait on a loaded byte.
+        if let Some(&first) = literal.first()
+            && first > 0x20
+            && (first == b'(' || self.depth > 0)
+        {
+            let rest = self.src.get(self.pos..).unwrap_or_default();
+            if rest.starts_with(literal) {
+                self.consume(literal, self.pos);
+                return true;
             }
-            _ => self.expect_slow(literal),
+            let spaced = rest.first() == Some(&b' ');
+            if spaced && rest.get(1..).is_some_and(|r| r.starts_with(literal)) {
+                self.consume(literal, self.pos + 1);
+                return true;
+            }
+            // When the byte there is one the general path would stop at too (not white space,
+            // and at the top level a `(`), the answer found here is final.
+            if rest
+                .get(usize::from(spaced))
+                .is_some_and(|&b| b > 0x20 && (b == b'(' || self.depth > 0))
+            {
+                return false;
+            }
         }
+        self.expect_slow(literal)
     }
 
     #[inline(never)]

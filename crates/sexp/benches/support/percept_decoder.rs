@@ -199,23 +199,29 @@ pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
     }
 }
 
-/// Reads the values of the list just entered into `out` (a slot whose atom is not a number
-/// reads 0, as in the tree decoder) and leaves the list.
+/// The first `N` values of the list just entered (a slot whose atom is not a number reads 0, as
+/// in the tree decoder), leaving the list open.
 #[inline(always)]
-fn cursor_floats<const N: usize>(c: &mut Cursor<'_>) -> [f32; N] {
+fn cursor_values<const N: usize>(c: &mut Cursor<'_>) -> [f32; N] {
     let mut out = [0.0; N];
     for slot in out.iter_mut() {
         *slot = c.f32().unwrap_or(0.0);
     }
+    out
+}
+
+/// The values of the list just entered, leaving it.
+#[inline(always)]
+fn cursor_floats<const N: usize>(c: &mut Cursor<'_>) -> [f32; N] {
+    let out = cursor_values(c);
     c.leave();
     out
 }
 
 /// The values of the next child list, whatever its head (the ends of a line are read by
-/// position): `(pol ...)` by template, anything else through `enter`.
-#[inline(always)]
+/// position), leaving it.
 fn cursor_next_floats(c: &mut Cursor<'_>) -> [f32; 3] {
-    if c.expect(b"(pol ") || c.enter().is_some() {
+    if c.enter().is_some() {
         cursor_floats(c)
     } else {
         [0.0; 3]
@@ -292,10 +298,18 @@ fn cursor_see<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>) {
     loop {
         // Lines are most of what is seen: `(L (pol ...) (pol ...))` by template.
         if c.expect(b"(L (pol ") {
-            let [a0, a1, a2] = cursor_floats(c);
-            let [b0, b1, b2] = cursor_next_floats(c);
+            let [a0, a1, a2] = cursor_values(c);
+            let [b0, b1, b2] = if c.expect(b") (pol ") {
+                cursor_values(c)
+            } else {
+                c.leave();
+                cursor_next_floats(c)
+            };
             p.lines.push([a0, a1, a2, b0, b1, b2]);
-            c.leave();
+            if !c.expect(b"))") {
+                c.leave();
+                c.leave();
+            }
             continue;
         }
         let Some(object) = c.enter() else {
