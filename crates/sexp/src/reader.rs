@@ -322,8 +322,20 @@ impl<'a> Atom<'a> {
         self.as_str()?.parse().ok()
     }
 
-    /// The atom as an `i32`, or `None`.
+    /// The atom as an `i32`, or `None` (the same as `str::parse`).
     pub fn as_i32(&self) -> Option<i32> {
+        // Scores and uniform numbers without the general machinery; anything else (a `+`, ten
+        // digits or more, which may overflow) through `str::parse`.
+        let (negative, digits) = match self.bytes.split_first() {
+            Some((b'-', rest)) => (true, rest),
+            _ => (false, self.bytes),
+        };
+        if (1..=9).contains(&digits.len()) && digits.iter().all(u8::is_ascii_digit) {
+            let magnitude = digits
+                .iter()
+                .fold(0i32, |n, &d| n * 10 + i32::from(d - b'0'));
+            return Some(if negative { -magnitude } else { magnitude });
+        }
         self.as_str()?.parse().ok()
     }
 
@@ -582,6 +594,36 @@ mod tests {
                 }
                 assert_eq!(atom_end(&bytes, start), expected, "{bytes:?} from {start}");
             }
+        }
+    }
+
+    #[test]
+    fn integers_read_like_str_parse() {
+        let mut texts: Vec<String> = ["-", "+", "+7", "-0", "007", "1.0", "1e3", "", "x1", "1x"]
+            .map(String::from)
+            .to_vec();
+        for n in [
+            0i64,
+            1,
+            9,
+            10,
+            11,
+            999_999_999,
+            1_000_000_000,
+            2_147_483_647,
+            2_147_483_648,
+        ] {
+            texts.push(n.to_string());
+            texts.push((-n).to_string());
+            texts.push(format!("-{}", n + 1));
+        }
+        texts.push("99999999999".to_string());
+        for text in &texts {
+            let atom = Atom {
+                bytes: text.as_bytes(),
+                offset: 0,
+            };
+            assert_eq!(atom.as_i32(), text.parse::<i32>().ok(), "{text:?}");
         }
     }
 

@@ -333,6 +333,53 @@ fn cursor_see<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>) {
     c.leave();
 }
 
+/// The rest of `(time ...)`, `(GYR ...)` or `(ACC ...)`: their value lists by head, in any
+/// order and spacing; leaves the predicate.
+fn cursor_sensor_rest(c: &mut Cursor<'_>, p: &mut Percept<'_>) {
+    while let Some(child) = c.enter() {
+        match child.as_bytes() {
+            b"now" => [p.time] = cursor_floats(c),
+            b"rt" => p.gyr = cursor_floats(c),
+            b"a" => p.acc = cursor_floats(c),
+            _ => {
+                c.leave();
+            }
+        }
+    }
+    c.leave();
+}
+
+/// `(GS (sl N) (sr N) (t T) (pm MODE))` after its head (with `unum` and `team` in the first
+/// message): the usual children by template, any other child by head; leaves the `GS`.
+fn cursor_game_state<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>) {
+    loop {
+        if c.expect(b"(sl ") {
+            p.score[0] = c.atom().and_then(|a| a.as_i32()).unwrap_or(0);
+        } else if c.expect(b"(sr ") {
+            p.score[1] = c.atom().and_then(|a| a.as_i32()).unwrap_or(0);
+        } else if c.expect(b"(t ") {
+            p.game_time = c.f32().unwrap_or(0.0);
+        } else if c.expect(b"(pm ") {
+            p.play_mode = c.atom_str().unwrap_or("");
+        } else if let Some(child) = c.enter() {
+            let value = c.atom();
+            match child.as_bytes() {
+                b"unum" => p.unum = value.and_then(|a| a.as_i32()),
+                b"team" => p.team = value.and_then(|a| c.text_of(a)),
+                b"sl" => p.score[0] = value.and_then(|a| a.as_i32()).unwrap_or(0),
+                b"sr" => p.score[1] = value.and_then(|a| a.as_i32()).unwrap_or(0),
+                b"t" => p.game_time = value.and_then(|a| a.as_f32()).unwrap_or(0.0),
+                b"pm" => p.play_mode = value.and_then(|a| c.text_of(a)).unwrap_or(""),
+                _ => {}
+            }
+        } else {
+            break;
+        }
+        c.leave();
+    }
+    c.leave();
+}
+
 /// The same typed decode with the cursor: each call expects the piece the server's layout puts
 /// there, so branches are predictable; the most frequent layouts (joints, lines, `(pol ...)`) are
 /// read by template with [`Cursor::expect`], and whatever differs from a template goes on through
@@ -362,6 +409,47 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
             p.joints.push(joint);
             continue;
         }
+        // The other predicates of every percept, by template too.
+        if c.expect(b"(time (now ") {
+            p.time = c.f32().unwrap_or(0.0);
+            if !c.expect(b"))") {
+                c.leave();
+                cursor_sensor_rest(&mut c, p);
+            }
+            continue;
+        }
+        if c.expect(b"(GS ") {
+            cursor_game_state(&mut c, p);
+            continue;
+        }
+        if c.expect(b"(GYR (n ") {
+            c.atom();
+            if c.expect(b") (rt ") {
+                p.gyr = cursor_values(&mut c);
+                if c.expect(b"))") {
+                    continue;
+                }
+            }
+            c.leave();
+            cursor_sensor_rest(&mut c, p);
+            continue;
+        }
+        if c.expect(b"(ACC (n ") {
+            c.atom();
+            if c.expect(b") (a ") {
+                p.acc = cursor_values(&mut c);
+                if c.expect(b"))") {
+                    continue;
+                }
+            }
+            c.leave();
+            cursor_sensor_rest(&mut c, p);
+            continue;
+        }
+        if c.expect(b"(See ") {
+            cursor_see(&mut c, p);
+            continue;
+        }
         let Some(head) = c.enter() else {
             break;
         };
@@ -371,35 +459,8 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
                 p.joints.push(joint);
             }
             b"See" => cursor_see(&mut c, p),
-            b"time" | b"GYR" | b"ACC" => {
-                while let Some(child) = c.enter() {
-                    match child.as_bytes() {
-                        b"now" => [p.time] = cursor_floats(&mut c),
-                        b"rt" => p.gyr = cursor_floats(&mut c),
-                        b"a" => p.acc = cursor_floats(&mut c),
-                        _ => {
-                            c.leave();
-                        }
-                    }
-                }
-                c.leave();
-            }
-            b"GS" => {
-                while let Some(child) = c.enter() {
-                    let value = c.atom();
-                    match child.as_bytes() {
-                        b"unum" => p.unum = value.and_then(|a| a.as_i32()),
-                        b"team" => p.team = value.and_then(|a| c.text_of(a)),
-                        b"sl" => p.score[0] = value.and_then(|a| a.as_i32()).unwrap_or(0),
-                        b"sr" => p.score[1] = value.and_then(|a| a.as_i32()).unwrap_or(0),
-                        b"t" => p.game_time = value.and_then(|a| a.as_f32()).unwrap_or(0.0),
-                        b"pm" => p.play_mode = value.and_then(|a| c.text_of(a)).unwrap_or(""),
-                        _ => {}
-                    }
-                    c.leave();
-                }
-                c.leave();
-            }
+            b"time" | b"GYR" | b"ACC" => cursor_sensor_rest(&mut c, p),
+            b"GS" => cursor_game_state(&mut c, p),
             b"FRP" => {
                 let (mut name, mut centre, mut force) = ("", [0.0f32; 3], [0.0f32; 3]);
                 while let Some(child) = c.enter() {
