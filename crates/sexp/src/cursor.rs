@@ -245,24 +245,46 @@ impl<'a> Cursor<'a> {
     /// takes the general path.
     #[inline(always)]
     pub fn f32(&mut self) -> Option<f32> {
-        // The number starts here or after one space: both words are loaded at once, so that the
-        // choice between them does not wait for a load of its own. Near the end of the input
-        // (less than nine bytes left) the general path reads it.
-        if self.depth > 0
-            && let Some(window) = self.src.get(self.pos..).and_then(|r| r.first_chunk::<9>())
-        {
-            let (Some(here), Some(next)) = (window.first_chunk::<8>(), window.last_chunk::<8>())
-            else {
-                return None; // a window of nine bytes has both: never taken
-            };
-            let (here, next) = (u64::from_le_bytes(*here), u64::from_le_bytes(*next));
-            let space = window[0] == b' ';
-            if let Some((value, len)) = decimal::two_decimals(if space { next } else { here }) {
-                self.pos += usize::from(space) + len;
-                return Some(value);
+        let [value] = self.f32s::<1>();
+        value
+    }
+
+    /// Reads the next `N` atoms as numbers: the same as `N` calls of [`Cursor::f32`], with the
+    /// position kept in a register from one to the next (`(pol 1.00 2.00 3.00)` is three).
+    ///
+    /// ```
+    /// let mut c = sexp::Cursor::new(b"(pol 18.68 -53.49 x)");
+    /// c.enter();
+    /// assert_eq!(c.f32s::<4>(), [Some(18.68), Some(-53.49), None, None]);
+    /// ```
+    #[inline(always)]
+    pub fn f32s<const N: usize>(&mut self) -> [Option<f32>; N] {
+        let mut values = [None; N];
+        let src = self.src;
+        let inside = self.depth > 0;
+        let mut pos = self.pos;
+        for value in &mut values {
+            // The number starts here or after one space: both words are loaded at once, so that
+            // the choice between them does not wait for a load of its own. Near the end of the
+            // input (less than nine bytes left) the general path reads it.
+            if inside
+                && let Some(window) = src.get(pos..).and_then(|rest| rest.first_chunk::<9>())
+                && let (Some(here), Some(next)) = (window.first_chunk::<8>(), window.last_chunk())
+            {
+                let space = window[0] == b' ';
+                let word = u64::from_le_bytes(if space { *next } else { *here });
+                if let Some((number, len)) = decimal::two_decimals(word) {
+                    pos += usize::from(space) + len;
+                    *value = Some(number);
+                    continue;
+                }
             }
+            self.pos = pos;
+            *value = self.f32_slow();
+            pos = self.pos;
         }
-        self.f32_slow()
+        self.pos = pos;
+        values
     }
 
     /// [`Cursor::f32`] for every shape but the common ones: short decimals are read as they are

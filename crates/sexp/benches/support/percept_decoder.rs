@@ -203,11 +203,7 @@ pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
 /// in the tree decoder), leaving the list open.
 #[inline(always)]
 fn cursor_values<const N: usize>(c: &mut Cursor<'_>) -> [f32; N] {
-    let mut out = [0.0; N];
-    for slot in out.iter_mut() {
-        *slot = c.f32().unwrap_or(0.0);
-    }
-    out
+    c.f32s().map(|value| value.unwrap_or(0.0))
 }
 
 /// The values of the list just entered, leaving it.
