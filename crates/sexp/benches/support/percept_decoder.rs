@@ -21,8 +21,12 @@ pub struct Percept<'a> {
     pub game_time: f32,
     /// Play mode name.
     pub play_mode: &'a str,
+    /// The gyroscope's name (`torso`).
+    pub gyr_name: &'a str,
     /// Gyroscope rates, degrees per second.
     pub gyr: [f32; 3],
+    /// The accelerometer's name (`torso`).
+    pub acc_name: &'a str,
     /// Accelerometer, m/s^2.
     pub acc: [f32; 3],
     /// Joint perceptor names and angles in degrees.
@@ -141,11 +145,13 @@ pub fn decode<'a>(doc: &Document<'a>, p: &mut Percept<'a>) {
                 }
             }
             b"GYR" => {
-                next_list();
+                let name = next_list().and_then(|l| l.atom_arg(0));
+                p.gyr_name = name.and_then(|a| a.as_str()).unwrap_or("");
                 p.gyr = floats(next_list());
             }
             b"ACC" => {
-                next_list();
+                let name = next_list().and_then(|l| l.atom_arg(0));
+                p.acc_name = name.and_then(|a| a.as_str()).unwrap_or("");
                 p.acc = floats(next_list());
             }
             b"FRP" => {
@@ -329,14 +335,16 @@ fn cursor_see<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>) {
     c.leave();
 }
 
-/// The rest of `(time ...)`, `(GYR ...)` or `(ACC ...)`: their value lists by head, in any
-/// order and spacing; leaves the predicate.
-fn cursor_sensor_rest(c: &mut Cursor<'_>, p: &mut Percept<'_>) {
+/// The rest of `(time ...)`, `(GYR ...)` or `(ACC ...)` (named by `head`): their lists by
+/// head, in any order and spacing; leaves the predicate.
+fn cursor_sensor_rest<'a>(c: &mut Cursor<'a>, p: &mut Percept<'a>, head: &[u8]) {
     while let Some(child) = c.enter() {
-        match child.as_bytes() {
-            b"now" => [p.time] = cursor_floats(c),
-            b"rt" => p.gyr = cursor_floats(c),
-            b"a" => p.acc = cursor_floats(c),
+        match (head, child.as_bytes()) {
+            (_, b"now") => [p.time] = cursor_floats(c),
+            (_, b"rt") => p.gyr = cursor_floats(c),
+            (_, b"a") => p.acc = cursor_floats(c),
+            (b"GYR", b"n") => p.gyr_name = cursor_name(c),
+            (b"ACC", b"n") => p.acc_name = cursor_name(c),
             _ => {
                 c.leave();
             }
@@ -410,7 +418,7 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
             p.time = c.f32().unwrap_or(0.0);
             if !c.expect(b"))") {
                 c.leave();
-                cursor_sensor_rest(&mut c, p);
+                cursor_sensor_rest(&mut c, p, b"time");
             }
             continue;
         }
@@ -419,7 +427,7 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
             continue;
         }
         if c.expect(b"(GYR (n ") {
-            c.atom();
+            p.gyr_name = c.atom_str().unwrap_or("");
             if c.expect(b") (rt ") {
                 p.gyr = cursor_values(&mut c);
                 if c.expect(b"))") {
@@ -427,11 +435,11 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
                 }
             }
             c.leave();
-            cursor_sensor_rest(&mut c, p);
+            cursor_sensor_rest(&mut c, p, b"GYR");
             continue;
         }
         if c.expect(b"(ACC (n ") {
-            c.atom();
+            p.acc_name = c.atom_str().unwrap_or("");
             if c.expect(b") (a ") {
                 p.acc = cursor_values(&mut c);
                 if c.expect(b"))") {
@@ -439,7 +447,7 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
                 }
             }
             c.leave();
-            cursor_sensor_rest(&mut c, p);
+            cursor_sensor_rest(&mut c, p, b"ACC");
             continue;
         }
         if c.expect(b"(See ") {
@@ -455,7 +463,7 @@ pub fn decode_cursor<'a>(src: &'a [u8], p: &mut Percept<'a>) {
                 p.joints.push(joint);
             }
             b"See" => cursor_see(&mut c, p),
-            b"time" | b"GYR" | b"ACC" => cursor_sensor_rest(&mut c, p),
+            name @ (b"time" | b"GYR" | b"ACC") => cursor_sensor_rest(&mut c, p, name),
             b"GS" => cursor_game_state(&mut c, p),
             b"FRP" => {
                 let (mut name, mut centre, mut force) = ("", [0.0f32; 3], [0.0f32; 3]);
