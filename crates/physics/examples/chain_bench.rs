@@ -1,5 +1,5 @@
 //! Engine speed on NAO-like robots (22 bodies, 21 hinges, feet on the ground) plus a ball.
-//! `cargo run --release -p physics --example chain_bench -- [robots] [steps] [chirp]`
+//! `cargo run --release -p physics --example chain_bench -- [robots] [steps] [chirp] [tree|ldl]`
 //! prints `chain_bench robots=N steps=M chirp=B us_per_robot_step=X ...` where X is CPU time of the
 //! stepping thread per robot and step (wall time printed beside it).
 
@@ -21,10 +21,21 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let robots: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2000);
-    let chirp = args.get(3).is_some_and(|s| s == "chirp");
+    let flag = |name: &str| args.iter().skip(3).any(|s| s == name);
+    let chirp = flag("chirp");
+    let defaults = WorldParams::default();
+    // `tree` / `ldl` pick the island solver (default: the library's).
+    let tree_solver = if flag("tree") {
+        true
+    } else if flag("ldl") {
+        false
+    } else {
+        defaults.tree_solver
+    };
     let mut world = World::new(WorldParams {
         auto_disable: None,
-        ..WorldParams::default()
+        tree_solver,
+        ..defaults
     });
     let mut ground = GeomDesc::static_geom(Shape::Plane {
         normal: Vec3::z(),
@@ -95,7 +106,7 @@ fn main() {
         }
     }
     println!(
-        "chain_bench robots={robots} steps={steps} chirp={chirp} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} most_in_one_step={worst_step} torso0_z={torso_z:.4} state_hash={hash:016x}",
+        "chain_bench robots={robots} steps={steps} chirp={chirp} tree_solver={tree_solver} us_per_robot_step={us:.2} wall_us_per_robot_step={us_wall:.2} factorizations_per_island={:.2} most_in_one_step={worst_step} torso0_z={torso_z:.4} state_hash={hash:016x}",
         factorizations as f64 / islands.max(1) as f64
     );
 }

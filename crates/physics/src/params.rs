@@ -45,6 +45,10 @@ pub struct WorldParams {
     pub auto_disable: Option<AutoDisable>,
     /// Apply the explicit gyroscopic torque `-w x (I w)` like ODE's default gyroscopic mode.
     pub gyroscopic: bool,
+    /// Solve islands whose joints form a tree (contacts only with the static world) by the linear-time
+    /// articulated elimination with hard joint rows (`solver::tree`); otherwise, and for every other
+    /// island, the general sparse block LDL^T with each joint row's CFM.
+    pub tree_solver: bool,
 }
 
 impl Default for WorldParams {
@@ -57,6 +61,7 @@ impl Default for WorldParams {
             max_contacts_per_pair: 4,
             auto_disable: Some(AutoDisable::default()),
             gyroscopic: true,
+            tree_solver: false,
         }
     }
 }

@@ -970,6 +970,7 @@ impl World {
             let Some(node) = nodes.last_mut() else {
                 continue;
             };
+            node.rigid = true;
             match &joint.kind {
                 JointKind::Hinge(hinge) => {
                     let angle = self.hinge_angles[ji];
@@ -1051,6 +1052,7 @@ impl World {
                 h,
                 states,
                 lambda,
+                self.params.tree_solver,
                 &mut self.scratch.ws,
             )
             .ok_or_else(|| {

@@ -8,6 +8,7 @@
 
 use super::ConstraintNode;
 use super::ldl::{BuildScratch, Factor, M6, Structure, V6};
+use super::tree::TreeSolver;
 use crate::Mat3;
 
 /// What the solver needs of a body: mass, world inertia, velocity and external force (linear, angular).
@@ -56,6 +57,7 @@ pub(crate) struct Workspace {
     cache: Vec<CachedStructure>,
     cache_next: usize,
     build_scratch: BuildScratch,
+    tree: TreeSolver,
 }
 
 const CACHE_SIZE: usize = 24;
@@ -145,12 +147,15 @@ pub(crate) fn solve_island(
     h: f64,
     states: &mut [[RowState; 6]],
     lambda: &mut [[f64; 6]],
+    tree_solver: bool,
     ws: &mut Workspace,
 ) -> Option<Outcome> {
     let nb = bodies.len();
     let nc = nodes.len();
     let n = nb + nc;
     let inv_h = 1.0 / h;
+    // A tree island with hard joint rows (zero CFM) takes the articulated elimination.
+    let tree = tree_solver && ws.tree.prepare(nb, nodes);
     ws.b.clear();
     ws.cfm_h.clear();
     ws.edges.clear();
@@ -170,7 +175,11 @@ pub(crate) fn solve_island(
         }
         let mut cfm = V6::from_element(1.0);
         for r in 0..node.len {
-            cfm[r] = node.cfm[r] * inv_h;
+            cfm[r] = if tree && node.rigid {
+                0.0
+            } else {
+                node.cfm[r] * inv_h
+            };
             bmax = bmax.max(b[r].abs());
             // A guessed bound that is infinite (or a row now unbounded there) starts free.
             if !bound_of(node, r, states[ci][r]).is_finite() {
@@ -188,7 +197,7 @@ pub(crate) fn solve_island(
             ws.edges.push((nb + ci, bi));
         }
     }
-    let structure_index = ws.load_structure(n);
+    let structure_index = if tree { 0 } else { ws.load_structure(n) };
     // Feasible start: clamped rows at their bound, free rows at zero.
     for (ci, node) in nodes.iter().enumerate() {
         for r in 0..6 {
@@ -214,7 +223,19 @@ pub(crate) fn solve_island(
         }
         factorizations += 1;
         let incremental = if factorizations > 1 { changed } else { None };
-        if !assemble_and_solve(bodies, nodes, states, ws, nb, structure_index, incremental) {
+        let solved = if tree {
+            let Workspace {
+                tree,
+                b,
+                cfm_h,
+                rhs,
+                ..
+            } = ws;
+            tree.solve(bodies, nodes, states, b, cfm_h, rhs)
+        } else {
+            assemble_and_solve(bodies, nodes, states, ws, nb, structure_index, incremental)
+        };
+        if !solved {
             return None;
         }
         // Newton point of the free rows.

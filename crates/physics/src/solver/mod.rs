@@ -10,6 +10,7 @@
 
 mod active_set;
 mod ldl;
+mod tree;
 
 pub(crate) use active_set::{
     IslandBody, RowState, Workspace, constraint_accelerations, solve_island,
@@ -87,6 +88,10 @@ pub(crate) struct ConstraintNode {
     pub a: usize,
     /// Island-local index of body b, if it is not the static world.
     pub b: Option<usize>,
+    /// A hinge or fixed joint: six rows `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` with
+    /// an orthonormal `P` (three anchor rows along x, y, z, then three angular rows; for a hinge the
+    /// sixth is the motor or stop row about the axis). The tree solver relies on this form.
+    pub rigid: bool,
 }
 
 impl ConstraintNode {
@@ -101,6 +106,7 @@ impl ConstraintNode {
             len: 0,
             a,
             b,
+            rigid: false,
         }
     }
 

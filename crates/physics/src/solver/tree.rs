@@ -1,0 +1,507 @@
+//! Linear-time exact solve of a tree island with hard joints (an articulated-body elimination in
+//! maximal coordinates).
+//!
+//! Applies to an island whose joints (hinges and fixed joints, all with their six rows) form a tree over
+//! the bodies (at most one joint to the static world) and whose other nodes (contacts) each touch one
+//! body and the static world. The joint rows are treated as hard (zero CFM): a joint with all six rows
+//! free welds its bodies with a prescribed relative velocity, one whose sixth row (motor or stop) is
+//! clamped leaves one rotation free. The five rows that hold a hinge together carry the world CFM
+//! (1e-5) and the motor and stop rows 1e-8 in rcssserver3d, so dropping them changes the solution by
+//! about `CFM * force` in the constraint velocities, far below anything the recordings resolve; the
+//! contacts keep their CFM exactly.
+//!
+//! Every joint's Jacobian has the form `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` (rows:
+//! three anchor rows, then two alignment rows and the motor/stop row, whose angular parts `P` are
+//! orthonormal), so `J_child^-1 J_parent = -[[I, T], [0, I]]` with `T = S_parent - S_child` is a pure
+//! spatial shift: eliminating a child body and its joint adds `X^T D X` (the articulated inertia,
+//! projected off the free axis when the sixth row is clamped) to the parent, with 3x3 products only.
+//! Children come before parents; the root body's 6x6 system is solved by Cholesky; the back
+//! substitution gives every body's constraint acceleration and every free row's force.
+
+// Index loops mirror the formulas (rows of a node, entries of the 6x6 root block).
+#![allow(clippy::needless_range_loop)]
+
+use super::ConstraintNode;
+use super::active_set::RowState;
+use crate::{Mat3, Vec3};
+
+/// A symmetric 6x6 block `[[a, b], [b^T, c]]` (linear rows first).
+#[derive(Debug, Clone, Copy)]
+struct Sym6 {
+    a: Mat3,
+    b: Mat3,
+    c: Mat3,
+}
+
+impl Sym6 {
+    /// `D v` for `v = (lin, ang)`.
+    fn mul(&self, l: &Vec3, w: &Vec3) -> (Vec3, Vec3) {
+        (self.a * l + self.b * w, self.b.tr_mul(l) + self.c * w)
+    }
+
+    /// `D += k v v^T`.
+    fn add_outer(&mut self, k: f64, l: &Vec3, w: &Vec3) {
+        let kl = l * k;
+        let kw = w * k;
+        self.a += kl * l.transpose();
+        self.b += kl * w.transpose();
+        self.c += kw * w.transpose();
+    }
+
+    /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
+    fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
+        let at = e.a * t + e.b;
+        let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
+        // Symmetric in exact arithmetic; make it symmetric in floating point too.
+        br = (br + br.transpose()) * 0.5;
+        self.a += e.a;
+        self.b += at;
+        self.c += br;
+    }
+
+    /// The full 6x6 array (column-major `m[col][row]`).
+    fn to_cols(self) -> [[f64; 6]; 6] {
+        let mut m = [[0.0; 6]; 6];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[j][i] = self.a[(i, j)];
+                m[j + 3][i] = self.b[(i, j)];
+                m[j][i + 3] = self.b[(j, i)];
+                m[j + 3][i + 3] = self.c[(i, j)];
+            }
+        }
+        m
+    }
+}
+
+/// One joint of the tree with its child and parent body.
+#[derive(Debug, Clone, Copy)]
+struct Edge {
+    /// Constraint node index.
+    node: usize,
+    /// The other body, `None` for the static world.
+    parent: Option<usize>,
+    /// +1 if the child is the node's body a, -1 if it is body b.
+    sigma: f64,
+    /// `S` of the child side.
+    s_child: Mat3,
+    /// `S_parent - S_child`.
+    t: Mat3,
+    /// The orthonormal angular block of the joint's rows 3..6 (body a's sign).
+    p: Mat3,
+}
+
+/// What the elimination of one joint leaves for the back substitution.
+#[derive(Debug, Clone, Copy)]
+struct EdgeTerms {
+    /// `J_child^-1 b` (with the sixth row's target left out when it is clamped).
+    u: (Vec3, Vec3),
+    /// Clamped sixth row: the free motion `s`, `g = D s`, `d = s^T D s`, and `eta`.
+    free_axis: Option<FreeAxis>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct FreeAxis {
+    s: (Vec3, Vec3),
+    g: (Vec3, Vec3),
+    d: f64,
+    eta: f64,
+}
+
+/// Reusable buffers of the tree solve.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct TreeSolver {
+    edges: Vec<Edge>,
+    /// Bodies in breadth-first order from the root (parents before children).
+    order: Vec<usize>,
+    /// Per body: its edge towards the root, or `usize::MAX` for the root.
+    parent_edge: Vec<usize>,
+    /// Per body: start of its incident joint nodes in `incident` (counting sort).
+    incident_start: Vec<usize>,
+    incident: Vec<usize>,
+    fill: Vec<usize>,
+    /// Per body: accumulated pivot and right-hand side.
+    pivot: Vec<Sym6>,
+    rhs: Vec<(Vec3, Vec3)>,
+    terms: Vec<EdgeTerms>,
+    /// Nodes that are leaves on one body (contacts with the static world).
+    leaves: Vec<usize>,
+    /// Per body: its constraint acceleration.
+    x: Vec<(Vec3, Vec3)>,
+    /// True when the world is the root (a joint to the static world).
+    world_root: bool,
+}
+
+fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
+    m.fixed_view::<3, 3>(r0, c0).into_owned()
+}
+
+fn split(v: &super::ldl::V6) -> (Vec3, Vec3) {
+    (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+}
+
+impl TreeSolver {
+    /// Check that the island has the tree form this solver handles and lay out the elimination.
+    /// Joint nodes are those with `rigid` set.
+    pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
+        self.edges.clear();
+        self.leaves.clear();
+        let mut world_joints = 0;
+        let mut body_joints = 0;
+        for (ci, node) in nodes.iter().enumerate() {
+            if node.rigid {
+                if node.len != 6 {
+                    return false;
+                }
+                match node.b {
+                    Some(b) if b != node.a => body_joints += 1,
+                    Some(_) => return false,
+                    None => world_joints += 1,
+                }
+            } else {
+                if node.b.is_some() {
+                    return false;
+                }
+                if !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
+                    return false;
+                }
+                self.leaves.push(ci);
+            }
+        }
+        if nb == 0 || world_joints > 1 || body_joints + 1 != nb {
+            return false;
+        }
+        // Incident joint nodes per body (counting sort, node order kept).
+        self.incident_start.clear();
+        self.incident_start.resize(nb + 1, 0);
+        for node in nodes.iter().filter(|n| n.rigid) {
+            self.incident_start[node.a + 1] += 1;
+            if let Some(b) = node.b {
+                self.incident_start[b + 1] += 1;
+            }
+        }
+        for k in 0..nb {
+            self.incident_start[k + 1] += self.incident_start[k];
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.incident_start[..nb]);
+        self.incident.clear();
+        self.incident.resize(self.incident_start[nb], 0);
+        for (ci, node) in nodes.iter().enumerate().filter(|(_, n)| n.rigid) {
+            self.incident[self.fill[node.a]] = ci;
+            self.fill[node.a] += 1;
+            if let Some(b) = node.b {
+                self.incident[self.fill[b]] = ci;
+                self.fill[b] += 1;
+            }
+        }
+        // Root: the body joined to the world, else the first body.
+        self.parent_edge.clear();
+        self.parent_edge.resize(nb, usize::MAX);
+        self.order.clear();
+        let world_joint = nodes.iter().position(|n| n.rigid && n.b.is_none());
+        self.world_root = world_joint.is_some();
+        let root = match world_joint {
+            Some(ci) => {
+                let node = &nodes[ci];
+                self.parent_edge[node.a] = self.edges.len();
+                self.edges.push(Self::edge(node, ci, node.a, None));
+                node.a
+            }
+            None => 0,
+        };
+        let mut visited = std::mem::take(&mut self.fill);
+        visited.clear();
+        visited.resize(nb, 0);
+        visited[root] = 1;
+        self.order.push(root);
+        let mut head = 0;
+        while head < self.order.len() {
+            let k = self.order[head];
+            head += 1;
+            for x in self.incident_start[k]..self.incident_start[k + 1] {
+                let ci = self.incident[x];
+                let node = &nodes[ci];
+                let Some(nbody) = node.b else {
+                    continue;
+                };
+                let other = if node.a == k { nbody } else { node.a };
+                if visited[other] != 0 {
+                    continue;
+                }
+                visited[other] = 1;
+                self.parent_edge[other] = self.edges.len();
+                self.edges.push(Self::edge(node, ci, other, Some(k)));
+                self.order.push(other);
+            }
+        }
+        self.fill = visited;
+        // With nb - 1 body joints, reaching every body means the joints form a spanning tree.
+        self.order.len() == nb
+    }
+
+    fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
+        let s_a = lin(&node.ja, 0, 3);
+        let s_b = -lin(&node.jb, 0, 3);
+        let p = lin(&node.ja, 3, 3);
+        let (sigma, s_child, s_parent) = if child == node.a {
+            (1.0, s_a, s_b)
+        } else {
+            (-1.0, s_b, s_a)
+        };
+        Edge {
+            node: ci,
+            parent,
+            sigma,
+            s_child,
+            t: s_parent - s_child,
+            p,
+        }
+    }
+
+    /// Solve the equality system of the current free rows (the layout of `Factor::solve`'s result):
+    /// `out[k]` for body `k` is its constraint acceleration `M^-1 J^T lambda` (clamped rows included),
+    /// `out[nb + c]` the forces of node `c`'s free rows. `b` holds the rows' right-hand sides and
+    /// `cfm_h` the leaves' `CFM/h`. Returns false if the root pivot is not positive definite.
+    pub fn solve(
+        &mut self,
+        bodies: &[super::IslandBody],
+        nodes: &[ConstraintNode],
+        states: &[[RowState; 6]],
+        b: &[super::ldl::V6],
+        cfm_h: &[super::ldl::V6],
+        out: &mut Vec<super::ldl::V6>,
+    ) -> bool {
+        let nb = bodies.len();
+        self.pivot.clear();
+        self.rhs.clear();
+        for body in bodies {
+            let mut a = Mat3::zeros();
+            a[(0, 0)] = body.mass;
+            a[(1, 1)] = body.mass;
+            a[(2, 2)] = body.mass;
+            self.pivot.push(Sym6 {
+                a,
+                b: Mat3::zeros(),
+                c: body.inertia,
+            });
+            self.rhs.push((Vec3::zeros(), Vec3::zeros()));
+        }
+        // Clamped rows' known forces J^T lambda on the bodies.
+        for (ci, node) in nodes.iter().enumerate() {
+            let st = &states[ci];
+            for r in 0..node.len {
+                let lam = match st[r] {
+                    RowState::Free => continue,
+                    RowState::Lo => node.lo[r],
+                    RowState::Hi => node.hi[r],
+                };
+                add_row(&mut self.rhs[node.a], &node.ja, r, lam);
+                if let Some(bb) = node.b {
+                    add_row(&mut self.rhs[bb], &node.jb, r, lam);
+                }
+            }
+        }
+        // Leaves: (M + J^T (C/h)^-1 J) x = r + J^T (C/h)^-1 b on their body.
+        for &ci in &self.leaves {
+            let node = &nodes[ci];
+            let k = node.a;
+            for r in 0..node.len {
+                if states[ci][r] != RowState::Free {
+                    continue;
+                }
+                let w = 1.0 / cfm_h[ci][r];
+                let (l, g) = row_of(&node.ja, r);
+                self.pivot[k].add_outer(w, &l, &g);
+                let f = w * b[ci][r];
+                self.rhs[k].0 += l * f;
+                self.rhs[k].1 += g * f;
+            }
+        }
+        // Children before parents: fold each child and its joint into the parent.
+        self.terms.clear();
+        self.terms.resize(
+            self.edges.len(),
+            EdgeTerms {
+                u: (Vec3::zeros(), Vec3::zeros()),
+                free_axis: None,
+            },
+        );
+        for &child in self.order.iter().rev() {
+            let e = self.parent_edge[child];
+            if e == usize::MAX {
+                continue;
+            }
+            let edge = self.edges[e];
+            let node = &nodes[edge.node];
+            let clamped = states[edge.node][5] != RowState::Free;
+            let mut bj = b[edge.node];
+            if clamped {
+                bj[5] = 0.0;
+            }
+            let (bl, ba) = split(&bj);
+            // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
+            let pb = edge.p.tr_mul(&ba);
+            let u = ((bl - edge.s_child * pb) * edge.sigma, pb * edge.sigma);
+            let d_c = self.pivot[child];
+            let r_c = self.rhs[child];
+            let (du_l, du_a) = d_c.mul(&u.0, &u.1);
+            let mut e_l = du_l - r_c.0;
+            let mut e_a = du_a - r_c.1;
+            let mut art = d_c;
+            let mut free_axis = None;
+            if clamped {
+                // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
+                let ax = Vec3::new(node.ja[(5, 3)], node.ja[(5, 4)], node.ja[(5, 5)]);
+                let s = (-(edge.s_child * ax), ax);
+                let g = d_c.mul(&s.0, &s.1);
+                let d = s.0.dot(&g.0) + s.1.dot(&g.1);
+                if !(d > 0.0 && d.is_finite()) {
+                    return false;
+                }
+                let sr = s.0.dot(&r_c.0) + s.1.dot(&r_c.1);
+                let gu = g.0.dot(&u.0) + g.1.dot(&u.1);
+                let eta = (sr - gu) / d;
+                art.add_outer(-1.0 / d, &g.0, &g.1);
+                // e = D u - r + g eta.
+                e_l += g.0 * eta;
+                e_a += g.1 * eta;
+                free_axis = Some(FreeAxis { s, g, d, eta });
+            }
+            self.terms[e] = EdgeTerms { u, free_axis };
+            if let Some(p) = edge.parent {
+                self.pivot[p].add_shifted(&art, &edge.t);
+                // r_p += X^T e = -(e_l, T^T e_l + e_a).
+                let r = &mut self.rhs[p];
+                r.0 -= e_l;
+                r.1 -= edge.t.tr_mul(&e_l) + e_a;
+            }
+        }
+        out.clear();
+        out.resize(nb + nodes.len(), super::ldl::V6::zeros());
+        let mut x = std::mem::take(&mut self.x);
+        x.clear();
+        x.resize(nb, (Vec3::zeros(), Vec3::zeros()));
+        // Root solve.
+        if !self.world_root {
+            let root = self.order[0];
+            let Some(sol) = solve_spd(&self.pivot[root], &self.rhs[root]) else {
+                self.x = x;
+                return false;
+            };
+            x[root] = sol;
+        }
+        // Parents before children: each body's acceleration and its joint's forces.
+        for &child in &self.order {
+            let e = self.parent_edge[child];
+            if e == usize::MAX {
+                continue;
+            }
+            let edge = self.edges[e];
+            let terms = self.terms[e];
+            // X x_p = -(x_l + T x_a, x_a).
+            let (xl, xa) = match edge.parent {
+                Some(p) => {
+                    let (pl, pa) = x[p];
+                    (-(pl + edge.t * pa), -pa)
+                }
+                None => (Vec3::zeros(), Vec3::zeros()),
+            };
+            let mut cl = terms.u.0 - xl;
+            let mut ca = terms.u.1 - xa;
+            if let Some(fa) = terms.free_axis {
+                let q = fa.eta + (fa.g.0.dot(&xl) + fa.g.1.dot(&xa)) / fa.d;
+                cl += fa.s.0 * q;
+                ca += fa.s.1 * q;
+            }
+            x[child] = (cl, ca);
+            // lambda = J_c^-T (D_c x_c - r_c) = sigma (y_l, P (y_a - S_c^T y_l)).
+            // The child's pivot and right-hand side are still the accumulated ones (the projection
+            // off a free axis went to the parent only).
+            let (dl, da) = self.pivot[child].mul(&cl, &ca);
+            let yl = dl - self.rhs[child].0;
+            let ya = da - self.rhs[child].1;
+            let la = edge.p * (ya - edge.s_child.tr_mul(&yl)) * edge.sigma;
+            let ll = yl * edge.sigma;
+            let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
+            if terms.free_axis.is_some() {
+                lam[5] = 0.0;
+            }
+            out[nb + edge.node] = lam;
+        }
+        // Leaves: lambda = (b - J x) / (C/h) on free rows.
+        for &ci in &self.leaves {
+            let node = &nodes[ci];
+            let (xl, xa) = x[node.a];
+            let mut lam = super::ldl::V6::zeros();
+            for r in 0..node.len {
+                if states[ci][r] != RowState::Free {
+                    continue;
+                }
+                let (l, g) = row_of(&node.ja, r);
+                lam[r] = (b[ci][r] - l.dot(&xl) - g.dot(&xa)) / cfm_h[ci][r];
+            }
+            out[nb + ci] = lam;
+        }
+        for (k, (l, a)) in x.iter().enumerate() {
+            out[k] = super::ldl::V6::new(l.x, l.y, l.z, a.x, a.y, a.z);
+        }
+        self.x = x;
+        true
+    }
+}
+
+/// Row `r` of a Jacobian block as (linear, angular) parts.
+fn row_of(j: &nalgebra::Matrix6<f64>, r: usize) -> (Vec3, Vec3) {
+    (
+        Vec3::new(j[(r, 0)], j[(r, 1)], j[(r, 2)]),
+        Vec3::new(j[(r, 3)], j[(r, 4)], j[(r, 5)]),
+    )
+}
+
+/// `v += lam * (row r of J)^T`.
+fn add_row(v: &mut (Vec3, Vec3), j: &nalgebra::Matrix6<f64>, r: usize, lam: f64) {
+    let (l, g) = row_of(j, r);
+    v.0 += l * lam;
+    v.1 += g * lam;
+}
+
+/// Solve `D x = r` for a symmetric positive definite 6x6 `D` (Cholesky).
+fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
+    let mut m = d.to_cols();
+    // Lower Cholesky, column by column (m[col][row]).
+    for j in 0..6 {
+        let mut dj = m[j][j];
+        for k in 0..j {
+            dj -= m[k][j] * m[k][j];
+        }
+        if !(dj > 0.0 && dj.is_finite()) {
+            return None;
+        }
+        let l = dj.sqrt();
+        m[j][j] = l;
+        for i in j + 1..6 {
+            let mut v = m[j][i];
+            for k in 0..j {
+                v -= m[k][i] * m[k][j];
+            }
+            m[j][i] = v / l;
+        }
+    }
+    let mut y = [r.0.x, r.0.y, r.0.z, r.1.x, r.1.y, r.1.z];
+    for i in 0..6 {
+        let mut v = y[i];
+        for k in 0..i {
+            v -= m[k][i] * y[k];
+        }
+        y[i] = v / m[i][i];
+    }
+    for i in (0..6).rev() {
+        let mut v = y[i];
+        for k in i + 1..6 {
+            v -= m[i][k] * y[k];
+        }
+        y[i] = v / m[i][i];
+    }
+    Some((Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5])))
+}
