@@ -35,6 +35,10 @@ struct Args {
     /// Run each configuration this many times and report the fastest (the machine is shared).
     #[arg(long, default_value_t = 1)]
     repeat: usize,
+    /// Use the physics' opt-in tree solver (hard joint rows; faster, but it does not keep the joints'
+    /// CFM, see docs/physics.md).
+    #[arg(long)]
+    tree_solver: bool,
 }
 
 /// The chirp's velocity command (rad/s) for joint `j` of robot `r` at time `t`: a sine whose frequency sweeps
@@ -71,6 +75,7 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
     if args.no_auto_disable {
         params.auto_disable = None;
     }
+    params.tree_solver |= args.tree_solver;
     let mut world = World::new(params);
     add_ground(&mut world);
     let model = robot_model(0)?;

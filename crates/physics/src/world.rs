@@ -954,7 +954,8 @@ impl World {
             constraint_force,
             states,
         } = scratch;
-        nodes.clear();
+        // Nodes are reused in place (a node is 800 bytes; clearing and pushing would zero each anew).
+        let mut used = 0;
         origins.clear();
         extra_torque.clear();
         extra_torque.resize(bodies.len(), Vec3::zeros());
@@ -962,14 +963,12 @@ impl World {
             let joint = &self.joints[ji];
             let a = &self.bodies[joint.body_a];
             let b = joint.body_b.map(|b| &self.bodies[b]);
-            // Built in place: a node is 800 bytes.
-            nodes.push(ConstraintNode::new(
+            let node = next_node(
+                nodes,
+                &mut used,
                 local[joint.body_a],
                 joint.body_b.map(|b| local[b]),
-            ));
-            let Some(node) = nodes.last_mut() else {
-                continue;
-            };
+            );
             node.rigid = true;
             match &joint.kind {
                 JointKind::Hinge(hinge) => {
@@ -983,6 +982,7 @@ impl World {
                 }
                 JointKind::Fixed(fixed) => fixed.rows(a, b, fps, erp, cfm, node),
             }
+            node.finish();
             origins.push(NodeOrigin::Joint(ji));
         }
         for &ci in contacts {
@@ -995,11 +995,9 @@ impl World {
                 (None, None) => continue,
             };
             let surface = &self.contact_surfaces[ci];
-            nodes.push(ConstraintNode::new(local[na], nbody.map(|b| local[b])));
-            let Some(node) = nodes.last_mut() else {
-                continue;
-            };
+            let node = next_node(nodes, &mut used, local[na], nbody.map(|b| local[b]));
             self.contact_rows(c, surface, na, nbody, &normal, fps, node);
+            node.finish();
             origins.push(NodeOrigin::Contact(ci, a_is_geom_a));
         }
         // External forces: user forces, gravity, drag, gyroscopic torque, motor-at-stop torques.
@@ -1031,6 +1029,7 @@ impl World {
                 force: V6::new(f.x, f.y, f.z, t.x, t.y, t.z),
             }
         }));
+        let nodes = &nodes[..used];
         lambda.clear();
         lambda.resize(nodes.len(), [0.0; 6]);
         constraint_force.clear();
@@ -1153,6 +1152,22 @@ impl World {
             node.push(row);
         }
     }
+}
+
+/// The next constraint node of the island's buffer: a used one made ready in place, or a new one.
+fn next_node<'a>(
+    nodes: &'a mut Vec<ConstraintNode>,
+    used: &mut usize,
+    a: usize,
+    b: Option<usize>,
+) -> &'a mut ConstraintNode {
+    if *used < nodes.len() {
+        nodes[*used].reuse(a, b);
+    } else {
+        nodes.push(ConstraintNode::new(a, b));
+    }
+    *used += 1;
+    &mut nodes[*used - 1]
 }
 
 fn wake(body: &mut Body) {

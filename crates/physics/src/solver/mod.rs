@@ -110,6 +110,29 @@ impl ConstraintNode {
         }
     }
 
+    /// Make a used node ready for new rows on bodies `a` and `b` without rewriting its blocks (every
+    /// row `push` writes is written whole; `finish` clears the rest).
+    pub fn reuse(&mut self, a: usize, b: Option<usize>) {
+        self.len = 0;
+        self.a = a;
+        self.b = b;
+        self.rigid = false;
+    }
+
+    /// Clear the rows beyond `len` to what `new` holds (the solver relies on zero padding rows).
+    pub fn finish(&mut self) {
+        for r in self.len..6 {
+            for j in 0..6 {
+                self.ja[(r, j)] = 0.0;
+                self.jb[(r, j)] = 0.0;
+            }
+            self.c[r] = 0.0;
+            self.cfm[r] = 1.0;
+            self.lo[r] = 0.0;
+            self.hi[r] = 0.0;
+        }
+    }
+
     /// Append a row (silently ignored beyond six; callers never produce more).
     pub fn push(&mut self, row: Row) {
         let r = self.len;
