@@ -79,6 +79,8 @@ impl Sym6 {
 struct Edge {
     /// Constraint node index.
     node: usize,
+    /// The body eliminated into the joint (island-local).
+    child: usize,
     /// The other body, `None` for the static world.
     parent: Option<usize>,
     /// +1 if the child is the node's body a, -1 if it is body b.
@@ -108,14 +110,32 @@ struct FreeAxis {
     eta: f64,
 }
 
-/// Reusable buffers of the tree solve.
+/// The elimination layout of one island shape.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct TreeSolver {
+struct Layout {
+    /// The island shape (body count; per node: bodies and whether it is a six-row joint) this layout
+    /// is for; empty if the last shape seen did not have the tree form.
+    key: Vec<(usize, usize, bool)>,
     edges: Vec<Edge>,
     /// Bodies in breadth-first order from the root (parents before children).
     order: Vec<usize>,
     /// Per body: its edge towards the root, or `usize::MAX` for the root.
     parent_edge: Vec<usize>,
+    /// Nodes that are leaves on one body (contacts with the static world).
+    leaves: Vec<usize>,
+    /// True when the world is the root (a joint to the static world).
+    world_root: bool,
+}
+
+/// Layouts kept besides the current one (a robot's island and the ball's alternate within a step).
+const STASHED_LAYOUTS: usize = 4;
+
+/// Reusable buffers of the tree solve.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct TreeSolver {
+    layout: Layout,
+    stash: Vec<Layout>,
+    stash_next: usize,
     /// Per body: start of its incident joint nodes in `incident` (counting sort).
     incident_start: Vec<usize>,
     incident: Vec<usize>,
@@ -124,12 +144,9 @@ pub(crate) struct TreeSolver {
     pivot: Vec<Sym6>,
     rhs: Vec<(Vec3, Vec3)>,
     terms: Vec<EdgeTerms>,
-    /// Nodes that are leaves on one body (contacts with the static world).
-    leaves: Vec<usize>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
-    /// True when the world is the root (a joint to the static world).
-    world_root: bool,
+    key_scratch: Vec<(usize, usize, bool)>,
 }
 
 fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
@@ -144,8 +161,56 @@ impl TreeSolver {
     /// Check that the island has the tree form this solver handles and lay out the elimination.
     /// Joint nodes are those with `rigid` set.
     pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
-        self.edges.clear();
-        self.leaves.clear();
+        let mut key = std::mem::take(&mut self.key_scratch);
+        key.clear();
+        key.push((nb, usize::MAX, false));
+        key.extend(
+            nodes
+                .iter()
+                .map(|n| (n.a, n.b.unwrap_or(usize::MAX), n.rigid && n.len == 6)),
+        );
+        if key != self.layout.key {
+            if let Some(hit) = self.stash.iter().position(|l| l.key == key) {
+                std::mem::swap(&mut self.layout, &mut self.stash[hit]);
+            } else if !self.layout.key.is_empty() {
+                // Keep the current layout for when its island comes back.
+                let evicted = if self.stash.len() < STASHED_LAYOUTS {
+                    self.stash.push(Layout::default());
+                    self.stash.len() - 1
+                } else {
+                    self.stash_next = (self.stash_next + 1) % STASHED_LAYOUTS;
+                    self.stash_next
+                };
+                std::mem::swap(&mut self.layout, &mut self.stash[evicted]);
+            }
+        }
+        if key == self.layout.key {
+            self.key_scratch = key;
+            // Same shape as the last tree: only the geometry of the joints changed.
+            if !self.layout.leaves.iter().all(|&ci| {
+                let node = &nodes[ci];
+                node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0)
+            }) {
+                return false;
+            }
+            for edge in self.layout.edges.iter_mut() {
+                *edge = Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent);
+            }
+            return true;
+        }
+        self.layout.key.clear();
+        let ok = self.build_layout(nb, nodes);
+        if ok {
+            self.layout.key.extend_from_slice(&key);
+        }
+        self.key_scratch = key;
+        ok
+    }
+
+    /// `prepare` for a new island shape: check the tree form and lay out the elimination.
+    fn build_layout(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
+        self.layout.edges.clear();
+        self.layout.leaves.clear();
         let mut world_joints = 0;
         let mut body_joints = 0;
         for (ci, node) in nodes.iter().enumerate() {
@@ -165,7 +230,7 @@ impl TreeSolver {
                 if !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
                     return false;
                 }
-                self.leaves.push(ci);
+                self.layout.leaves.push(ci);
             }
         }
         if nb == 0 || world_joints > 1 || body_joints + 1 != nb {
@@ -196,16 +261,16 @@ impl TreeSolver {
             }
         }
         // Root: the body joined to the world, else the first body.
-        self.parent_edge.clear();
-        self.parent_edge.resize(nb, usize::MAX);
-        self.order.clear();
+        self.layout.parent_edge.clear();
+        self.layout.parent_edge.resize(nb, usize::MAX);
+        self.layout.order.clear();
         let world_joint = nodes.iter().position(|n| n.rigid && n.b.is_none());
-        self.world_root = world_joint.is_some();
+        self.layout.world_root = world_joint.is_some();
         let root = match world_joint {
             Some(ci) => {
                 let node = &nodes[ci];
-                self.parent_edge[node.a] = self.edges.len();
-                self.edges.push(Self::edge(node, ci, node.a, None));
+                self.layout.parent_edge[node.a] = self.layout.edges.len();
+                self.layout.edges.push(Self::edge(node, ci, node.a, None));
                 node.a
             }
             None => 0,
@@ -214,10 +279,10 @@ impl TreeSolver {
         visited.clear();
         visited.resize(nb, 0);
         visited[root] = 1;
-        self.order.push(root);
+        self.layout.order.push(root);
         let mut head = 0;
-        while head < self.order.len() {
-            let k = self.order[head];
+        while head < self.layout.order.len() {
+            let k = self.layout.order[head];
             head += 1;
             for x in self.incident_start[k]..self.incident_start[k + 1] {
                 let ci = self.incident[x];
@@ -230,14 +295,14 @@ impl TreeSolver {
                     continue;
                 }
                 visited[other] = 1;
-                self.parent_edge[other] = self.edges.len();
-                self.edges.push(Self::edge(node, ci, other, Some(k)));
-                self.order.push(other);
+                self.layout.parent_edge[other] = self.layout.edges.len();
+                self.layout.edges.push(Self::edge(node, ci, other, Some(k)));
+                self.layout.order.push(other);
             }
         }
         self.fill = visited;
         // With nb - 1 body joints, reaching every body means the joints form a spanning tree.
-        self.order.len() == nb
+        self.layout.order.len() == nb
     }
 
     fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
@@ -251,6 +316,7 @@ impl TreeSolver {
         };
         Edge {
             node: ci,
+            child,
             parent,
             sigma,
             s_child,
@@ -273,19 +339,35 @@ impl TreeSolver {
         out: &mut Vec<super::ldl::V6>,
     ) -> bool {
         let nb = bodies.len();
-        self.pivot.clear();
-        self.rhs.clear();
+        let TreeSolver {
+            layout,
+            pivot,
+            rhs,
+            terms,
+            x,
+            ..
+        } = self;
+        let Layout {
+            edges,
+            order,
+            parent_edge,
+            leaves,
+            world_root,
+            ..
+        } = layout;
+        pivot.clear();
+        rhs.clear();
         for body in bodies {
             let mut a = Mat3::zeros();
             a[(0, 0)] = body.mass;
             a[(1, 1)] = body.mass;
             a[(2, 2)] = body.mass;
-            self.pivot.push(Sym6 {
+            pivot.push(Sym6 {
                 a,
                 b: Mat3::zeros(),
                 c: body.inertia,
             });
-            self.rhs.push((Vec3::zeros(), Vec3::zeros()));
+            rhs.push((Vec3::zeros(), Vec3::zeros()));
         }
         // Clamped rows' known forces J^T lambda on the bodies.
         for (ci, node) in nodes.iter().enumerate() {
@@ -296,14 +378,14 @@ impl TreeSolver {
                     RowState::Lo => node.lo[r],
                     RowState::Hi => node.hi[r],
                 };
-                add_row(&mut self.rhs[node.a], &node.ja, r, lam);
+                add_row(&mut rhs[node.a], &node.ja, r, lam);
                 if let Some(bb) = node.b {
-                    add_row(&mut self.rhs[bb], &node.jb, r, lam);
+                    add_row(&mut rhs[bb], &node.jb, r, lam);
                 }
             }
         }
         // Leaves: (M + J^T (C/h)^-1 J) x = r + J^T (C/h)^-1 b on their body.
-        for &ci in &self.leaves {
+        for &ci in leaves.iter() {
             let node = &nodes[ci];
             let k = node.a;
             for r in 0..node.len {
@@ -312,27 +394,27 @@ impl TreeSolver {
                 }
                 let w = 1.0 / cfm_h[ci][r];
                 let (l, g) = row_of(&node.ja, r);
-                self.pivot[k].add_outer(w, &l, &g);
+                pivot[k].add_outer(w, &l, &g);
                 let f = w * b[ci][r];
-                self.rhs[k].0 += l * f;
-                self.rhs[k].1 += g * f;
+                rhs[k].0 += l * f;
+                rhs[k].1 += g * f;
             }
         }
         // Children before parents: fold each child and its joint into the parent.
-        self.terms.clear();
-        self.terms.resize(
-            self.edges.len(),
+        terms.clear();
+        terms.resize(
+            edges.len(),
             EdgeTerms {
                 u: (Vec3::zeros(), Vec3::zeros()),
                 free_axis: None,
             },
         );
-        for &child in self.order.iter().rev() {
-            let e = self.parent_edge[child];
+        for &child in order.iter().rev() {
+            let e = parent_edge[child];
             if e == usize::MAX {
                 continue;
             }
-            let edge = self.edges[e];
+            let edge = &edges[e];
             let node = &nodes[edge.node];
             let clamped = states[edge.node][5] != RowState::Free;
             let mut bj = b[edge.node];
@@ -343,12 +425,12 @@ impl TreeSolver {
             // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
             let pb = edge.p.tr_mul(&ba);
             let u = ((bl - edge.s_child * pb) * edge.sigma, pb * edge.sigma);
-            let d_c = self.pivot[child];
-            let r_c = self.rhs[child];
+            let d_c = &pivot[child];
+            let r_c = rhs[child];
             let (du_l, du_a) = d_c.mul(&u.0, &u.1);
             let mut e_l = du_l - r_c.0;
             let mut e_a = du_a - r_c.1;
-            let mut art = d_c;
+            let mut projected = None;
             let mut free_axis = None;
             if clamped {
                 // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
@@ -362,43 +444,44 @@ impl TreeSolver {
                 let sr = s.0.dot(&r_c.0) + s.1.dot(&r_c.1);
                 let gu = g.0.dot(&u.0) + g.1.dot(&u.1);
                 let eta = (sr - gu) / d;
+                let mut art = *d_c;
                 art.add_outer(-1.0 / d, &g.0, &g.1);
+                projected = Some(art);
                 // e = D u - r + g eta.
                 e_l += g.0 * eta;
                 e_a += g.1 * eta;
                 free_axis = Some(FreeAxis { s, g, d, eta });
             }
-            self.terms[e] = EdgeTerms { u, free_axis };
+            terms[e] = EdgeTerms { u, free_axis };
             if let Some(p) = edge.parent {
-                self.pivot[p].add_shifted(&art, &edge.t);
+                let art = projected.unwrap_or(*d_c);
+                pivot[p].add_shifted(&art, &edge.t);
                 // r_p += X^T e = -(e_l, T^T e_l + e_a).
-                let r = &mut self.rhs[p];
+                let r = &mut rhs[p];
                 r.0 -= e_l;
                 r.1 -= edge.t.tr_mul(&e_l) + e_a;
             }
         }
         out.clear();
         out.resize(nb + nodes.len(), super::ldl::V6::zeros());
-        let mut x = std::mem::take(&mut self.x);
         x.clear();
         x.resize(nb, (Vec3::zeros(), Vec3::zeros()));
         // Root solve.
-        if !self.world_root {
-            let root = self.order[0];
-            let Some(sol) = solve_spd(&self.pivot[root], &self.rhs[root]) else {
-                self.x = x;
+        if !*world_root {
+            let root = order[0];
+            let Some(sol) = solve_spd(&pivot[root], &rhs[root]) else {
                 return false;
             };
             x[root] = sol;
         }
         // Parents before children: each body's acceleration and its joint's forces.
-        for &child in &self.order {
-            let e = self.parent_edge[child];
+        for &child in order.iter() {
+            let e = parent_edge[child];
             if e == usize::MAX {
                 continue;
             }
-            let edge = self.edges[e];
-            let terms = self.terms[e];
+            let edge = &edges[e];
+            let terms = &terms[e];
             // X x_p = -(x_l + T x_a, x_a).
             let (xl, xa) = match edge.parent {
                 Some(p) => {
@@ -409,7 +492,7 @@ impl TreeSolver {
             };
             let mut cl = terms.u.0 - xl;
             let mut ca = terms.u.1 - xa;
-            if let Some(fa) = terms.free_axis {
+            if let Some(fa) = &terms.free_axis {
                 let q = fa.eta + (fa.g.0.dot(&xl) + fa.g.1.dot(&xa)) / fa.d;
                 cl += fa.s.0 * q;
                 ca += fa.s.1 * q;
@@ -418,9 +501,9 @@ impl TreeSolver {
             // lambda = J_c^-T (D_c x_c - r_c) = sigma (y_l, P (y_a - S_c^T y_l)).
             // The child's pivot and right-hand side are still the accumulated ones (the projection
             // off a free axis went to the parent only).
-            let (dl, da) = self.pivot[child].mul(&cl, &ca);
-            let yl = dl - self.rhs[child].0;
-            let ya = da - self.rhs[child].1;
+            let (dl, da) = pivot[child].mul(&cl, &ca);
+            let yl = dl - rhs[child].0;
+            let ya = da - rhs[child].1;
             let la = edge.p * (ya - edge.s_child.tr_mul(&yl)) * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
@@ -430,7 +513,7 @@ impl TreeSolver {
             out[nb + edge.node] = lam;
         }
         // Leaves: lambda = (b - J x) / (C/h) on free rows.
-        for &ci in &self.leaves {
+        for &ci in leaves.iter() {
             let node = &nodes[ci];
             let (xl, xa) = x[node.a];
             let mut lam = super::ldl::V6::zeros();
@@ -446,7 +529,6 @@ impl TreeSolver {
         for (k, (l, a)) in x.iter().enumerate() {
             out[k] = super::ldl::V6::new(l.x, l.y, l.z, a.x, a.y, a.z);
         }
-        self.x = x;
         true
     }
 }
