@@ -25,6 +25,9 @@ fn tree_solver_matches_the_general_solver_on_a_robot_under_a_chirp() {
         let mut world = World::new(stiff_params(tree));
         add_ground(&mut world);
         let robot = nao_like::build(&mut world, Vec3::new(0.0, 0.0, STANDING_TORSO_Z + 0.002), 1);
+        // A second island (a ball rolling 2 m away), so that the solver's layouts of the two alternate.
+        let (ball, _) = add_ball(&mut world, Vec3::new(2.0, 0.0, BALL_RADIUS));
+        world.set_body_velocity(ball, Vec3::new(0.5, 0.0, 0.0), Vec3::zeros());
         let mut extra_iterations = 0;
         for s in 0..60 {
             let t = s as f64 * 0.02;
@@ -40,6 +43,7 @@ fn tree_solver_matches_the_general_solver_on_a_robot_under_a_chirp() {
         let positions: Vec<Vec3> = robot
             .bodies
             .iter()
+            .chain(std::iter::once(&ball))
             .map(|&b| world.body_pose(b).translation.vector)
             .collect();
         runs.push((angles, positions));
