@@ -129,3 +129,46 @@ fn tree_solver_matches_the_general_solver_on_a_chain_hinged_to_the_world() {
         runs[0][3].0
     );
 }
+
+/// A fixed joint in the tree (its rows have `P = I`): a driven link with a block welded to it.
+#[test]
+fn tree_solver_matches_the_general_solver_with_a_fixed_joint() {
+    let mut runs = Vec::new();
+    for (tree, cfm) in [(false, 1e-10), (true, 1e-10), (false, 1e-5), (true, 1e-5)] {
+        let mut world = World::new(WorldParams {
+            cfm,
+            ..stiff_params(tree)
+        });
+        let link = world.add_body(BodyDesc::new(
+            na::Isometry3::translation(0.1, 0.0, 0.0),
+            MassProps::cuboid(0.5, Vec3::new(0.1, 0.01, 0.01)),
+        ));
+        let block = world.add_body(BodyDesc::new(
+            na::Isometry3::translation(0.25, 0.0, 0.02),
+            MassProps::cuboid(0.3, Vec3::new(0.03, 0.03, 0.03)),
+        ));
+        let mut desc = HingeDesc::new(link, None, na::Point3::origin(), Vec3::y());
+        desc.max_force = 0.8;
+        let hinge = world.add_hinge(desc);
+        world.add_fixed(block, Some(link));
+        for s in 0..80 {
+            world.set_hinge_velocity(hinge, if s < 40 { 3.0 } else { -3.0 });
+            world.step(0.01).unwrap();
+        }
+        runs.push(world.body_pose(block).translation.vector);
+    }
+    assert!(
+        (runs[0] - runs[1]).norm() < 1e-5,
+        "{} vs {}",
+        runs[0],
+        runs[1]
+    );
+    assert!(
+        (runs[2] - runs[3]).norm() > 1e-9,
+        "the tree path must have run"
+    );
+    assert!(
+        (runs[0] - Vec3::new(0.25, 0.0, 0.02)).norm() > 0.02,
+        "it moved"
+    );
+}
