@@ -46,8 +46,9 @@ pub struct WorldParams {
     /// Apply the explicit gyroscopic torque `-w x (I w)` like ODE's default gyroscopic mode.
     pub gyroscopic: bool,
     /// Solve islands whose joints form a tree (contacts only with the static world) by the linear-time
-    /// articulated elimination with hard joint rows (`solver::tree`); otherwise, and for every other
-    /// island, the general sparse block LDL^T with each joint row's CFM.
+    /// articulated elimination (`solver::tree`; on by default): the joints' anchor rows keep their CFM,
+    /// their angular rows are hard. `false`, and every other island (a ball between two robots' feet,
+    /// robots touching), use the general sparse block LDL^T with every row's CFM.
     pub tree_solver: bool,
 }
 
@@ -61,7 +62,7 @@ impl Default for WorldParams {
             max_contacts_per_pair: 4,
             auto_disable: Some(AutoDisable::default()),
             gyroscopic: true,
-            tree_solver: false,
+            tree_solver: true,
         }
     }
 }

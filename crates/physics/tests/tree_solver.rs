@@ -1,5 +1,7 @@
-//! The opt-in tree solver (`WorldParams::tree_solver`: hard joint rows, articulated elimination) solves
-//! the same LCP as the general block LDL^T when the joints carry (almost) no CFM.
+//! The tree solver (`WorldParams::tree_solver`, the default: articulated elimination, anchor rows with
+//! their CFM, angular rows hard) solves the same LCP as the general block LDL^T when the joints' angular
+//! rows carry (almost) no CFM, and with rcssserver3d's CFM it splits a standing robot's weight as the
+//! general solver does.
 
 mod common;
 
@@ -118,10 +120,9 @@ fn tree_solver_matches_the_general_solver_on_a_chain_hinged_to_the_world() {
         );
     }
     // It moved (the comparison is not of two resting chains).
-    // With the world CFM the general solver's joints are soft and the tree solver's hard: the two
-    // differ, which shows that the tree path really ran.
-    let soft_difference = (runs[2][3].0 - runs[3][3].0).norm();
-    assert!(soft_difference > 1e-9, "difference {soft_difference}");
+    // With the world CFM the tree solver's angular joint rows are hard, the general solver's soft; and
+    // two different eliminations never agree to the bit: this shows that the tree path really ran.
+    assert_ne!(runs[2], runs[3], "the tree path must have run");
     let start = Vec3::new(0.7, 0.0, 0.0);
     assert!(
         (runs[0][3].0 - start).norm() > 0.05,
@@ -163,12 +164,43 @@ fn tree_solver_matches_the_general_solver_with_a_fixed_joint() {
         runs[0],
         runs[1]
     );
-    assert!(
-        (runs[2] - runs[3]).norm() > 1e-9,
-        "the tree path must have run"
-    );
+    // Two different eliminations never agree to the bit: this shows the tree path ran.
+    assert_ne!(runs[2], runs[3], "the tree path must have run");
     assert!(
         (runs[0] - Vec3::new(0.25, 0.0, 0.02)).norm() > 0.02,
         "it moved"
     );
+}
+
+/// With rcssserver3d's CFM (1e-5 on every joint row) the tree solver keeps the anchor rows' compliance,
+/// which decides how a standing robot's weight splits over its eight sole contacts.
+#[test]
+fn tree_solver_splits_a_standing_robots_weight_like_the_general_solver() {
+    let mut runs = Vec::new();
+    for tree in [false, true] {
+        let mut world = World::new(WorldParams {
+            tree_solver: tree,
+            ..awake_params()
+        });
+        add_ground(&mut world);
+        let robot = nao_like::build(&mut world, Vec3::new(0.0, 0.0, STANDING_TORSO_Z + 0.005), 1);
+        for _ in 0..60 {
+            world.step(0.02).unwrap();
+        }
+        let forces: Vec<Vec3> = robot
+            .feet
+            .iter()
+            .flat_map(|&f| world.geom_contacts(f).map(|c| c.force).collect::<Vec<_>>())
+            .collect();
+        runs.push(forces);
+    }
+    assert_eq!(runs[0].len(), 8, "four corners per sole");
+    assert_eq!(runs[0].len(), runs[1].len());
+    let weight = nao_like::total_mass() * 9.81;
+    for (k, (a, b)) in runs[0].iter().zip(&runs[1]).enumerate() {
+        assert!(
+            (a - b).norm() < 0.002 * weight,
+            "contact {k}: {a} vs {b} (weight {weight} N)"
+        );
+    }
 }

@@ -175,7 +175,8 @@ pub(crate) fn solve_island(
         }
         let mut cfm = V6::from_element(1.0);
         for r in 0..node.len {
-            cfm[r] = if tree && node.rigid {
+            // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.
+            cfm[r] = if tree && node.rigid && r >= 3 {
                 0.0
             } else {
                 node.cfm[r] * inv_h

@@ -1,22 +1,25 @@
-//! Linear-time exact solve of a tree island with hard joints (an articulated-body elimination in
-//! maximal coordinates).
+//! Linear-time solve of a tree island (an articulated-body elimination in maximal coordinates).
 //!
 //! Applies to an island whose joints (hinges and fixed joints, all with their six rows) form a tree over
 //! the bodies (at most one joint to the static world) and whose other nodes (contacts) each touch one
-//! body and the static world. The joint rows are treated as hard (zero CFM): a joint with all six rows
-//! free welds its bodies with a prescribed relative velocity, one whose sixth row (motor or stop) is
-//! clamped leaves one rotation free. The five rows that hold a hinge together carry the world CFM
-//! (1e-5) and the motor and stop rows 1e-8 in rcssserver3d, so dropping them changes the solution by
-//! about `CFM * force` in the constraint velocities, far below anything the recordings resolve; the
-//! contacts keep their CFM exactly.
+//! body and the static world. The three anchor rows of every joint keep their CFM exactly (rcssserver3d:
+//! the world CFM 1e-5; their compliance, the same order as the contacts', decides how a standing robot's
+//! weight splits over its soles). The three angular rows are treated as hard: their CFM (1e-5 on the
+//! two alignment rows, 1e-8 on the motor and stop rows) would change the solution by about
+//! `CFM * torque` in the constraint velocities, below anything the recordings resolve (the fidelity
+//! scenarios agree with the general solver to the printed digits). A joint whose sixth row (motor or
+//! stop) is free holds its bodies at a prescribed relative angular velocity; one whose sixth row is
+//! clamped leaves one rotation free. Contacts keep their CFM exactly.
 //!
 //! Every joint's Jacobian has the form `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` (rows:
 //! three anchor rows, then two alignment rows and the motor/stop row, whose angular parts `P` are
 //! orthonormal), so `J_child^-1 J_parent = -[[I, T], [0, I]]` with `T = S_parent - S_child` is a pure
-//! spatial shift: eliminating a child body and its joint adds `X^T D X` (the articulated inertia,
-//! projected off the free axis when the sixth row is clamped) to the parent, with 3x3 products only.
-//! Children come before parents; the root body's 6x6 system is solved by Cholesky; the back
-//! substitution gives every body's constraint acceleration and every free row's force.
+//! spatial shift, and the anchor rows' compliance `J_c^-1 C J_c^-T` is `diag(c, 0)`: a compliance of
+//! the child's translation. Eliminating a child body and its joint softens the child's accumulated
+//! inertia `D` to `(D^-1 + diag(c, 0))^-1` (Woodbury, a 3x3 inverse), projects it off the free axis
+//! when the sixth row is clamped, and adds `X^T D X` to the parent, all with 3x3 products. Children
+//! come before parents; the root body's 6x6 system is solved by Cholesky; the back substitution gives
+//! every body's constraint acceleration and every free row's force.
 
 // Index loops mirror the formulas (rows of a node, entries of the 6x6 root block).
 #![allow(clippy::needless_range_loop)]
@@ -169,6 +172,15 @@ impl TreeSolver {
                 .iter()
                 .map(|n| (n.a, n.b.unwrap_or(usize::MAX), n.rigid && n.len == 6)),
         );
+        // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
+        let anchors_ok = nodes.iter().filter(|n| n.rigid).all(|n| {
+            let c = &n.cfm[..3];
+            c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0)
+        });
+        if !anchors_ok {
+            self.key_scratch = key;
+            return false;
+        }
         if key != self.layout.key {
             if let Some(hit) = self.stash.iter().position(|l| l.key == key) {
                 std::mem::swap(&mut self.layout, &mut self.stash[hit]);
@@ -425,6 +437,17 @@ impl TreeSolver {
             // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
             let pb = edge.p.tr_mul(&ba);
             let u = ((bl - edge.s_child * pb) * edge.sigma, pb * edge.sigma);
+            // The anchor rows keep their CFM: the child as the joint sees it, (D^-1 + K)^-1 with
+            // K = J_c^-1 C J_c^-T = diag(c_0, c_1, c_2, 0, 0, 0) (a translation of the child moves the
+            // anchor rows only), by Woodbury with a 3x3 inverse; the back substitution undoes it.
+            let c_anchor = Vec3::new(
+                cfm_h[edge.node][0],
+                cfm_h[edge.node][1],
+                cfm_h[edge.node][2],
+            );
+            if c_anchor != Vec3::zeros() && !soften(&mut pivot[child], &mut rhs[child], &c_anchor) {
+                return false;
+            }
             let d_c = &pivot[child];
             let r_c = rhs[child];
             let (du_l, du_a) = d_c.mul(&u.0, &u.1);
@@ -497,13 +520,19 @@ impl TreeSolver {
                 cl += fa.s.0 * q;
                 ca += fa.s.1 * q;
             }
-            x[child] = (cl, ca);
-            // lambda = J_c^-T (D_c x_c - r_c) = sigma (y_l, P (y_a - S_c^T y_l)).
-            // The child's pivot and right-hand side are still the accumulated ones (the projection
-            // off a free axis went to the parent only).
+            // lambda = J_c^-T (D_c x_c - r_c) = sigma (y_l, P (y_a - S_c^T y_l)), with the child's
+            // softened pivot and right-hand side (the projection off a free axis went to the parent
+            // only), and (cl, ca) the acceleration the hard rows give.
             let (dl, da) = pivot[child].mul(&cl, &ca);
             let yl = dl - rhs[child].0;
             let ya = da - rhs[child].1;
+            // The anchor rows' compliance: x_c = y_c - K mu.
+            let c_anchor = Vec3::new(
+                cfm_h[edge.node][0],
+                cfm_h[edge.node][1],
+                cfm_h[edge.node][2],
+            );
+            x[child] = (cl - c_anchor.component_mul(&yl), ca);
             let la = edge.p * (ya - edge.s_child.tr_mul(&yl)) * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
@@ -531,6 +560,47 @@ impl TreeSolver {
         }
         true
     }
+}
+
+/// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
+/// `K = diag(c, 0)` (a compliance of the child's translation): `D - V G^-1 V^T`, `r - V G^-1 r_l` with
+/// `V = D [I; 0]` and `G = diag(1/c) + D_ll`. False if `G` is not positive definite.
+fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
+    let mut g = d.a;
+    for k in 0..3 {
+        g[(k, k)] += 1.0 / c[k];
+    }
+    // G is symmetric and dominated by its diagonal 1/c: the adjugate gives its inverse.
+    let cof = Mat3::new(
+        g[(1, 1)] * g[(2, 2)] - g[(1, 2)] * g[(2, 1)],
+        g[(0, 2)] * g[(2, 1)] - g[(0, 1)] * g[(2, 2)],
+        g[(0, 1)] * g[(1, 2)] - g[(0, 2)] * g[(1, 1)],
+        g[(1, 2)] * g[(2, 0)] - g[(1, 0)] * g[(2, 2)],
+        g[(0, 0)] * g[(2, 2)] - g[(0, 2)] * g[(2, 0)],
+        g[(0, 2)] * g[(1, 0)] - g[(0, 0)] * g[(1, 2)],
+        g[(1, 0)] * g[(2, 1)] - g[(1, 1)] * g[(2, 0)],
+        g[(0, 1)] * g[(2, 0)] - g[(0, 0)] * g[(2, 1)],
+        g[(0, 0)] * g[(1, 1)] - g[(0, 1)] * g[(1, 0)],
+    );
+    let det = g[(0, 0)] * cof[(0, 0)] + g[(0, 1)] * cof[(1, 0)] + g[(0, 2)] * cof[(2, 0)];
+    if !(det > 0.0 && det.is_finite() && g[(0, 0)] > 0.0 && cof[(2, 2)] > 0.0) {
+        return false;
+    }
+    let inv = cof / det;
+    let am = d.a * inv;
+    let bm = d.b.tr_mul(&inv);
+    let rl = r.0;
+    let mut a = d.a - am * d.a;
+    let b = d.b - am * d.b;
+    let mut cc = d.c - bm * d.b;
+    a = (a + a.transpose()) * 0.5;
+    cc = (cc + cc.transpose()) * 0.5;
+    r.0 -= am * rl;
+    r.1 -= bm * rl;
+    d.a = a;
+    d.b = b;
+    d.c = cc;
+    true
 }
 
 /// Row `r` of a Jacobian block as (linear, angular) parts.
