@@ -35,10 +35,10 @@ struct Args {
     /// Run each configuration this many times and report the fastest (the machine is shared).
     #[arg(long, default_value_t = 1)]
     repeat: usize,
-    /// Use the physics' opt-in tree solver (hard joint rows; faster, but it does not keep the joints'
-    /// CFM, see docs/physics.md).
+    /// Use the physics' general block LDL^T for every island instead of the default tree solver (to
+    /// compare the two; docs/physics.md).
     #[arg(long)]
-    tree_solver: bool,
+    general_solver: bool,
 }
 
 /// The chirp's velocity command (rad/s) for joint `j` of robot `r` at time `t`: a sine whose frequency sweeps
@@ -75,7 +75,9 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
     if args.no_auto_disable {
         params.auto_disable = None;
     }
-    params.tree_solver |= args.tree_solver;
+    if args.general_solver {
+        params.tree_solver = false;
+    }
     let mut world = World::new(params);
     add_ground(&mut world);
     let model = robot_model(0)?;
