@@ -1,0 +1,659 @@
+//! Linear-time solve of a tree island (an articulated-body elimination in maximal coordinates).
+//!
+//! Applies to an island whose joints (hinges and fixed joints, all with their six rows) form a tree over
+//! the bodies (at most one joint to the static world) and whose other nodes (contacts) each touch one
+//! body and the static world. The three anchor rows of every joint keep their CFM exactly (rcssserver3d:
+//! the world CFM 1e-5; their compliance, the same order as the contacts', decides how a standing robot's
+//! weight splits over its soles). The three angular rows are treated as hard: their CFM (1e-5 on the
+//! two alignment rows, 1e-8 on the motor and stop rows) would change the solution by about
+//! `CFM * torque` in the constraint velocities, below anything the recordings resolve (the fidelity
+//! scenarios agree with the general solver to the printed digits). A joint whose sixth row (motor or
+//! stop) is free holds its bodies at a prescribed relative angular velocity; one whose sixth row is
+//! clamped leaves one rotation free. Contacts keep their CFM exactly.
+//!
+//! Every joint's Jacobian has the form `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` (rows:
+//! three anchor rows, then two alignment rows and the motor/stop row, whose angular parts `P` are
+//! orthonormal), so `J_child^-1 J_parent = -[[I, T], [0, I]]` with `T = S_parent - S_child` is a pure
+//! spatial shift, and the anchor rows' compliance `J_c^-1 C J_c^-T` is `diag(c, 0)`: a compliance of
+//! the child's translation. Eliminating a child body and its joint softens the child's accumulated
+//! inertia `D` to `(D^-1 + diag(c, 0))^-1` (Woodbury, a 3x3 inverse), projects it off the free axis
+//! when the sixth row is clamped, and adds `X^T D X` to the parent, all with 3x3 products. Children
+//! come before parents; the root body's 6x6 system is solved by Cholesky; the back substitution gives
+//! every body's constraint acceleration and every free row's force.
+
+// Index loops mirror the formulas (rows of a node, entries of the 6x6 root block).
+#![allow(clippy::needless_range_loop)]
+
+use super::ConstraintNode;
+use super::active_set::RowState;
+use crate::{Mat3, Vec3};
+
+/// A symmetric 6x6 block `[[a, b], [b^T, c]]` (linear rows first).
+#[derive(Debug, Clone, Copy)]
+struct Sym6 {
+    a: Mat3,
+    b: Mat3,
+    c: Mat3,
+}
+
+impl Sym6 {
+    /// `D v` for `v = (lin, ang)`.
+    fn mul(&self, l: &Vec3, w: &Vec3) -> (Vec3, Vec3) {
+        (self.a * l + self.b * w, self.b.tr_mul(l) + self.c * w)
+    }
+
+    /// `D += k v v^T`.
+    fn add_outer(&mut self, k: f64, l: &Vec3, w: &Vec3) {
+        let kl = l * k;
+        let kw = w * k;
+        self.a += kl * l.transpose();
+        self.b += kl * w.transpose();
+        self.c += kw * w.transpose();
+    }
+
+    /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
+    fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
+        let at = e.a * t + e.b;
+        let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
+        // Symmetric in exact arithmetic; make it symmetric in floating point too.
+        br = (br + br.transpose()) * 0.5;
+        self.a += e.a;
+        self.b += at;
+        self.c += br;
+    }
+
+    /// The full 6x6 array (column-major `m[col][row]`).
+    fn to_cols(self) -> [[f64; 6]; 6] {
+        let mut m = [[0.0; 6]; 6];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[j][i] = self.a[(i, j)];
+                m[j + 3][i] = self.b[(i, j)];
+                m[j][i + 3] = self.b[(j, i)];
+                m[j + 3][i + 3] = self.c[(i, j)];
+            }
+        }
+        m
+    }
+}
+
+/// One joint of the tree with its child and parent body.
+#[derive(Debug, Clone, Copy)]
+struct Edge {
+    /// Constraint node index.
+    node: usize,
+    /// The body eliminated into the joint (island-local).
+    child: usize,
+    /// The other body, `None` for the static world.
+    parent: Option<usize>,
+    /// +1 if the child is the node's body a, -1 if it is body b.
+    sigma: f64,
+    /// `S` of the child side.
+    s_child: Mat3,
+    /// `S_parent - S_child`.
+    t: Mat3,
+    /// The orthonormal angular block of the joint's rows 3..6 (body a's sign).
+    p: Mat3,
+}
+
+/// What the elimination of one joint leaves for the back substitution.
+#[derive(Debug, Clone, Copy)]
+struct EdgeTerms {
+    /// `J_child^-1 b` (with the sixth row's target left out when it is clamped).
+    u: (Vec3, Vec3),
+    /// Clamped sixth row: the free motion `s`, `g = D s`, `d = s^T D s`, and `eta`.
+    free_axis: Option<FreeAxis>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct FreeAxis {
+    s: (Vec3, Vec3),
+    g: (Vec3, Vec3),
+    d: f64,
+    eta: f64,
+}
+
+/// The elimination layout of one island shape.
+#[derive(Debug, Clone, Default)]
+struct Layout {
+    /// The island shape (body count; per node: bodies and whether it is a six-row joint) this layout
+    /// is for; empty if the last shape seen did not have the tree form.
+    key: Vec<(usize, usize, bool)>,
+    edges: Vec<Edge>,
+    /// Bodies in breadth-first order from the root (parents before children).
+    order: Vec<usize>,
+    /// Per body: its edge towards the root, or `usize::MAX` for the root.
+    parent_edge: Vec<usize>,
+    /// Nodes that are leaves on one body (contacts with the static world).
+    leaves: Vec<usize>,
+    /// True when the world is the root (a joint to the static world).
+    world_root: bool,
+}
+
+/// Layouts kept besides the current one (a robot's island and the ball's alternate within a step).
+const STASHED_LAYOUTS: usize = 4;
+
+/// Reusable buffers of the tree solve.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct TreeSolver {
+    layout: Layout,
+    stash: Vec<Layout>,
+    stash_next: usize,
+    /// Per body: start of its incident joint nodes in `incident` (counting sort).
+    incident_start: Vec<usize>,
+    incident: Vec<usize>,
+    fill: Vec<usize>,
+    /// Per body: accumulated pivot and right-hand side.
+    pivot: Vec<Sym6>,
+    rhs: Vec<(Vec3, Vec3)>,
+    terms: Vec<EdgeTerms>,
+    /// Per body: its constraint acceleration.
+    x: Vec<(Vec3, Vec3)>,
+    key_scratch: Vec<(usize, usize, bool)>,
+}
+
+fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
+    m.fixed_view::<3, 3>(r0, c0).into_owned()
+}
+
+fn split(v: &super::ldl::V6) -> (Vec3, Vec3) {
+    (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+}
+
+impl TreeSolver {
+    /// Check that the island has the tree form this solver handles and lay out the elimination.
+    /// Joint nodes are those with `rigid` set.
+    pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
+        let mut key = std::mem::take(&mut self.key_scratch);
+        key.clear();
+        key.push((nb, usize::MAX, false));
+        key.extend(
+            nodes
+                .iter()
+                .map(|n| (n.a, n.b.unwrap_or(usize::MAX), n.rigid && n.len == 6)),
+        );
+        // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
+        let anchors_ok = nodes.iter().filter(|n| n.rigid).all(|n| {
+            let c = &n.cfm[..3];
+            c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0)
+        });
+        if !anchors_ok {
+            self.key_scratch = key;
+            return false;
+        }
+        if key != self.layout.key {
+            if let Some(hit) = self.stash.iter().position(|l| l.key == key) {
+                std::mem::swap(&mut self.layout, &mut self.stash[hit]);
+            } else if !self.layout.key.is_empty() {
+                // Keep the current layout for when its island comes back.
+                let evicted = if self.stash.len() < STASHED_LAYOUTS {
+                    self.stash.push(Layout::default());
+                    self.stash.len() - 1
+                } else {
+                    self.stash_next = (self.stash_next + 1) % STASHED_LAYOUTS;
+                    self.stash_next
+                };
+                std::mem::swap(&mut self.layout, &mut self.stash[evicted]);
+            }
+        }
+        if key == self.layout.key {
+            self.key_scratch = key;
+            // Same shape as the last tree: only the geometry of the joints changed.
+            if !self.layout.leaves.iter().all(|&ci| {
+                let node = &nodes[ci];
+                node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0)
+            }) {
+                return false;
+            }
+            for edge in self.layout.edges.iter_mut() {
+                *edge = Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent);
+            }
+            return true;
+        }
+        self.layout.key.clear();
+        let ok = self.build_layout(nb, nodes);
+        if ok {
+            self.layout.key.extend_from_slice(&key);
+        }
+        self.key_scratch = key;
+        ok
+    }
+
+    /// `prepare` for a new island shape: check the tree form and lay out the elimination.
+    fn build_layout(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
+        self.layout.edges.clear();
+        self.layout.leaves.clear();
+        let mut world_joints = 0;
+        let mut body_joints = 0;
+        for (ci, node) in nodes.iter().enumerate() {
+            if node.rigid {
+                if node.len != 6 {
+                    return false;
+                }
+                match node.b {
+                    Some(b) if b != node.a => body_joints += 1,
+                    Some(_) => return false,
+                    None => world_joints += 1,
+                }
+            } else {
+                if node.b.is_some() {
+                    return false;
+                }
+                if !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
+                    return false;
+                }
+                self.layout.leaves.push(ci);
+            }
+        }
+        if nb == 0 || world_joints > 1 || body_joints + 1 != nb {
+            return false;
+        }
+        // Incident joint nodes per body (counting sort, node order kept).
+        self.incident_start.clear();
+        self.incident_start.resize(nb + 1, 0);
+        for node in nodes.iter().filter(|n| n.rigid) {
+            self.incident_start[node.a + 1] += 1;
+            if let Some(b) = node.b {
+                self.incident_start[b + 1] += 1;
+            }
+        }
+        for k in 0..nb {
+            self.incident_start[k + 1] += self.incident_start[k];
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.incident_start[..nb]);
+        self.incident.clear();
+        self.incident.resize(self.incident_start[nb], 0);
+        for (ci, node) in nodes.iter().enumerate().filter(|(_, n)| n.rigid) {
+            self.incident[self.fill[node.a]] = ci;
+            self.fill[node.a] += 1;
+            if let Some(b) = node.b {
+                self.incident[self.fill[b]] = ci;
+                self.fill[b] += 1;
+            }
+        }
+        // Root: the body joined to the world, else the first body.
+        self.layout.parent_edge.clear();
+        self.layout.parent_edge.resize(nb, usize::MAX);
+        self.layout.order.clear();
+        let world_joint = nodes.iter().position(|n| n.rigid && n.b.is_none());
+        self.layout.world_root = world_joint.is_some();
+        let root = match world_joint {
+            Some(ci) => {
+                let node = &nodes[ci];
+                self.layout.parent_edge[node.a] = self.layout.edges.len();
+                self.layout.edges.push(Self::edge(node, ci, node.a, None));
+                node.a
+            }
+            None => 0,
+        };
+        let mut visited = std::mem::take(&mut self.fill);
+        visited.clear();
+        visited.resize(nb, 0);
+        visited[root] = 1;
+        self.layout.order.push(root);
+        let mut head = 0;
+        while head < self.layout.order.len() {
+            let k = self.layout.order[head];
+            head += 1;
+            for x in self.incident_start[k]..self.incident_start[k + 1] {
+                let ci = self.incident[x];
+                let node = &nodes[ci];
+                let Some(nbody) = node.b else {
+                    continue;
+                };
+                let other = if node.a == k { nbody } else { node.a };
+                if visited[other] != 0 {
+                    continue;
+                }
+                visited[other] = 1;
+                self.layout.parent_edge[other] = self.layout.edges.len();
+                self.layout.edges.push(Self::edge(node, ci, other, Some(k)));
+                self.layout.order.push(other);
+            }
+        }
+        self.fill = visited;
+        // With nb - 1 body joints, reaching every body means the joints form a spanning tree.
+        self.layout.order.len() == nb
+    }
+
+    fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
+        let s_a = lin(&node.ja, 0, 3);
+        let s_b = -lin(&node.jb, 0, 3);
+        let p = lin(&node.ja, 3, 3);
+        let (sigma, s_child, s_parent) = if child == node.a {
+            (1.0, s_a, s_b)
+        } else {
+            (-1.0, s_b, s_a)
+        };
+        Edge {
+            node: ci,
+            child,
+            parent,
+            sigma,
+            s_child,
+            t: s_parent - s_child,
+            p,
+        }
+    }
+
+    /// Solve the equality system of the current free rows (the layout of `Factor::solve`'s result):
+    /// `out[k]` for body `k` is its constraint acceleration `M^-1 J^T lambda` (clamped rows included),
+    /// `out[nb + c]` the forces of node `c`'s free rows. `b` holds the rows' right-hand sides and
+    /// `cfm_h` the leaves' `CFM/h`. Returns false if the root pivot is not positive definite.
+    pub fn solve(
+        &mut self,
+        bodies: &[super::IslandBody],
+        nodes: &[ConstraintNode],
+        states: &[[RowState; 6]],
+        b: &[super::ldl::V6],
+        cfm_h: &[super::ldl::V6],
+        out: &mut Vec<super::ldl::V6>,
+    ) -> bool {
+        let nb = bodies.len();
+        let TreeSolver {
+            layout,
+            pivot,
+            rhs,
+            terms,
+            x,
+            ..
+        } = self;
+        let Layout {
+            edges,
+            order,
+            parent_edge,
+            leaves,
+            world_root,
+            ..
+        } = layout;
+        pivot.clear();
+        rhs.clear();
+        for body in bodies {
+            let mut a = Mat3::zeros();
+            a[(0, 0)] = body.mass;
+            a[(1, 1)] = body.mass;
+            a[(2, 2)] = body.mass;
+            pivot.push(Sym6 {
+                a,
+                b: Mat3::zeros(),
+                c: body.inertia,
+            });
+            rhs.push((Vec3::zeros(), Vec3::zeros()));
+        }
+        // Clamped rows' known forces J^T lambda on the bodies.
+        for (ci, node) in nodes.iter().enumerate() {
+            let st = &states[ci];
+            for r in 0..node.len {
+                let lam = match st[r] {
+                    RowState::Free => continue,
+                    RowState::Lo => node.lo[r],
+                    RowState::Hi => node.hi[r],
+                };
+                add_row(&mut rhs[node.a], &node.ja, r, lam);
+                if let Some(bb) = node.b {
+                    add_row(&mut rhs[bb], &node.jb, r, lam);
+                }
+            }
+        }
+        // Leaves: (M + J^T (C/h)^-1 J) x = r + J^T (C/h)^-1 b on their body.
+        for &ci in leaves.iter() {
+            let node = &nodes[ci];
+            let k = node.a;
+            for r in 0..node.len {
+                if states[ci][r] != RowState::Free {
+                    continue;
+                }
+                let w = 1.0 / cfm_h[ci][r];
+                let (l, g) = row_of(&node.ja, r);
+                pivot[k].add_outer(w, &l, &g);
+                let f = w * b[ci][r];
+                rhs[k].0 += l * f;
+                rhs[k].1 += g * f;
+            }
+        }
+        // Children before parents: fold each child and its joint into the parent.
+        terms.clear();
+        terms.resize(
+            edges.len(),
+            EdgeTerms {
+                u: (Vec3::zeros(), Vec3::zeros()),
+                free_axis: None,
+            },
+        );
+        for &child in order.iter().rev() {
+            let e = parent_edge[child];
+            if e == usize::MAX {
+                continue;
+            }
+            let edge = &edges[e];
+            let node = &nodes[edge.node];
+            let clamped = states[edge.node][5] != RowState::Free;
+            let mut bj = b[edge.node];
+            if clamped {
+                bj[5] = 0.0;
+            }
+            let (bl, ba) = split(&bj);
+            // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
+            let pb = edge.p.tr_mul(&ba);
+            let u = ((bl - edge.s_child * pb) * edge.sigma, pb * edge.sigma);
+            // The anchor rows keep their CFM: the child as the joint sees it, (D^-1 + K)^-1 with
+            // K = J_c^-1 C J_c^-T = diag(c_0, c_1, c_2, 0, 0, 0) (a translation of the child moves the
+            // anchor rows only), by Woodbury with a 3x3 inverse; the back substitution undoes it.
+            let c_anchor = Vec3::new(
+                cfm_h[edge.node][0],
+                cfm_h[edge.node][1],
+                cfm_h[edge.node][2],
+            );
+            if c_anchor != Vec3::zeros() && !soften(&mut pivot[child], &mut rhs[child], &c_anchor) {
+                return false;
+            }
+            let d_c = &pivot[child];
+            let r_c = rhs[child];
+            let (du_l, du_a) = d_c.mul(&u.0, &u.1);
+            let mut e_l = du_l - r_c.0;
+            let mut e_a = du_a - r_c.1;
+            let mut projected = None;
+            let mut free_axis = None;
+            if clamped {
+                // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
+                let ax = Vec3::new(node.ja[(5, 3)], node.ja[(5, 4)], node.ja[(5, 5)]);
+                let s = (-(edge.s_child * ax), ax);
+                let g = d_c.mul(&s.0, &s.1);
+                let d = s.0.dot(&g.0) + s.1.dot(&g.1);
+                if !(d > 0.0 && d.is_finite()) {
+                    return false;
+                }
+                let sr = s.0.dot(&r_c.0) + s.1.dot(&r_c.1);
+                let gu = g.0.dot(&u.0) + g.1.dot(&u.1);
+                let eta = (sr - gu) / d;
+                let mut art = *d_c;
+                art.add_outer(-1.0 / d, &g.0, &g.1);
+                projected = Some(art);
+                // e = D u - r + g eta.
+                e_l += g.0 * eta;
+                e_a += g.1 * eta;
+                free_axis = Some(FreeAxis { s, g, d, eta });
+            }
+            terms[e] = EdgeTerms { u, free_axis };
+            if let Some(p) = edge.parent {
+                let art = projected.unwrap_or(*d_c);
+                pivot[p].add_shifted(&art, &edge.t);
+                // r_p += X^T e = -(e_l, T^T e_l + e_a).
+                let r = &mut rhs[p];
+                r.0 -= e_l;
+                r.1 -= edge.t.tr_mul(&e_l) + e_a;
+            }
+        }
+        out.clear();
+        out.resize(nb + nodes.len(), super::ldl::V6::zeros());
+        x.clear();
+        x.resize(nb, (Vec3::zeros(), Vec3::zeros()));
+        // Root solve.
+        if !*world_root {
+            let root = order[0];
+            let Some(sol) = solve_spd(&pivot[root], &rhs[root]) else {
+                return false;
+            };
+            x[root] = sol;
+        }
+        // Parents before children: each body's acceleration and its joint's forces.
+        for &child in order.iter() {
+            let e = parent_edge[child];
+            if e == usize::MAX {
+                continue;
+            }
+            let edge = &edges[e];
+            let terms = &terms[e];
+            // X x_p = -(x_l + T x_a, x_a).
+            let (xl, xa) = match edge.parent {
+                Some(p) => {
+                    let (pl, pa) = x[p];
+                    (-(pl + edge.t * pa), -pa)
+                }
+                None => (Vec3::zeros(), Vec3::zeros()),
+            };
+            let mut cl = terms.u.0 - xl;
+            let mut ca = terms.u.1 - xa;
+            if let Some(fa) = &terms.free_axis {
+                let q = fa.eta + (fa.g.0.dot(&xl) + fa.g.1.dot(&xa)) / fa.d;
+                cl += fa.s.0 * q;
+                ca += fa.s.1 * q;
+            }
+            // lambda = J_c^-T (D_c x_c - r_c) = sigma (y_l, P (y_a - S_c^T y_l)), with the child's
+            // softened pivot and right-hand side (the projection off a free axis went to the parent
+            // only), and (cl, ca) the acceleration the hard rows give.
+            let (dl, da) = pivot[child].mul(&cl, &ca);
+            let yl = dl - rhs[child].0;
+            let ya = da - rhs[child].1;
+            // The anchor rows' compliance: x_c = y_c - K mu.
+            let c_anchor = Vec3::new(
+                cfm_h[edge.node][0],
+                cfm_h[edge.node][1],
+                cfm_h[edge.node][2],
+            );
+            x[child] = (cl - c_anchor.component_mul(&yl), ca);
+            let la = edge.p * (ya - edge.s_child.tr_mul(&yl)) * edge.sigma;
+            let ll = yl * edge.sigma;
+            let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
+            if terms.free_axis.is_some() {
+                lam[5] = 0.0;
+            }
+            out[nb + edge.node] = lam;
+        }
+        // Leaves: lambda = (b - J x) / (C/h) on free rows.
+        for &ci in leaves.iter() {
+            let node = &nodes[ci];
+            let (xl, xa) = x[node.a];
+            let mut lam = super::ldl::V6::zeros();
+            for r in 0..node.len {
+                if states[ci][r] != RowState::Free {
+                    continue;
+                }
+                let (l, g) = row_of(&node.ja, r);
+                lam[r] = (b[ci][r] - l.dot(&xl) - g.dot(&xa)) / cfm_h[ci][r];
+            }
+            out[nb + ci] = lam;
+        }
+        for (k, (l, a)) in x.iter().enumerate() {
+            out[k] = super::ldl::V6::new(l.x, l.y, l.z, a.x, a.y, a.z);
+        }
+        true
+    }
+}
+
+/// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
+/// `K = diag(c, 0)` (a compliance of the child's translation): `D - V G^-1 V^T`, `r - V G^-1 r_l` with
+/// `V = D [I; 0]` and `G = diag(1/c) + D_ll`. False if `G` is not positive definite.
+fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
+    let mut g = d.a;
+    for k in 0..3 {
+        g[(k, k)] += 1.0 / c[k];
+    }
+    // G is symmetric and dominated by its diagonal 1/c: the adjugate gives its inverse.
+    let cof = Mat3::new(
+        g[(1, 1)] * g[(2, 2)] - g[(1, 2)] * g[(2, 1)],
+        g[(0, 2)] * g[(2, 1)] - g[(0, 1)] * g[(2, 2)],
+        g[(0, 1)] * g[(1, 2)] - g[(0, 2)] * g[(1, 1)],
+        g[(1, 2)] * g[(2, 0)] - g[(1, 0)] * g[(2, 2)],
+        g[(0, 0)] * g[(2, 2)] - g[(0, 2)] * g[(2, 0)],
+        g[(0, 2)] * g[(1, 0)] - g[(0, 0)] * g[(1, 2)],
+        g[(1, 0)] * g[(2, 1)] - g[(1, 1)] * g[(2, 0)],
+        g[(0, 1)] * g[(2, 0)] - g[(0, 0)] * g[(2, 1)],
+        g[(0, 0)] * g[(1, 1)] - g[(0, 1)] * g[(1, 0)],
+    );
+    let det = g[(0, 0)] * cof[(0, 0)] + g[(0, 1)] * cof[(1, 0)] + g[(0, 2)] * cof[(2, 0)];
+    if !(det > 0.0 && det.is_finite() && g[(0, 0)] > 0.0 && cof[(2, 2)] > 0.0) {
+        return false;
+    }
+    let inv = cof / det;
+    let am = d.a * inv;
+    let bm = d.b.tr_mul(&inv);
+    let rl = r.0;
+    let mut a = d.a - am * d.a;
+    let b = d.b - am * d.b;
+    let mut cc = d.c - bm * d.b;
+    a = (a + a.transpose()) * 0.5;
+    cc = (cc + cc.transpose()) * 0.5;
+    r.0 -= am * rl;
+    r.1 -= bm * rl;
+    d.a = a;
+    d.b = b;
+    d.c = cc;
+    true
+}
+
+/// Row `r` of a Jacobian block as (linear, angular) parts.
+fn row_of(j: &nalgebra::Matrix6<f64>, r: usize) -> (Vec3, Vec3) {
+    (
+        Vec3::new(j[(r, 0)], j[(r, 1)], j[(r, 2)]),
+        Vec3::new(j[(r, 3)], j[(r, 4)], j[(r, 5)]),
+    )
+}
+
+/// `v += lam * (row r of J)^T`.
+fn add_row(v: &mut (Vec3, Vec3), j: &nalgebra::Matrix6<f64>, r: usize, lam: f64) {
+    let (l, g) = row_of(j, r);
+    v.0 += l * lam;
+    v.1 += g * lam;
+}
+
+/// Solve `D x = r` for a symmetric positive definite 6x6 `D` (Cholesky).
+fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
+    let mut m = d.to_cols();
+    // Lower Cholesky, column by column (m[col][row]).
+    for j in 0..6 {
+        let mut dj = m[j][j];
+        for k in 0..j {
+            dj -= m[k][j] * m[k][j];
+        }
+        if !(dj > 0.0 && dj.is_finite()) {
+            return None;
+        }
+        let l = dj.sqrt();
+        m[j][j] = l;
+        for i in j + 1..6 {
+            let mut v = m[j][i];
+            for k in 0..j {
+                v -= m[k][i] * m[k][j];
+            }
+            m[j][i] = v / l;
+        }
+    }
+    let mut y = [r.0.x, r.0.y, r.0.z, r.1.x, r.1.y, r.1.z];
+    for i in 0..6 {
+        let mut v = y[i];
+        for k in 0..i {
+            v -= m[k][i] * y[k];
+        }
+        y[i] = v / m[i][i];
+    }
+    for i in (0..6).rev() {
+        let mut v = y[i];
+        for k in i + 1..6 {
+            v -= m[i][k] * y[k];
+        }
+        y[i] = v / m[i][i];
+    }
+    Some((Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5])))
+}
