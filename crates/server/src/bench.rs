@@ -117,10 +117,25 @@ pub struct TcpBench {
     pub server_peak_rss_mib: f64,
 }
 
+/// How the load agents of a TCP run are driven.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Driver {
+    /// All agents on one thread with non-blocking sockets (epoll): one wake-up serves every
+    /// agent whose message has arrived, so the driver costs little of the two cores.
+    OneThread,
+    /// One thread per agent with blocking sockets: every message wakes its own thread.
+    Threads,
+}
+
 /// Runs `spark-server --sync` (the binary at `server_exe`) on free ports, connects `agents`
 /// load agents that answer every message with `(syn)` at once, and measures `cycles` cycles after
 /// a 50-cycle warm-up.
-pub fn tcp(server_exe: &Path, agents: usize, cycles: u64) -> anyhow::Result<TcpBench> {
+pub fn tcp(
+    server_exe: &Path,
+    agents: usize,
+    cycles: u64,
+    driver: Driver,
+) -> anyhow::Result<TcpBench> {
     let mut child = Command::new(server_exe)
         .args(["--sync", "--agent-port", "0", "--server-port", "0"])
         .env("RUST_LOG", "warn")
@@ -128,7 +143,10 @@ pub fn tcp(server_exe: &Path, agents: usize, cycles: u64) -> anyhow::Result<TcpB
         .stderr(Stdio::inherit())
         .spawn()
         .with_context(|| format!("starting {}", server_exe.display()))?;
-    let result = drive(&mut child, agents, cycles);
+    let result = match driver {
+        Driver::Threads => drive(&mut child, agents, cycles),
+        Driver::OneThread => drive_one_thread(&mut child, agents, cycles),
+    };
     let _ = child.kill();
     let _ = child.wait();
     result
@@ -178,6 +196,16 @@ fn drive(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBen
     for handle in load {
         let _ = handle.join();
     }
+    measured(&marks, cycles, rss, peak)
+}
+
+/// The figures of a run from the timed agent's two marks (time, server CPU seconds).
+fn measured(
+    marks: &[(Instant, f64)],
+    cycles: u64,
+    rss: f64,
+    peak: f64,
+) -> anyhow::Result<TcpBench> {
     let [(t0, cpu0), (t1, cpu1)] = marks[..] else {
         bail!("the timed agent did not reach the end of the run");
     };
@@ -188,6 +216,87 @@ fn drive(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBen
         server_rss_mib: rss,
         server_peak_rss_mib: peak,
     })
+}
+
+/// [`Driver::OneThread`]: every load agent a task of one single-threaded tokio runtime.
+fn drive_one_thread(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBench> {
+    const WARM_UP: u64 = 50;
+    let (agent_addr, _) = read_listening_line(child)?;
+    let pid = child.id();
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the load driver's runtime")?;
+    let mut marks = Vec::new();
+    runtime.block_on(async {
+        for i in 1..agents {
+            tokio::spawn(async move {
+                if let Err(e) = async_load_agent(agent_addr, i, u64::MAX, |_| {}).await {
+                    tracing::debug!("load agent {i}: {e:#}");
+                }
+            });
+        }
+        async_load_agent(agent_addr, 0, WARM_UP + cycles, |k| {
+            if k == WARM_UP || k == WARM_UP + cycles {
+                marks.push((Instant::now(), process_cpu_seconds(pid).unwrap_or(f64::NAN)));
+            }
+        })
+        .await
+    })?;
+    let (rss, peak) = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
+    // Dropping the runtime drops the other agents' connections.
+    drop(runtime);
+    measured(&marks, cycles, rss, peak)
+}
+
+/// One load agent as a task: scene, init, beam, then `(syn)` in reply to every message at once.
+async fn async_load_agent(
+    addr: SocketAddr,
+    i: usize,
+    messages: u64,
+    mut on_message: impl FnMut(u64),
+) -> anyhow::Result<()> {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    use tokio_util::codec::Decoder;
+    let mut stream = tokio::net::TcpStream::connect(addr)
+        .await
+        .with_context(|| format!("connecting to {addr}"))?;
+    stream.set_nodelay(true)?;
+    let mut codec = sexp::FrameCodec::new();
+    let mut buf = bytes::BytesMut::with_capacity(16 * 1024);
+    let mut out = Vec::new();
+    sexp::framing::encode_frame(bench_scene(i).as_bytes(), &mut out)?;
+    stream.write_all(&out).await?;
+    let syn = {
+        let mut syn = Vec::new();
+        sexp::framing::encode_frame(b"(syn)", &mut syn)?;
+        syn
+    };
+    let mut k = 0;
+    while k < messages {
+        let Some(_message) = codec.decode(&mut buf)? else {
+            let read = tokio::time::timeout(Duration::from_secs(10), stream.read_buf(&mut buf))
+                .await
+                .context("no message for 10 s")??;
+            if read == 0 {
+                break;
+            }
+            continue;
+        };
+        k += 1;
+        on_message(k);
+        if k <= 2 {
+            out.clear();
+            sexp::framing::encode_frame(bench_reply(i, k).as_bytes(), &mut out)?;
+            stream.write_all(&out).await?;
+        } else {
+            stream.write_all(&syn).await?;
+        }
+    }
+    if k < messages && messages != u64::MAX {
+        bail!("load agent {i} got only {k} of {messages} messages");
+    }
+    Ok(())
 }
 
 /// One load agent: scene, init, beam, then `(syn)` in reply to every message at once.

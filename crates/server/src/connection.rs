@@ -1,27 +1,32 @@
 //! One TCP connection: a reader task that cuts frames with [`sexp::FrameCodec`] and hands their
-//! payloads, unparsed, to the simulation task, and a writer task that drains the connection's
-//! bounded outbox into the socket.
+//! payloads, unparsed, to the simulation task, and a writer task that writes what the socket did
+//! not take at once (the simulation task writes each message directly first, see [`outbox`]).
 //!
 //! The two tasks end together: when the writer stops (the simulation dropped the connection, the
 //! peer reset it, or the peer read nothing for the stall timeout) it signals the reader, which
 //! stops and reports the close; when the reader stops, the simulation task removes the
 //! connection, which closes the outbox and so ends the writer.
+//!
+//! [`outbox`]: crate::outbox
 
+use std::io;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
 use bytes::{Bytes, BytesMut};
 use sexp::{FrameCodec, FrameError};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::io::AsyncReadExt;
 use tokio::net::TcpStream;
 use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
 use tokio::sync::{Semaphore, mpsc, oneshot};
 use tokio_util::codec::Decoder;
 
 use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+use crate::outbox::{self, Outbox};
 
-/// Messages queued for one client before new ones are dropped (about 1.3 s of real-time percepts).
+/// Messages queued for one client, beyond what its socket holds, before new ones are dropped
+/// (about 1.3 s of real-time percepts).
 pub const OUTBOX_CAPACITY: usize = 64;
 
 /// How one connection is run.
@@ -55,25 +60,21 @@ pub fn spawn(
         tracing::debug!(%key, "TCP_NODELAY failed: {e}");
     }
     let (read, write) = stream.into_split();
-    let (outbox_tx, outbox_rx) = mpsc::channel(OUTBOX_CAPACITY);
+    let write = Arc::new(write);
+    let (outbox, backlog) = Outbox::new(write.clone(), OUTBOX_CAPACITY);
     let budget = Arc::new(Semaphore::new(limits.inbound_budget()));
     let handle = ClientHandle {
         key,
         kind,
         peer,
-        outbox: outbox_tx,
+        outbox,
         budget: budget.clone(),
     };
     if events.send(Event::Connected(handle)).is_err() {
         return; // the simulation has ended; the connection just closes
     }
     let (stop_tx, stop_rx) = oneshot::channel();
-    tokio::spawn(write_frames(
-        write,
-        outbox_rx,
-        limits.write_timeout,
-        stop_tx,
-    ));
+    tokio::spawn(write_backlog(write, backlog, limits.write_timeout, stop_tx));
     tokio::spawn(read_frames(
         read,
         key,
@@ -135,25 +136,48 @@ fn frame_fault(error: FrameError) -> CloseReason {
     }
 }
 
-/// Writes queued messages (already framed) until the outbox closes or the socket fails.
-async fn write_frames(
-    mut write: OwnedWriteHalf,
-    mut outbox: mpsc::Receiver<Bytes>,
+/// Writes the messages the socket did not take at once, until the outbox closes (after writing
+/// what was left) or the socket fails or takes nothing for `write_timeout`.
+async fn write_backlog(
+    stream: Arc<OwnedWriteHalf>,
+    backlog: Arc<outbox::Shared>,
     write_timeout: Duration,
     stop: oneshot::Sender<CloseReason>,
 ) {
     let reason = loop {
-        let Some(message) = outbox.recv().await else {
+        let Some(message) = backlog.next().await else {
             break CloseReason::ServerClosed;
         };
-        match tokio::time::timeout(write_timeout, write.write_all(&message)).await {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => break CloseReason::WriteFailed(e),
-            Err(_) => break CloseReason::NotReading,
+        if let Err(reason) = write_all(&stream, &message, write_timeout).await {
+            break reason;
         }
+        backlog.done();
     };
+    backlog.writer_ended();
     let _ = stop.send(reason);
-    let _ = write.shutdown().await;
+}
+
+/// Writes all of `message`, failing when a wait for room in the socket exceeds `timeout`.
+async fn write_all(
+    stream: &OwnedWriteHalf,
+    message: &[u8],
+    timeout: Duration,
+) -> Result<(), CloseReason> {
+    let mut rest = message;
+    while !rest.is_empty() {
+        match stream.try_write(rest) {
+            Ok(n) => rest = &rest[n..],
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                match tokio::time::timeout(timeout, stream.writable()).await {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) => return Err(CloseReason::WriteFailed(e)),
+                    Err(_) => return Err(CloseReason::NotReading),
+                }
+            }
+            Err(e) => return Err(CloseReason::WriteFailed(e)),
+        }
+    }
+    Ok(())
 }
 
 /// The framed form of a message (4-byte big-endian length, then the payload), ready for a writer.

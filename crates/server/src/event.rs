@@ -5,8 +5,10 @@ use std::fmt;
 use std::net::SocketAddr;
 use std::sync::Arc;
 
-use bytes::{Bytes, BytesMut};
-use tokio::sync::{Semaphore, mpsc};
+use bytes::BytesMut;
+use tokio::sync::Semaphore;
+
+use crate::outbox::Outbox;
 
 /// The server's own number for a connection (unique over the server's lifetime, both ports).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -45,8 +47,8 @@ pub struct ClientHandle {
     pub kind: ClientKind,
     /// The peer's address, for log lines.
     pub peer: SocketAddr,
-    /// Bounded queue of framed-to-be messages to the writer task.
-    pub outbox: mpsc::Sender<Bytes>,
+    /// The sending side: direct non-blocking writes, a bounded backlog for the writer task.
+    pub outbox: Outbox,
     /// Inbound byte budget: the reader takes permits per frame, the simulation returns them
     /// once the frame has been consumed by a step, so a flooding client only slows itself.
     pub budget: Arc<Semaphore>,

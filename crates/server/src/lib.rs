@@ -3,14 +3,16 @@
 //! The walk of one cycle (see `DESIGN.md`): a [connection] task reads bytes and cuts frames with
 //! `sexp`'s codec; each payload goes, unparsed, as an [`Event`](event::Event) to the single
 //! [simulation task](sim_loop), which owns the game (an [`Engine`](engine::Engine), in the binary
-//! `soccer::Simulation`), pushes the frames into it, steps it and queues every client's message
-//! into that client's bounded outbox. Sockets never touch game state, and no client can slow the
+//! `soccer::Simulation`), pushes the frames into it, steps it and writes every client's message
+//! straight into its socket without waiting, through the client's [outbox] (what the socket does
+//! not take waits in a bounded backlog for the connection's writer task). Sockets never touch game state, and no client can slow the
 //! simulation: sends never wait, a frame above the maximum closes only that connection, and in
 //! sync mode an agent that does not answer within the stall timeout is no longer waited for.
 //!
 //! - [`server`]: configuration, binding both ports, running.
 //! - [`sim_loop`]: the simulation task (real-time and sync pacing, stall handling).
 //! - [`connection`]: the reader and writer tasks of one TCP connection.
+//! - [`outbox`]: direct non-blocking sends with a bounded backlog.
 //! - [`listener`]: the accept loops and friendly bind errors.
 //!
 //! The binary adds the benchmarks (`spark-server bench`).
@@ -19,6 +21,7 @@ pub mod connection;
 pub mod engine;
 pub mod event;
 pub mod listener;
+pub mod outbox;
 pub mod server;
 pub mod sim_loop;
 mod soccer_engine;

@@ -73,6 +73,14 @@ enum Command {
         /// Drive a real server over TCP (sync mode) and report its CPU time and memory.
         #[arg(long)]
         tcp: bool,
+        /// With --tcp: how the load agents run (one-thread: all on one thread with epoll, so the
+        /// driver takes little of the machine; threads: a blocking thread per agent).
+        #[arg(long, value_enum, default_value_t = bench::Driver::OneThread)]
+        driver: bench::Driver,
+        /// With --tcp: the server binary to drive (default: this one), e.g. an older build to
+        /// compare with in the same run.
+        #[arg(long, value_name = "PATH")]
+        server_exe: Option<PathBuf>,
     },
 }
 
@@ -132,6 +140,7 @@ pub fn main() -> anyhow::Result<()> {
             agents,
             cycles,
             tcp: false,
+            ..
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
             let rate = bench::in_process(agents, cycles, cli.serve.seed.unwrap_or(0));
@@ -142,13 +151,22 @@ pub fn main() -> anyhow::Result<()> {
             agents,
             cycles,
             tcp: true,
+            driver,
+            server_exe,
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
-            let exe: PathBuf = std::env::current_exe().context("finding this binary")?;
+            let exe: PathBuf = match server_exe {
+                Some(path) => path,
+                None => std::env::current_exe().context("finding this binary")?,
+            };
             let limit = bench::loopback_round_trips(cycles)?;
-            let r = bench::tcp(&exe, agents, cycles)?;
+            let r = bench::tcp(&exe, agents, cycles, driver)?;
+            let driver = match driver {
+                bench::Driver::OneThread => "one-thread",
+                bench::Driver::Threads => "threads",
+            };
             println!(
-                "bench tcp agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
+                "bench tcp driver={driver} agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
                 r.cycles_per_s, r.server_cpu_ms_per_cycle, r.server_rss_mib, r.server_peak_rss_mib
             );
             Ok(())

@@ -84,7 +84,11 @@ impl Server {
 
     /// Serves `engine` until `shutdown` completes or a trainer sends `(killsim)`; returns the
     /// engine and the loop's counters.
-    pub async fn run<E: Engine>(
+    ///
+    /// The simulation loop runs as a task of its own (not as the future this returns): a
+    /// connection task waking it then only queues it on the runtime, where waking the future a
+    /// runtime's `block_on` polls costs an extra poll of the sockets every cycle.
+    pub async fn run<E: Engine + Send + 'static>(
         self,
         engine: E,
         shutdown: impl Future<Output = ()> + Send + 'static,
@@ -120,7 +124,11 @@ impl Server {
                 stall_timeout: self.config.stall_timeout,
             },
         );
-        let result = sim.run(events_rx).await;
+        let result = match tokio::spawn(sim.run(events_rx)).await {
+            Ok(result) => result,
+            Err(e) if e.is_panic() => std::panic::resume_unwind(e.into_panic()),
+            Err(e) => panic!("the simulation task was cancelled: {e}"),
+        };
         accept_agents.abort();
         accept_monitors.abort();
         watcher.abort();

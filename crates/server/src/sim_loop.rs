@@ -2,8 +2,9 @@
 //! pushes frames into the [`Engine`], steps it (paced by the real-time clock, or in sync mode as
 //! soon as every awaited agent has sent `(syn)`), and queues each client's next message.
 //!
-//! Slow clients never slow it down: every send is a `try_send` into a bounded outbox; when the
-//! outbox is full the new message is dropped (as rcssserver3d drops a message while a partial send
+//! Slow clients never slow it down: every send is a non-blocking write into the socket, and what
+//! the socket does not take waits in a bounded backlog; when the backlog is full the new message
+//! is dropped (as rcssserver3d drops a message while a partial send
 //! is pending) and counted. In sync mode an agent that has not synced within the stall timeout of
 //! its last percept is logged and no longer waited for; it rejoins as soon as a frame from it
 //! arrives. An agent is only waited for when the last step sent it a message: one that has been
@@ -12,14 +13,15 @@
 //! free cycles waits for its first message while the server waits for its `(syn)`).
 
 use std::collections::BTreeMap;
+use std::pin::Pin;
 use std::time::Duration;
 
 use tokio::sync::mpsc;
-use tokio::time::{Instant, MissedTickBehavior};
+use tokio::time::{Instant, MissedTickBehavior, Sleep};
 
-use crate::connection::framed;
 use crate::engine::Engine;
 use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+use crate::outbox::Sent;
 
 /// The length of one simulation cycle in real time (rcssserver3d's `SimStep`).
 pub const CYCLE: Duration = Duration::from_millis(20);
@@ -78,11 +80,11 @@ impl Peer {
         }
     }
 
-    /// Queues `payload` without waiting; counts and logs a drop when the outbox is full.
+    /// Sends `payload` without waiting; counts and logs a drop when the backlog is full.
     fn send(&mut self, payload: &[u8]) -> bool {
-        match self.handle.outbox.try_send(framed(payload)) {
-            Ok(()) => true,
-            Err(mpsc::error::TrySendError::Full(_)) => {
+        match self.handle.outbox.send(payload) {
+            Sent::Written | Sent::Queued => true,
+            Sent::Dropped => {
                 self.dropped += 1;
                 if self.dropped.is_power_of_two() {
                     tracing::warn!(
@@ -96,7 +98,7 @@ impl Peer {
                 false
             }
             // The writer has ended; the reader's Closed event is on its way.
-            Err(mpsc::error::TrySendError::Closed(_)) => true,
+            Sent::Closed => true,
         }
     }
 
@@ -136,6 +138,12 @@ pub struct SimLoop<E: Engine> {
     agents: BTreeMap<ConnKey, AgentSlot<E::Agent>>,
     monitors: BTreeMap<ConnKey, MonitorSlot<E::Monitor>>,
     stats: LoopStats,
+    /// Sync mode's deadline timer, kept across cycles: re-arming a timer every cycle costs more
+    /// than the rare early wake-up of a deadline that has meanwhile moved later.
+    /// Created at the first wait (a timer needs the runtime, the loop may be built outside it).
+    deadline: Option<Pin<Box<Sleep>>>,
+    /// The last wait gave the other tasks of this thread a turn (it had to wait for an event).
+    waited: bool,
 }
 
 impl<E: Engine> SimLoop<E> {
@@ -147,6 +155,8 @@ impl<E: Engine> SimLoop<E> {
             agents: BTreeMap::new(),
             monitors: BTreeMap::new(),
             stats: LoopStats::default(),
+            deadline: None,
+            waited: false,
         }
     }
 
@@ -310,16 +320,26 @@ impl<E: Engine> SimLoop<E> {
             if self.drain(events) == Flow::Stop {
                 return Flow::Stop;
             }
-            let Some(deadline) = self.check_sync(Instant::now()) else {
+            let now = Instant::now();
+            let Some(deadline) = self.check_sync(now) else {
                 return Flow::Continue;
             };
+            // A timer still armed for an earlier deadline just wakes the loop early once.
+            let timer = self
+                .deadline
+                .get_or_insert_with(|| Box::pin(tokio::time::sleep_until(deadline)));
+            let armed = timer.deadline();
+            if armed <= now || deadline < armed {
+                timer.as_mut().reset(deadline);
+            }
+            self.waited = true;
             tokio::select! {
                 biased;
                 event = events.recv() => match event {
                     Some(event) => if self.handle(event) == Flow::Stop { return Flow::Stop },
                     None => return Flow::Stop,
                 },
-                _ = tokio::time::sleep_until(deadline) => {}
+                _ = timer.as_mut() => {}
             }
         }
     }
@@ -385,9 +405,11 @@ impl<E: Engine> SimLoop<E> {
                 );
                 break;
             }
-            // The connection tasks share this thread: let them move the bytes of this cycle
-            // (a sync-mode cycle whose agents are all synced already would otherwise never yield).
-            tokio::task::yield_now().await;
+            // The connection tasks share this thread: a sync-mode cycle whose agents were all
+            // synced already never waited, so let them have their turn now.
+            if !std::mem::take(&mut self.waited) {
+                tokio::task::yield_now().await;
+            }
         }
         (self.engine, self.stats)
     }
@@ -397,6 +419,7 @@ impl<E: Engine> SimLoop<E> {
         ticker: &mut tokio::time::Interval,
         events: &mut mpsc::UnboundedReceiver<Event>,
     ) -> Flow {
+        self.waited = true;
         loop {
             tokio::select! {
                 biased;

@@ -6,11 +6,14 @@ use std::net::{Ipv4Addr, SocketAddr};
 use std::sync::Arc;
 use std::time::Duration;
 
-use bytes::{Bytes, BytesMut};
+use std::io::{self, IoSlice};
+
+use bytes::BytesMut;
 use tokio::sync::{Semaphore, mpsc};
 
 use crate::engine::Engine;
 use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+use crate::outbox::{DirectWrite, Outbox};
 use crate::sim_loop::{Flow, LoopConfig, SimLoop};
 
 /// Free percept cycles before an agent must sync, as in the original.
@@ -94,12 +97,28 @@ impl Engine for ScriptedEngine {
     }
 }
 
-/// The test's end of a fake connection: what the writer task would have received.
-struct FakeClient {
-    key: ConnKey,
-    outbox: mpsc::Receiver<Bytes>,
+/// A socket whose buffer holds `capacity` writes: a write into a full one would block.
+struct FakeSocket(mpsc::Sender<Vec<u8>>);
+
+impl DirectWrite for FakeSocket {
+    fn try_write_vectored(&self, bufs: &[IoSlice<'_>]) -> io::Result<usize> {
+        let bytes: Vec<u8> = bufs.iter().flat_map(|b| b.iter().copied()).collect();
+        let len = bytes.len();
+        match self.0.try_send(bytes) {
+            Ok(()) => Ok(len),
+            Err(mpsc::error::TrySendError::Full(_)) => Err(io::ErrorKind::WouldBlock.into()),
+            Err(mpsc::error::TrySendError::Closed(_)) => Err(io::ErrorKind::BrokenPipe.into()),
+        }
+    }
 }
 
+/// The test's end of a fake connection: what its socket took, write by write.
+struct FakeClient {
+    key: ConnKey,
+    outbox: mpsc::Receiver<Vec<u8>>,
+}
+
+/// A fake connection whose socket holds `capacity` messages and whose backlog as many again.
 fn connect(
     events: &mpsc::UnboundedSender<Event>,
     key: u64,
@@ -108,11 +127,12 @@ fn connect(
 ) -> FakeClient {
     let (tx, rx) = mpsc::channel(capacity);
     let key = ConnKey(key);
+    let (outbox, _writer_end) = Outbox::new(Arc::new(FakeSocket(tx)), capacity);
     let handle = ClientHandle {
         key,
         kind,
         peer: SocketAddr::from((Ipv4Addr::LOCALHOST, 40000 + key.0 as u16)),
-        outbox: tx,
+        outbox,
         budget: Arc::new(Semaphore::new(1 << 20)),
     };
     events.send(Event::Connected(handle)).unwrap();
@@ -268,7 +288,8 @@ async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
         while reader.outbox.try_recv().is_ok() {}
     }
     assert_eq!(sim.stats().cycles, 100);
-    assert_eq!(sim.stats().dropped_messages, 100 - 8);
+    // The sleeper's socket took 8 messages and its backlog holds 8 more; the rest were dropped.
+    assert_eq!(sim.stats().dropped_messages, 100 - 2 * 8);
     // Messages are framed: 4-byte big-endian length, then the payload.
     sim.step_and_send();
     let message = reader.outbox.try_recv().unwrap();
