@@ -130,14 +130,18 @@ pub enum Driver {
 /// Runs `spark-server --sync` (the binary at `server_exe`) on free ports, connects `agents`
 /// load agents that answer every message with `(syn)` at once, and measures `cycles` cycles after
 /// a 50-cycle warm-up.
+///
+/// `server_args` are passed on to the server (e.g. `--busy-poll-us 100`).
 pub fn tcp(
     server_exe: &Path,
+    server_args: &[String],
     agents: usize,
     cycles: u64,
     driver: Driver,
 ) -> anyhow::Result<TcpBench> {
     let mut child = Command::new(server_exe)
         .args(["--sync", "--agent-port", "0", "--server-port", "0"])
+        .args(server_args)
         .env("RUST_LOG", "warn")
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())

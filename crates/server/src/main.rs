@@ -57,6 +57,11 @@ struct ServeArgs {
     /// Largest accepted message in bytes; a client announcing more is disconnected.
     #[arg(long, default_value_t = sexp::DEFAULT_MAX_FRAME)]
     max_frame: usize,
+    /// Sync mode: microseconds after each step during which the server polls for the agents'
+    /// replies instead of sleeping (trades that much CPU a cycle for a lower round-trip
+    /// latency; 0 sleeps at once).
+    #[arg(long, default_value_t = 0, value_name = "MICROSECONDS")]
+    busy_poll_us: u64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -160,13 +165,20 @@ pub fn main() -> anyhow::Result<()> {
                 None => std::env::current_exe().context("finding this binary")?,
             };
             let limit = bench::loopback_round_trips(cycles)?;
-            let r = bench::tcp(&exe, agents, cycles, driver)?;
+            // Only a flag that is set is passed on: an older binary under test may not know it.
+            let busy_poll = cli.serve.busy_poll_us;
+            let server_args: Vec<String> = if busy_poll > 0 {
+                vec!["--busy-poll-us".into(), busy_poll.to_string()]
+            } else {
+                Vec::new()
+            };
+            let r = bench::tcp(&exe, &server_args, agents, cycles, driver)?;
             let driver = match driver {
                 bench::Driver::OneThread => "one-thread",
                 bench::Driver::Threads => "threads",
             };
             println!(
-                "bench tcp driver={driver} agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
+                "bench tcp driver={driver} busy_poll_us={busy_poll} agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
                 r.cycles_per_s, r.server_cpu_ms_per_cycle, r.server_rss_mib, r.server_peak_rss_mib
             );
             Ok(())
@@ -183,6 +195,7 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
         sync: args.sync,
         stall_timeout: Duration::from_secs_f64(args.stall_timeout),
         max_frame: args.max_frame,
+        busy_poll: Duration::from_micros(args.busy_poll_us),
     };
     // One thread: the simulation and every socket share it, which keeps a sync-mode round trip
     // free of cross-thread wake-ups; a step never waits on a socket anyway.

@@ -31,6 +31,9 @@ pub struct ServerConfig {
     pub stall_timeout: Duration,
     /// Largest accepted frame payload in bytes.
     pub max_frame: usize,
+    /// Sync mode: how long after a step the simulation task polls for replies before it sleeps
+    /// (see [`LoopConfig::busy_poll`]).
+    pub busy_poll: Duration,
 }
 
 impl Default for ServerConfig {
@@ -42,6 +45,7 @@ impl Default for ServerConfig {
             sync: false,
             stall_timeout: Duration::from_secs(5),
             max_frame: sexp::DEFAULT_MAX_FRAME,
+            busy_poll: Duration::ZERO,
         }
     }
 }
@@ -122,6 +126,7 @@ impl Server {
             LoopConfig {
                 sync: self.config.sync,
                 stall_timeout: self.config.stall_timeout,
+                busy_poll: self.config.busy_poll,
             },
         );
         let result = match tokio::spawn(sim.run(events_rx)).await {

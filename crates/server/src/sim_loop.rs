@@ -39,6 +39,10 @@ pub struct LoopConfig {
     pub sync: bool,
     /// Sync mode: how long an agent may take to sync before it is no longer waited for.
     pub stall_timeout: Duration,
+    /// Sync mode: for this long after a step the loop polls the sockets without sleeping
+    /// (yielding the CPU to other processes between polls), so a prompt reply is taken without
+    /// the wake-up latency of a sleeping thread; zero: sleep at once.
+    pub busy_poll: Duration,
 }
 
 /// Counters the loop keeps, for logs and benchmarks.
@@ -144,6 +148,9 @@ pub struct SimLoop<E: Engine> {
     deadline: Option<Pin<Box<Sleep>>>,
     /// The last wait gave the other tasks of this thread a turn (it had to wait for an event).
     waited: bool,
+    /// Sync mode: until when the loop polls instead of sleeping (wall clock: the window is about
+    /// the machine's latency, not simulated time).
+    poll_until: std::time::Instant,
 }
 
 impl<E: Engine> SimLoop<E> {
@@ -157,6 +164,7 @@ impl<E: Engine> SimLoop<E> {
             stats: LoopStats::default(),
             deadline: None,
             waited: false,
+            poll_until: std::time::Instant::now(),
         }
     }
 
@@ -333,6 +341,13 @@ impl<E: Engine> SimLoop<E> {
                 timer.as_mut().reset(deadline);
             }
             self.waited = true;
+            if std::time::Instant::now() < self.poll_until {
+                // Let other processes (the agents, often) run, then poll the sockets again:
+                // the runtime looks for ready sockets without blocking before it resumes us.
+                std::thread::yield_now();
+                tokio::task::yield_now().await;
+                continue;
+            }
             tokio::select! {
                 biased;
                 event = events.recv() => match event {
@@ -349,6 +364,9 @@ impl<E: Engine> SimLoop<E> {
         self.engine.step();
         self.stats.cycles += 1;
         let now = Instant::now();
+        if self.config.sync && !self.config.busy_poll.is_zero() {
+            self.poll_until = std::time::Instant::now() + self.config.busy_poll;
+        }
         for slot in self.agents.values_mut() {
             slot.peer.release();
             slot.owes_reply = false;

@@ -156,6 +156,7 @@ fn sync_loop() -> SimLoop<ScriptedEngine> {
         LoopConfig {
             sync: true,
             stall_timeout: STALL,
+            busy_poll: Duration::ZERO,
         },
     )
 }
@@ -277,6 +278,7 @@ async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
         LoopConfig {
             sync: false,
             stall_timeout: STALL,
+            busy_poll: Duration::ZERO,
         },
     );
     let mut reader = connect(&events, 1, ClientKind::Agent, 8);
@@ -336,6 +338,7 @@ async fn real_time_mode_steps_fifty_times_a_second_and_stops_on_killsim() {
         LoopConfig {
             sync: false,
             stall_timeout: STALL,
+            busy_poll: Duration::ZERO,
         },
     );
     let monitor = connect(&events, 1, ClientKind::Monitor, 64);
@@ -393,4 +396,39 @@ async fn with_every_agent_stalled_sync_mode_keeps_the_real_time_pace() {
         "{} cycles: spinning or not stepping",
         stats.cycles
     );
+}
+
+#[tokio::test(start_paused = true)]
+async fn busy_polling_still_waits_for_every_agent_and_for_the_stall_timeout() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync: true,
+            stall_timeout: STALL,
+            busy_poll: Duration::from_millis(2),
+        },
+    );
+    let a = connect(&events, 1, ClientKind::Agent, 64);
+    let b = connect(&events, 2, ClientKind::Agent, 64);
+    warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
+    sim.wait_for_sync(&mut rx).await;
+    // Both answer while the loop polls: the wait ends without the clock moving.
+    sim.step_and_send();
+    send(&events, &a, b"(syn)");
+    send(&events, &b, b"(syn)");
+    let start = tokio::time::Instant::now();
+    assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
+    assert!(start.elapsed() < Duration::from_millis(1));
+    // B falls silent: polling gives up after its window, and the stall timeout still holds.
+    sim.step_and_send();
+    send(&events, &a, b"(syn)");
+    let start = tokio::time::Instant::now();
+    assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
+    let waited = start.elapsed();
+    assert!(
+        waited >= STALL && waited < STALL + Duration::from_millis(50),
+        "{waited:?}"
+    );
+    assert!(sim.is_stalled(b.key) && !sim.is_stalled(a.key));
 }
