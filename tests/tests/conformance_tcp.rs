@@ -383,12 +383,15 @@ fn reaction(lines: &[Line], conn: &str, closed_by_us: bool) -> String {
 fn table(rows: &[Row]) -> String {
     let mut out = String::new();
     out.push_str(
-        "| scenario | conn | messages compared (ours / recorded) | structure matches | HJ worst (deg) | ACC worst (m/s2), RMS | GYR worst (deg/s), RMS | FRP worst (force fraction >= 10 N / N below) | See worst (distance m / angle deg / view rotation deg) | GS t worst (s) | known deviations (messages) | failures | end of connection |\n",
+        "| scenario | conn | messages compared (ours / recorded) | structure matches | HJ worst (deg) | ACC worst (m/s2), RMS | GYR worst (deg/s), RMS | FRP worst (force fraction >= 10 N / N below) | See worst (distance m / angle deg / view rotation deg) | GS t worst (s) | differences under known deviations (messages) | failures | end of connection |\n",
     );
     out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for row in rows {
         let r = &row.report;
-        let w_str = |w: &conformance::compare::Worst| format!("{:.3} (m{})", w.value, w.message);
+        let w_str = |w: &conformance::compare::Worst| match w.value {
+            0.0 => "0".to_string(),
+            v => format!("{v:.3} (m{})", w.message),
+        };
         let w = |q: &str| r.worst.get(q).map_or("-".to_string(), w_str);
         let rms = |q: &str| {
             r.worst.get(q).map_or("-".to_string(), |w| {
