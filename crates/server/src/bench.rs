@@ -120,11 +120,12 @@ pub struct TcpBench {
 /// How the load agents of a TCP run are driven.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Driver {
-    /// All agents on one thread with non-blocking sockets (epoll): one wake-up serves every
-    /// agent whose message has arrived, so the driver costs little of the two cores.
-    OneThread,
-    /// One thread per agent with blocking sockets: every message wakes its own thread.
+    /// One thread per agent with blocking sockets: every message wakes its own thread, as with
+    /// separate agent processes.
     Threads,
+    /// All agents on one thread with non-blocking sockets (epoll): one wake-up serves every
+    /// agent whose message has arrived.
+    OneThread,
 }
 
 /// Runs `spark-server --sync` (the binary at `server_exe`) on free ports, connects `agents`

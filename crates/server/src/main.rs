@@ -78,9 +78,9 @@ enum Command {
         /// Drive a real server over TCP (sync mode) and report its CPU time and memory.
         #[arg(long)]
         tcp: bool,
-        /// With --tcp: how the load agents run (one-thread: all on one thread with epoll, so the
-        /// driver takes little of the machine; threads: a blocking thread per agent).
-        #[arg(long, value_enum, default_value_t = bench::Driver::OneThread)]
+        /// With --tcp: how the load agents run (threads: a blocking thread per agent, each as a
+        /// separate agent process would; one-thread: all on one thread with epoll).
+        #[arg(long, value_enum, default_value_t = bench::Driver::Threads)]
         driver: bench::Driver,
         /// With --tcp: the server binary to drive (default: this one), e.g. an older build to
         /// compare with in the same run.
