@@ -57,10 +57,10 @@ struct ServeArgs {
     /// Largest accepted message in bytes; a client announcing more is disconnected.
     #[arg(long, default_value_t = sexp::DEFAULT_MAX_FRAME)]
     max_frame: usize,
-    /// Sync mode: microseconds after each step during which the server polls for the agents'
-    /// replies instead of sleeping (trades that much CPU a cycle for a lower round-trip
-    /// latency; 0 sleeps at once).
-    #[arg(long, default_value_t = 0, value_name = "MICROSECONDS")]
+    /// Sync mode: once the first agent of a cycle has answered, poll this many microseconds for
+    /// the others' replies instead of sleeping and being woken for each (at most that much CPU
+    /// a cycle; 0 sleeps at once).
+    #[arg(long, default_value_t = server::server::DEFAULT_BUSY_POLL.as_micros() as u64, value_name = "MICROSECONDS")]
     busy_poll_us: u64,
 }
 
@@ -167,7 +167,8 @@ pub fn main() -> anyhow::Result<()> {
             let limit = bench::loopback_round_trips(cycles)?;
             // Only a flag that is set is passed on: an older binary under test may not know it.
             let busy_poll = cli.serve.busy_poll_us;
-            let server_args: Vec<String> = if busy_poll > 0 {
+            let default_poll = server::server::DEFAULT_BUSY_POLL.as_micros() as u64;
+            let server_args: Vec<String> = if busy_poll != default_poll {
                 vec!["--busy-poll-us".into(), busy_poll.to_string()]
             } else {
                 Vec::new()

@@ -16,6 +16,9 @@ use crate::event::{ClientKind, Event};
 use crate::listener::{self, BindError};
 use crate::sim_loop::{LoopConfig, LoopStats, SimLoop};
 
+/// The default of [`ServerConfig::busy_poll`] (and of `--busy-poll-us`).
+pub const DEFAULT_BUSY_POLL: Duration = Duration::from_micros(100);
+
 /// Everything the network front needs to know (the game's own settings live in `soccer`).
 #[derive(Clone, Debug)]
 pub struct ServerConfig {
@@ -31,8 +34,8 @@ pub struct ServerConfig {
     pub stall_timeout: Duration,
     /// Largest accepted frame payload in bytes.
     pub max_frame: usize,
-    /// Sync mode: how long after a step the simulation task polls for replies before it sleeps
-    /// (see [`LoopConfig::busy_poll`]).
+    /// Sync mode: how long after the first reply of a cycle the simulation task polls for the
+    /// others before it sleeps (see [`LoopConfig::busy_poll`]).
     pub busy_poll: Duration,
 }
 
@@ -45,7 +48,7 @@ impl Default for ServerConfig {
             sync: false,
             stall_timeout: Duration::from_secs(5),
             max_frame: sexp::DEFAULT_MAX_FRAME,
-            busy_poll: Duration::ZERO,
+            busy_poll: DEFAULT_BUSY_POLL,
         }
     }
 }

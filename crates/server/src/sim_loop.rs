@@ -39,9 +39,10 @@ pub struct LoopConfig {
     pub sync: bool,
     /// Sync mode: how long an agent may take to sync before it is no longer waited for.
     pub stall_timeout: Duration,
-    /// Sync mode: for this long after a step the loop polls the sockets without sleeping
-    /// (yielding the CPU to other processes between polls), so a prompt reply is taken without
-    /// the wake-up latency of a sleeping thread; zero: sleep at once.
+    /// Sync mode: once the first reply of a cycle has arrived, the loop polls the sockets for
+    /// this long without sleeping (yielding the CPU to other processes between polls), so the
+    /// other agents' replies, due about then, are taken in one go instead of with a wake-up of
+    /// the thread each; zero: sleep at once. With a single agent it never polls.
     pub busy_poll: Duration,
 }
 
@@ -149,8 +150,10 @@ pub struct SimLoop<E: Engine> {
     /// The last wait gave the other tasks of this thread a turn (it had to wait for an event).
     waited: bool,
     /// Sync mode: until when the loop polls instead of sleeping (wall clock: the window is about
-    /// the machine's latency, not simulated time).
+    /// the machine's latency, not simulated time). It opens with the first reply of a cycle.
     poll_until: std::time::Instant,
+    /// A reply has arrived since the last step (the polling window of this cycle is open).
+    first_reply_seen: bool,
 }
 
 impl<E: Engine> SimLoop<E> {
@@ -165,6 +168,7 @@ impl<E: Engine> SimLoop<E> {
             deadline: None,
             waited: false,
             poll_until: std::time::Instant::now(),
+            first_reply_seen: false,
         }
     }
 
@@ -240,6 +244,12 @@ impl<E: Engine> SimLoop<E> {
 
     fn frame(&mut self, key: ConnKey, payload: &[u8]) {
         if let Some(slot) = self.agents.get_mut(&key) {
+            if !self.first_reply_seen && slot.owes_reply && self.config.sync {
+                // The other agents' replies of this cycle are due about now: poll for them
+                // rather than sleep and be woken for each.
+                self.first_reply_seen = true;
+                self.poll_until = std::time::Instant::now() + self.config.busy_poll;
+            }
             self.engine.push_agent_message(slot.id, payload);
             slot.peer.held += payload.len().max(1);
             slot.replied = true;
@@ -364,9 +374,7 @@ impl<E: Engine> SimLoop<E> {
         self.engine.step();
         self.stats.cycles += 1;
         let now = Instant::now();
-        if self.config.sync && !self.config.busy_poll.is_zero() {
-            self.poll_until = std::time::Instant::now() + self.config.busy_poll;
-        }
+        self.first_reply_seen = false;
         for slot in self.agents.values_mut() {
             slot.peer.release();
             slot.owes_reply = false;

@@ -413,14 +413,15 @@ async fn busy_polling_still_waits_for_every_agent_and_for_the_stall_timeout() {
     let b = connect(&events, 2, ClientKind::Agent, 64);
     warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
     sim.wait_for_sync(&mut rx).await;
-    // Both answer while the loop polls: the wait ends without the clock moving.
+    // Both answers are in: the first opens the polling window, the second ends the wait at once.
     sim.step_and_send();
     send(&events, &a, b"(syn)");
     send(&events, &b, b"(syn)");
     let start = tokio::time::Instant::now();
     assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
     assert!(start.elapsed() < Duration::from_millis(1));
-    // B falls silent: polling gives up after its window, and the stall timeout still holds.
+    // B falls silent: polling after A's reply gives up after its window (2 ms of real time),
+    // then the loop sleeps and the stall timeout still holds.
     sim.step_and_send();
     send(&events, &a, b"(syn)");
     let start = tokio::time::Instant::now();
