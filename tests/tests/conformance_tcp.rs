@@ -268,6 +268,20 @@ fn own_robot(lines: &[Line], conn: &str) -> Option<Own> {
         })
 }
 
+/// Our server for a replay: sync mode, and in their free cycles agents are always given the time
+/// to answer (the replay answers every message at once, but a loaded machine may delay it beyond
+/// the default 20 ms, which would land a reply a cycle late).
+fn replay_server() -> TestServer {
+    TestServer::start(server::ServerConfig {
+        agent_port: 0,
+        monitor_port: 0,
+        sync: true,
+        stall_timeout: Duration::from_secs(5),
+        free_cycle_grace: Duration::from_secs(2),
+        ..server::ServerConfig::default()
+    })
+}
+
 /// One row of the table.
 struct Row {
     scenario: &'static str,
@@ -285,7 +299,7 @@ fn run(scenario: &Scenario) -> Option<Vec<Row>> {
         None => None,
     };
     let commands = aligned(commands(&agent, monitor.as_deref()), &agent);
-    let server = TestServer::start_sync(Duration::from_secs(5));
+    let server = replay_server();
     let replayed = replay(&server, &agent, &commands);
     drop(server);
     let mut rows = Vec::new();

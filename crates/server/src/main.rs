@@ -197,6 +197,7 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
         stall_timeout: Duration::from_secs_f64(args.stall_timeout),
         max_frame: args.max_frame,
         busy_poll: Duration::from_micros(args.busy_poll_us),
+        ..ServerConfig::default()
     };
     // One thread: the simulation and every socket share it, which keeps a sync-mode round trip
     // free of cross-thread wake-ups; a step never waits on a socket anyway.

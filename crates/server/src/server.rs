@@ -37,6 +37,10 @@ pub struct ServerConfig {
     /// Sync mode: how long after the first reply of a cycle the simulation task polls for the
     /// others before it sleeps (see [`LoopConfig::busy_poll`]).
     pub busy_poll: Duration,
+    /// Sync mode: how long an agent in its free cycles may take to answer before a step goes on
+    /// without its reply (see [`LoopConfig::free_cycle_grace`]). Replays that must land every
+    /// reply in the recorded cycle, whatever the machine's load, give it more time.
+    pub free_cycle_grace: Duration,
 }
 
 impl Default for ServerConfig {
@@ -49,6 +53,7 @@ impl Default for ServerConfig {
             stall_timeout: Duration::from_secs(5),
             max_frame: sexp::DEFAULT_MAX_FRAME,
             busy_poll: DEFAULT_BUSY_POLL,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         }
     }
 }
@@ -130,6 +135,7 @@ impl Server {
                 sync: self.config.sync,
                 stall_timeout: self.config.stall_timeout,
                 busy_poll: self.config.busy_poll,
+                free_cycle_grace: self.config.free_cycle_grace,
             },
         );
         let result = match tokio::spawn(sim.run(events_rx)).await {

@@ -44,6 +44,9 @@ pub struct LoopConfig {
     /// other agents' replies, due about then, are taken in one go instead of with a wake-up of
     /// the thread each; zero: sleep at once. With a single agent it never polls.
     pub busy_poll: Duration,
+    /// Sync mode: how long an agent in its free cycles may take to answer before the loop steps
+    /// without its reply ([`FREE_CYCLE_GRACE`] by default).
+    pub free_cycle_grace: Duration,
 }
 
 /// Counters the loop keeps, for logs and benchmarks.
@@ -308,7 +311,7 @@ impl<E: Engine> SimLoop<E> {
             }
             if self.engine.agent_synced(slot.id) {
                 // Synced by a (syn), or only by its free cycles: then give it a moment to answer.
-                let grace = slot.waiting_since + FREE_CYCLE_GRACE;
+                let grace = slot.waiting_since + self.config.free_cycle_grace;
                 if !slot.replied && grace > now {
                     earliest = Some(earliest.map_or(grace, |e| e.min(grace)));
                 }

@@ -157,6 +157,7 @@ fn sync_loop() -> SimLoop<ScriptedEngine> {
             sync: true,
             stall_timeout: STALL,
             busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     )
 }
@@ -279,6 +280,7 @@ async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
             sync: false,
             stall_timeout: STALL,
             busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     );
     let mut reader = connect(&events, 1, ClientKind::Agent, 8);
@@ -339,6 +341,7 @@ async fn real_time_mode_steps_fifty_times_a_second_and_stops_on_killsim() {
             sync: false,
             stall_timeout: STALL,
             busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     );
     let monitor = connect(&events, 1, ClientKind::Monitor, 64);
@@ -407,6 +410,7 @@ async fn busy_polling_still_waits_for_every_agent_and_for_the_stall_timeout() {
             sync: true,
             stall_timeout: STALL,
             busy_poll: Duration::from_millis(2),
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     );
     let a = connect(&events, 1, ClientKind::Agent, 64);

@@ -14,8 +14,9 @@ use crate::common::{Client, NoMessage, TestServer};
 /// How long a client waits for a message before giving up.
 const TIMEOUT: Duration = Duration::from_secs(10);
 /// Time for the server to accept a new connection and read its scene while it waits for the
-/// reply of the connection that paces the replay (once per extra connection).
-const SETTLE: Duration = Duration::from_millis(30);
+/// reply of the connection that paces the replay (once per extra connection; the server needs
+/// microseconds, the margin is for a loaded machine).
+const SETTLE: Duration = Duration::from_millis(200);
 
 /// One recorded agent connection and what our server sent it.
 #[derive(Debug)]
