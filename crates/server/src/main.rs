@@ -57,6 +57,11 @@ struct ServeArgs {
     /// Largest accepted message in bytes; a client announcing more is disconnected.
     #[arg(long, default_value_t = sexp::DEFAULT_MAX_FRAME)]
     max_frame: usize,
+    /// Sync mode: once the first agent of a cycle has answered, poll this many microseconds for
+    /// the others' replies instead of sleeping and being woken for each (at most that much CPU
+    /// a cycle; 0 sleeps at once).
+    #[arg(long, default_value_t = server::server::DEFAULT_BUSY_POLL.as_micros() as u64, value_name = "MICROSECONDS")]
+    busy_poll_us: u64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -73,6 +78,14 @@ enum Command {
         /// Drive a real server over TCP (sync mode) and report its CPU time and memory.
         #[arg(long)]
         tcp: bool,
+        /// With --tcp: how the load agents run (threads: a blocking thread per agent, each as a
+        /// separate agent process would; one-thread: all on one thread with epoll).
+        #[arg(long, value_enum, default_value_t = bench::Driver::Threads)]
+        driver: bench::Driver,
+        /// With --tcp: the server binary to drive (default: this one), e.g. an older build to
+        /// compare with in the same run.
+        #[arg(long, value_name = "PATH")]
+        server_exe: Option<PathBuf>,
     },
 }
 
@@ -132,6 +145,7 @@ pub fn main() -> anyhow::Result<()> {
             agents,
             cycles,
             tcp: false,
+            ..
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
             let rate = bench::in_process(agents, cycles, cli.serve.seed.unwrap_or(0));
@@ -142,13 +156,30 @@ pub fn main() -> anyhow::Result<()> {
             agents,
             cycles,
             tcp: true,
+            driver,
+            server_exe,
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
-            let exe: PathBuf = std::env::current_exe().context("finding this binary")?;
+            let exe: PathBuf = match server_exe {
+                Some(path) => path,
+                None => std::env::current_exe().context("finding this binary")?,
+            };
             let limit = bench::loopback_round_trips(cycles)?;
-            let r = bench::tcp(&exe, agents, cycles)?;
+            // Only a flag that is set is passed on: an older binary under test may not know it.
+            let busy_poll = cli.serve.busy_poll_us;
+            let default_poll = server::server::DEFAULT_BUSY_POLL.as_micros() as u64;
+            let server_args: Vec<String> = if busy_poll != default_poll {
+                vec!["--busy-poll-us".into(), busy_poll.to_string()]
+            } else {
+                Vec::new()
+            };
+            let r = bench::tcp(&exe, &server_args, agents, cycles, driver)?;
+            let driver = match driver {
+                bench::Driver::OneThread => "one-thread",
+                bench::Driver::Threads => "threads",
+            };
             println!(
-                "bench tcp agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
+                "bench tcp driver={driver} busy_poll_us={busy_poll} agents={agents} cycles={cycles} cycles_per_s={:.1} loopback_round_trips_per_s={limit:.1} server_cpu_ms_per_cycle={:.4} server_rss_mib={:.1} server_peak_rss_mib={:.1}",
                 r.cycles_per_s, r.server_cpu_ms_per_cycle, r.server_rss_mib, r.server_peak_rss_mib
             );
             Ok(())
@@ -165,6 +196,8 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
         sync: args.sync,
         stall_timeout: Duration::from_secs_f64(args.stall_timeout),
         max_frame: args.max_frame,
+        busy_poll: Duration::from_micros(args.busy_poll_us),
+        ..ServerConfig::default()
     };
     // One thread: the simulation and every socket share it, which keeps a sync-mode round trip
     // free of cross-thread wake-ups; a step never waits on a socket anyway.

@@ -16,6 +16,9 @@ use crate::event::{ClientKind, Event};
 use crate::listener::{self, BindError};
 use crate::sim_loop::{LoopConfig, LoopStats, SimLoop};
 
+/// The default of [`ServerConfig::busy_poll`] (and of `--busy-poll-us`).
+pub const DEFAULT_BUSY_POLL: Duration = Duration::from_micros(100);
+
 /// Everything the network front needs to know (the game's own settings live in `soccer`).
 #[derive(Clone, Debug)]
 pub struct ServerConfig {
@@ -31,6 +34,13 @@ pub struct ServerConfig {
     pub stall_timeout: Duration,
     /// Largest accepted frame payload in bytes.
     pub max_frame: usize,
+    /// Sync mode: how long after the first reply of a cycle the simulation task polls for the
+    /// others before it sleeps (see [`LoopConfig::busy_poll`]).
+    pub busy_poll: Duration,
+    /// Sync mode: how long an agent in its free cycles may take to answer before a step goes on
+    /// without its reply (see [`LoopConfig::free_cycle_grace`]). Replays that must land every
+    /// reply in the recorded cycle, whatever the machine's load, give it more time.
+    pub free_cycle_grace: Duration,
 }
 
 impl Default for ServerConfig {
@@ -42,6 +52,8 @@ impl Default for ServerConfig {
             sync: false,
             stall_timeout: Duration::from_secs(5),
             max_frame: sexp::DEFAULT_MAX_FRAME,
+            busy_poll: DEFAULT_BUSY_POLL,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         }
     }
 }
@@ -84,7 +96,11 @@ impl Server {
 
     /// Serves `engine` until `shutdown` completes or a trainer sends `(killsim)`; returns the
     /// engine and the loop's counters.
-    pub async fn run<E: Engine>(
+    ///
+    /// The simulation loop runs as a task of its own (not as the future this returns): a
+    /// connection task waking it then only queues it on the runtime, where waking the future a
+    /// runtime's `block_on` polls costs an extra poll of the sockets every cycle.
+    pub async fn run<E: Engine + Send + 'static>(
         self,
         engine: E,
         shutdown: impl Future<Output = ()> + Send + 'static,
@@ -118,9 +134,15 @@ impl Server {
             LoopConfig {
                 sync: self.config.sync,
                 stall_timeout: self.config.stall_timeout,
+                busy_poll: self.config.busy_poll,
+                free_cycle_grace: self.config.free_cycle_grace,
             },
         );
-        let result = sim.run(events_rx).await;
+        let result = match tokio::spawn(sim.run(events_rx)).await {
+            Ok(result) => result,
+            Err(e) if e.is_panic() => std::panic::resume_unwind(e.into_panic()),
+            Err(e) => panic!("the simulation task was cancelled: {e}"),
+        };
         accept_agents.abort();
         accept_monitors.abort();
         watcher.abort();

@@ -6,11 +6,14 @@ use std::net::{Ipv4Addr, SocketAddr};
 use std::sync::Arc;
 use std::time::Duration;
 
-use bytes::{Bytes, BytesMut};
+use std::io::{self, IoSlice};
+
+use bytes::BytesMut;
 use tokio::sync::{Semaphore, mpsc};
 
 use crate::engine::Engine;
 use crate::event::{ClientHandle, ClientKind, CloseReason, ConnKey, Event};
+use crate::outbox::{DirectWrite, Outbox};
 use crate::sim_loop::{Flow, LoopConfig, SimLoop};
 
 /// Free percept cycles before an agent must sync, as in the original.
@@ -94,12 +97,28 @@ impl Engine for ScriptedEngine {
     }
 }
 
-/// The test's end of a fake connection: what the writer task would have received.
-struct FakeClient {
-    key: ConnKey,
-    outbox: mpsc::Receiver<Bytes>,
+/// A socket whose buffer holds `capacity` writes: a write into a full one would block.
+struct FakeSocket(mpsc::Sender<Vec<u8>>);
+
+impl DirectWrite for FakeSocket {
+    fn try_write_vectored(&self, bufs: &[IoSlice<'_>]) -> io::Result<usize> {
+        let bytes: Vec<u8> = bufs.iter().flat_map(|b| b.iter().copied()).collect();
+        let len = bytes.len();
+        match self.0.try_send(bytes) {
+            Ok(()) => Ok(len),
+            Err(mpsc::error::TrySendError::Full(_)) => Err(io::ErrorKind::WouldBlock.into()),
+            Err(mpsc::error::TrySendError::Closed(_)) => Err(io::ErrorKind::BrokenPipe.into()),
+        }
+    }
 }
 
+/// The test's end of a fake connection: what its socket took, write by write.
+struct FakeClient {
+    key: ConnKey,
+    outbox: mpsc::Receiver<Vec<u8>>,
+}
+
+/// A fake connection whose socket holds `capacity` messages and whose backlog as many again.
 fn connect(
     events: &mpsc::UnboundedSender<Event>,
     key: u64,
@@ -108,11 +127,12 @@ fn connect(
 ) -> FakeClient {
     let (tx, rx) = mpsc::channel(capacity);
     let key = ConnKey(key);
+    let (outbox, _writer_end) = Outbox::new(Arc::new(FakeSocket(tx)), capacity);
     let handle = ClientHandle {
         key,
         kind,
         peer: SocketAddr::from((Ipv4Addr::LOCALHOST, 40000 + key.0 as u16)),
-        outbox: tx,
+        outbox,
         budget: Arc::new(Semaphore::new(1 << 20)),
     };
     events.send(Event::Connected(handle)).unwrap();
@@ -136,6 +156,8 @@ fn sync_loop() -> SimLoop<ScriptedEngine> {
         LoopConfig {
             sync: true,
             stall_timeout: STALL,
+            busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     )
 }
@@ -257,6 +279,8 @@ async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
         LoopConfig {
             sync: false,
             stall_timeout: STALL,
+            busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     );
     let mut reader = connect(&events, 1, ClientKind::Agent, 8);
@@ -268,7 +292,8 @@ async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
         while reader.outbox.try_recv().is_ok() {}
     }
     assert_eq!(sim.stats().cycles, 100);
-    assert_eq!(sim.stats().dropped_messages, 100 - 8);
+    // The sleeper's socket took 8 messages and its backlog holds 8 more; the rest were dropped.
+    assert_eq!(sim.stats().dropped_messages, 100 - 2 * 8);
     // Messages are framed: 4-byte big-endian length, then the payload.
     sim.step_and_send();
     let message = reader.outbox.try_recv().unwrap();
@@ -315,6 +340,8 @@ async fn real_time_mode_steps_fifty_times_a_second_and_stops_on_killsim() {
         LoopConfig {
             sync: false,
             stall_timeout: STALL,
+            busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
     );
     let monitor = connect(&events, 1, ClientKind::Monitor, 64);
@@ -372,4 +399,41 @@ async fn with_every_agent_stalled_sync_mode_keeps_the_real_time_pace() {
         "{} cycles: spinning or not stepping",
         stats.cycles
     );
+}
+
+#[tokio::test(start_paused = true)]
+async fn busy_polling_still_waits_for_every_agent_and_for_the_stall_timeout() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync: true,
+            stall_timeout: STALL,
+            busy_poll: Duration::from_millis(2),
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
+        },
+    );
+    let a = connect(&events, 1, ClientKind::Agent, 64);
+    let b = connect(&events, 2, ClientKind::Agent, 64);
+    warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
+    sim.wait_for_sync(&mut rx).await;
+    // Both answers are in: the first opens the polling window, the second ends the wait at once.
+    sim.step_and_send();
+    send(&events, &a, b"(syn)");
+    send(&events, &b, b"(syn)");
+    let start = tokio::time::Instant::now();
+    assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
+    assert!(start.elapsed() < Duration::from_millis(1));
+    // B falls silent: polling after A's reply gives up after its window (2 ms of real time),
+    // then the loop sleeps and the stall timeout still holds.
+    sim.step_and_send();
+    send(&events, &a, b"(syn)");
+    let start = tokio::time::Instant::now();
+    assert_eq!(sim.wait_for_sync(&mut rx).await, Flow::Continue);
+    let waited = start.elapsed();
+    assert!(
+        waited >= STALL && waited < STALL + Duration::from_millis(50),
+        "{waited:?}"
+    );
+    assert!(sim.is_stalled(b.key) && !sim.is_stalled(a.key));
 }
