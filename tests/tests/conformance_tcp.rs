@@ -57,17 +57,6 @@ struct Scenario {
     ignore_other_players: bool,
 }
 
-/// Messages 1-3 of a robot that joins a field with robots on it: before its `init` the original
-/// puts every new robot on the same spot, ours beside the robots already there.
-fn placement_before_init(conn: &'static str) -> KnownDeviation {
-    KnownDeviation {
-        conn,
-        messages: (1, 3),
-        perceptors: &["See"],
-        reason: "placement of a newcomer before its init (the original: the same spot for all)",
-    }
-}
-
 /// The ACC of message 3: the original realised the beam's landing one free cycle differently.
 fn free_cycle_acc(conn: &'static str) -> KnownDeviation {
     KnownDeviation {
@@ -104,11 +93,7 @@ fn scenarios() -> Vec<Scenario> {
         plain("A3_type1_joints_agent", MOVING),
         plain("A2_fall_type0_agent", MOVING),
         Scenario {
-            known: vec![
-                free_cycle_acc("L1"),
-                free_cycle_acc("R1"),
-                placement_before_init("R1"),
-            ],
+            known: vec![free_cycle_acc("L1"), free_cycle_acc("R1")],
             ..plain("d_two_teams", IDLE)
         },
         with_monitor("A1_v2", "A1_v2_agent", "A1_v2_monitor"),
@@ -148,8 +133,6 @@ fn scenarios() -> Vec<Scenario> {
             free_cycle_acc("A1"),
             free_cycle_acc("A2"),
             free_cycle_acc("A3"),
-            placement_before_init("A2"),
-            placement_before_init("A3"),
             KnownDeviation {
                 conn: "A1",
                 messages: (52, 65),

@@ -36,6 +36,9 @@ use crate::trainer;
 /// The length of one cycle (s): one physics step per cycle.
 pub const CYCLE: f64 = 0.02;
 
+/// Where a robot waits, falling, from its scene import until `init` places it (m).
+const IMPORT_SPOT: Vec3 = Vec3::new(0.0, -1.0, 1.5);
+
 /// What never changes while the simulation runs (the model, as MuJoCo's mjModel).
 #[derive(Clone, Debug)]
 pub struct SimModel {
@@ -654,8 +657,10 @@ fn import_scene(state: &mut SimState, index: usize, robot_type: u8) {
             return;
         }
     };
-    // Where the original's import puts a robot (its first percepts see the field from here).
-    let spot = Vec3::new(0.0, -(id.0 as f64), 1.5);
+    // Where the original's import puts every robot (its first percepts see the field from here):
+    // one spot for all, even when another robot waits there (d_two_teams: the second agent's
+    // first See is the first one's).
+    let spot = IMPORT_SPOT;
     let robot = match state
         .parked
         .iter()
