@@ -8,7 +8,7 @@
 use std::sync::OnceLock;
 
 use nao::{Collider, Robot, RobotModel};
-use physics::{Shape, World, penetration_depth};
+use physics::{Iso3, Shape, Vec3, World, penetration_depth};
 
 /// The pairs of parts (body indices) of a model that can self-collide.
 fn candidate_pairs(model: &RobotModel) -> Vec<(usize, usize)> {
@@ -61,22 +61,32 @@ fn pairs_of(model: &RobotModel) -> &'static [(usize, usize)] {
         .unwrap_or(&[])
 }
 
-/// A part's collider as the physics engine describes it, and the radius of a sphere around its
-/// centre that contains it.
-fn collider_shape(shape: &nao::Shape) -> (Shape, f64) {
+/// A part's collider as the physics engine describes it.
+fn collider_shape(shape: &nao::Shape) -> Shape {
     match *shape {
-        nao::Shape::Box([x, y, z]) => {
-            let half_extents = physics::Vec3::new(x, y, z) / 2.0;
-            (Shape::Box { half_extents }, half_extents.norm())
-        }
-        nao::Shape::Sphere { radius } => (Shape::Sphere { radius }, radius),
-        nao::Shape::Capsule { radius, length } => (
-            Shape::Capsule {
-                radius,
-                half_length: length / 2.0,
-            },
-            radius + length / 2.0,
-        ),
+        nao::Shape::Box([x, y, z]) => Shape::Box {
+            half_extents: physics::Vec3::new(x, y, z) / 2.0,
+        },
+        nao::Shape::Sphere { radius } => Shape::Sphere { radius },
+        nao::Shape::Capsule { radius, length } => Shape::Capsule {
+            radius,
+            half_length: length / 2.0,
+        },
+    }
+}
+
+/// Half the extents of the world-axis box around `shape` at `pose`.
+fn aabb_half_extents(shape: &Shape, pose: &Iso3) -> Vec3 {
+    let r = pose.rotation.to_rotation_matrix();
+    let m = r.matrix();
+    match shape {
+        Shape::Box { half_extents } => m.abs() * half_extents,
+        Shape::Sphere { radius } => Vec3::repeat(*radius),
+        Shape::Capsule {
+            radius,
+            half_length,
+        } => m.column(2).abs() * *half_length + Vec3::repeat(*radius),
+        Shape::Plane { .. } => Vec3::repeat(f64::INFINITY),
     }
 }
 
@@ -97,12 +107,16 @@ pub fn self_collision_freezes(world: &World, robot: &Robot, tolerance: f64) -> V
             world.body_pose(robot.bodies()[a]),
             world.body_pose(robot.bodies()[b]),
         );
-        let ((sa, ra), (sb, rb)) = (
+        let (sa, sb) = (
             collider_shape(&bodies[a].shape),
             collider_shape(&bodies[b].shape),
         );
-        let gap = (pa.translation.vector - pb.translation.vector).norm();
-        if gap > ra + rb {
+        // Two convex shapes that interpenetrate by `tolerance` overlap by at least that much
+        // along every axis, so their world-axis boxes must too: a cheap test that rules out
+        // almost every pair.
+        let reach = aabb_half_extents(&sa, &pa) + aabb_half_extents(&sb, &pb);
+        let gap = (pa.translation.vector - pb.translation.vector).abs();
+        if (0..3).any(|k| gap[k] > reach[k] - tolerance) {
             continue;
         }
         if penetration_depth(&sa, &pa, &sb, &pb).is_some_and(|d| d > tolerance) {

@@ -539,6 +539,10 @@ pub(crate) fn situation(state: &mut SimState, self_collision_tolerance: Option<f
             .filter(|a| a.side.is_some())
             .filter_map(|a| {
                 let body = a.body.as_ref()?;
+                // A resting robot has not moved since it was last looked at.
+                if !world.body_enabled(body.robot.torso()) {
+                    return None;
+                }
                 let joints = self_collision_freezes(world, &body.robot, tolerance);
                 (!joints.is_empty()).then_some((a.id, joints))
             })
@@ -657,10 +661,23 @@ fn import_scene(state: &mut SimState, index: usize, robot_type: u8) {
             return;
         }
     };
-    // Where the original's import puts every robot (its first percepts see the field from here):
-    // one spot for all, even when another robot waits there (d_two_teams: the second agent's
-    // first See is the first one's).
-    let spot = IMPORT_SPOT;
+    // Where the original's import puts every robot (its first percepts see the field from here;
+    // d_two_teams: the second agent's first See is the first one's). The original piles robots
+    // that arrive together on that spot; one robot inside another makes a huge contact island
+    // for the cycles until `init`, so a robot that finds the spot taken by one still waiting
+    // there waits a little aside instead.
+    let taken = state.agents.iter().any(|a| {
+        a.side.is_none()
+            && a.body.as_ref().is_some_and(|b| {
+                let torso = state.world.body_pose(b.robot.torso()).translation.vector;
+                (torso - IMPORT_SPOT).xy().norm() < 1.0
+            })
+    });
+    let spot = if taken {
+        Vec3::new(0.0, -1.0 - id.0 as f64, IMPORT_SPOT.z)
+    } else {
+        IMPORT_SPOT
+    };
     let robot = match state
         .parked
         .iter()

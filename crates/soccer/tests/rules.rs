@@ -302,3 +302,21 @@ fn before_kick_off_a_player_beamed_into_the_opponents_half_is_put_back_in_its_ow
     let x = torso(&sim, agent).x;
     assert!((x + 2.5).abs() < 0.1, "torso at x = {x}");
 }
+
+#[test]
+fn robots_arriving_together_do_not_wait_inside_each_other() {
+    let mut sim = Simulation::new(SimConfig::default());
+    let agents: Vec<AgentId> = (0..3).map(|_| sim.connect_agent()).collect();
+    for &a in &agents {
+        sim.push_agent_message(a, b"(scene rsg/agent/nao/nao.rsg)");
+    }
+    sim.step();
+    let spots: Vec<physics::Vec3> = agents.iter().map(|&a| torso(&sim, a)).collect();
+    // The first takes the import spot, the others wait aside.
+    assert!(spots[0].x.hypot(spots[0].y + 1.0) < 0.05, "{spots:?}");
+    for i in 0..3 {
+        for j in i + 1..3 {
+            assert!((spots[i] - spots[j]).xy().norm() > 0.9, "{spots:?}");
+        }
+    }
+}
