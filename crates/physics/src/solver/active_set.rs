@@ -232,7 +232,7 @@ pub(crate) fn solve_island(
                 rhs,
                 ..
             } = ws;
-            tree.solve(bodies, nodes, states, b, cfm_h, rhs)
+            tree.solve(bodies, nodes, states, b, cfm_h, factorizations > 1, rhs)
         } else {
             assemble_and_solve(bodies, nodes, states, ws, nb, structure_index, incremental)
         };

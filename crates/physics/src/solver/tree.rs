@@ -51,15 +51,24 @@ impl Sym6 {
         self.c += kw * w.transpose();
     }
 
-    /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
-    fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
-        let at = e.a * t + e.b;
-        let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
+    /// `X^T E X` with `X = -[[I, T], [0, I]]` (what a child adds to its parent's pivot).
+    fn shifted(&self, t: &Mat3) -> Sym6 {
+        let at = self.a * t + self.b;
+        let mut br = t.tr_mul(&at) + self.b.tr_mul(t) + self.c;
         // Symmetric in exact arithmetic; make it symmetric in floating point too.
         br = (br + br.transpose()) * 0.5;
+        Sym6 {
+            a: self.a,
+            b: at,
+            c: br,
+        }
+    }
+
+    /// `D += E` block by block.
+    fn add(&mut self, e: &Sym6) {
         self.a += e.a;
-        self.b += at;
-        self.c += br;
+        self.b += e.b;
+        self.c += e.c;
     }
 
     /// The full 6x6 array (column-major `m[col][row]`).
@@ -105,6 +114,14 @@ struct EdgeTerms {
     free_axis: Option<FreeAxis>,
 }
 
+/// What the elimination of one joint adds to its parent: `X^T D X` to the pivot and `-(e_l, T^T e_l +
+/// e_a)` to the right-hand side (kept so that a re-solve with an unchanged subtree adds the same).
+#[derive(Debug, Clone, Copy)]
+struct Contribution {
+    pivot: Sym6,
+    rhs: (Vec3, Vec3),
+}
+
 #[derive(Debug, Clone, Copy)]
 struct FreeAxis {
     s: (Vec3, Vec3),
@@ -147,9 +164,17 @@ pub(crate) struct TreeSolver {
     pivot: Vec<Sym6>,
     rhs: Vec<(Vec3, Vec3)>,
     terms: Vec<EdgeTerms>,
+    /// Per edge: what its child's subtree added to the parent in the last solve.
+    contributions: Vec<Contribution>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
     key_scratch: Vec<(usize, usize, bool)>,
+    /// The row states of the last solve, and whether that solve's per-body and per-edge terms are
+    /// still valid for the current layout and right-hand sides (a re-solve within one active-set run).
+    last_states: Vec<[RowState; 6]>,
+    last_valid: bool,
+    /// Per body: whether its subtree changed since the last solve (redo its elimination).
+    dirty: Vec<bool>,
 }
 
 fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
@@ -164,6 +189,7 @@ impl TreeSolver {
     /// Check that the island has the tree form this solver handles and lay out the elimination.
     /// Joint nodes are those with `rigid` set.
     pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
+        self.last_valid = false;
         let mut key = std::mem::take(&mut self.key_scratch);
         key.clear();
         key.push((nb, usize::MAX, false));
@@ -341,7 +367,98 @@ impl TreeSolver {
     /// `out[k]` for body `k` is its constraint acceleration `M^-1 J^T lambda` (clamped rows included),
     /// `out[nb + c]` the forces of node `c`'s free rows. `b` holds the rows' right-hand sides and
     /// `cfm_h` the leaves' `CFM/h`. Returns false if the root pivot is not positive definite.
+    ///
+    /// With `resolve` (a later active-set iteration of the same island and step: same layout, `b` and
+    /// `cfm_h`, only some row states changed), only the bodies whose subtree holds a changed node are
+    /// eliminated again; the others keep their terms of the last solve. Every quantity is computed
+    /// by the same operations in the same order as in a full solve, so the result is bit-identical.
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
+        &mut self,
+        bodies: &[super::IslandBody],
+        nodes: &[ConstraintNode],
+        states: &[[RowState; 6]],
+        b: &[super::ldl::V6],
+        cfm_h: &[super::ldl::V6],
+        resolve: bool,
+        out: &mut Vec<super::ldl::V6>,
+    ) -> bool {
+        let nb = bodies.len();
+        let incremental = resolve
+            && self.last_valid
+            && self.last_states.len() == nodes.len()
+            && self.pivot.len() == nb
+            && self.terms.len() == self.layout.edges.len();
+        #[cfg(test)]
+        let mut full_solver = incremental.then(|| self.clone());
+        self.last_valid = false;
+        self.mark_dirty(nodes, states, incremental);
+        let ok = self.eliminate_and_substitute(bodies, nodes, states, b, cfm_h, out);
+        // Unit tests check every partial re-solve against a full solve, to the bit.
+        #[cfg(test)]
+        if let Some(full) = full_solver.as_mut() {
+            let mut full_out = Vec::new();
+            full.mark_dirty(nodes, states, false);
+            let full_ok =
+                full.eliminate_and_substitute(bodies, nodes, states, b, cfm_h, &mut full_out);
+            assert_eq!(ok, full_ok);
+            if ok {
+                assert_eq!(out.len(), full_out.len());
+                for (p, q) in out.iter().zip(&full_out) {
+                    assert!(
+                        p.iter()
+                            .zip(q.iter())
+                            .all(|(x, y)| x.to_bits() == y.to_bits())
+                    );
+                }
+                tests::RESOLVES_CHECKED.with(|c| c.set(c.get() + 1));
+            }
+        }
+        if ok {
+            self.last_states.clear();
+            self.last_states.extend_from_slice(states);
+            self.last_valid = true;
+        }
+        ok
+    }
+
+    /// Mark the bodies to eliminate again: all of them for a full solve, else the bodies of the nodes
+    /// whose row states changed since the last solve and their ancestors.
+    fn mark_dirty(
+        &mut self,
+        nodes: &[ConstraintNode],
+        states: &[[RowState; 6]],
+        incremental: bool,
+    ) {
+        let nb = self.layout.parent_edge.len();
+        self.dirty.clear();
+        self.dirty.resize(nb, !incremental);
+        if !incremental {
+            return;
+        }
+        for (ci, node) in nodes.iter().enumerate() {
+            if states[ci] == self.last_states[ci] {
+                continue;
+            }
+            for body in [Some(node.a), node.b].into_iter().flatten() {
+                let mut at = body;
+                loop {
+                    self.dirty[at] = true;
+                    let e = self.layout.parent_edge[at];
+                    if e == usize::MAX {
+                        break;
+                    }
+                    match self.layout.edges[e].parent {
+                        Some(p) => at = p,
+                        None => break,
+                    }
+                }
+            }
+        }
+    }
+
+    /// The elimination of the dirty bodies and the full back substitution (see `solve`).
+    fn eliminate_and_substitute(
         &mut self,
         bodies: &[super::IslandBody],
         nodes: &[ConstraintNode],
@@ -356,7 +473,9 @@ impl TreeSolver {
             pivot,
             rhs,
             terms,
+            contributions,
             x,
+            dirty,
             ..
         } = self;
         let Layout {
@@ -367,19 +486,27 @@ impl TreeSolver {
             world_root,
             ..
         } = layout;
-        pivot.clear();
-        rhs.clear();
-        for body in bodies {
+        let zero6 = Sym6 {
+            a: Mat3::zeros(),
+            b: Mat3::zeros(),
+            c: Mat3::zeros(),
+        };
+        pivot.resize(nb, zero6);
+        rhs.resize(nb, (Vec3::zeros(), Vec3::zeros()));
+        for (k, body) in bodies.iter().enumerate() {
+            if !dirty[k] {
+                continue;
+            }
             let mut a = Mat3::zeros();
             a[(0, 0)] = body.mass;
             a[(1, 1)] = body.mass;
             a[(2, 2)] = body.mass;
-            pivot.push(Sym6 {
+            pivot[k] = Sym6 {
                 a,
                 b: Mat3::zeros(),
                 c: body.inertia,
-            });
-            rhs.push((Vec3::zeros(), Vec3::zeros()));
+            };
+            rhs[k] = (Vec3::zeros(), Vec3::zeros());
         }
         // Clamped rows' known forces J^T lambda on the bodies.
         for (ci, node) in nodes.iter().enumerate() {
@@ -390,8 +517,10 @@ impl TreeSolver {
                     RowState::Lo => node.lo[r],
                     RowState::Hi => node.hi[r],
                 };
-                add_row(&mut rhs[node.a], &node.ja, r, lam);
-                if let Some(bb) = node.b {
+                if dirty[node.a] {
+                    add_row(&mut rhs[node.a], &node.ja, r, lam);
+                }
+                if let Some(bb) = node.b.filter(|&bb| dirty[bb]) {
                     add_row(&mut rhs[bb], &node.jb, r, lam);
                 }
             }
@@ -400,6 +529,9 @@ impl TreeSolver {
         for &ci in leaves.iter() {
             let node = &nodes[ci];
             let k = node.a;
+            if !dirty[k] {
+                continue;
+            }
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
@@ -413,12 +545,18 @@ impl TreeSolver {
             }
         }
         // Children before parents: fold each child and its joint into the parent.
-        terms.clear();
         terms.resize(
             edges.len(),
             EdgeTerms {
                 u: (Vec3::zeros(), Vec3::zeros()),
                 free_axis: None,
+            },
+        );
+        contributions.resize(
+            edges.len(),
+            Contribution {
+                pivot: zero6,
+                rhs: (Vec3::zeros(), Vec3::zeros()),
             },
         );
         for &child in order.iter().rev() {
@@ -427,6 +565,17 @@ impl TreeSolver {
                 continue;
             }
             let edge = &edges[e];
+            if !dirty[child] {
+                // Unchanged subtree: its softened pivot, terms and contribution are the last solve's.
+                if let Some(p) = edge.parent.filter(|&p| dirty[p]) {
+                    let add = &contributions[e];
+                    pivot[p].add(&add.pivot);
+                    let r = &mut rhs[p];
+                    r.0 -= add.rhs.0;
+                    r.1 -= add.rhs.1;
+                }
+                continue;
+            }
             let node = &nodes[edge.node];
             let clamped = states[edge.node][5] != RowState::Free;
             let mut bj = b[edge.node];
@@ -478,11 +627,16 @@ impl TreeSolver {
             terms[e] = EdgeTerms { u, free_axis };
             if let Some(p) = edge.parent {
                 let art = projected.unwrap_or(*d_c);
-                pivot[p].add_shifted(&art, &edge.t);
                 // r_p += X^T e = -(e_l, T^T e_l + e_a).
+                let add = Contribution {
+                    pivot: art.shifted(&edge.t),
+                    rhs: (e_l, edge.t.tr_mul(&e_l) + e_a),
+                };
+                pivot[p].add(&add.pivot);
                 let r = &mut rhs[p];
-                r.0 -= e_l;
-                r.1 -= edge.t.tr_mul(&e_l) + e_a;
+                r.0 -= add.rhs.0;
+                r.1 -= add.rhs.1;
+                contributions[e] = add;
             }
         }
         out.clear();
@@ -656,4 +810,74 @@ fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
         y[i] = v / m[i][i];
     }
     Some((Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5])))
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use crate::{BodyDesc, GeomDesc, HingeDesc, MassProps, Shape, Vec3, World, WorldParams, na};
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Partial re-solves that were compared with a full solve (see `TreeSolver::solve`).
+        pub(crate) static RESOLVES_CHECKED: Cell<usize> = const { Cell::new(0) };
+    }
+
+    /// A chain of driven links over the ground, either hinged to the static world (the world is the
+    /// root) or lying free (the root body's 6x6 solve): motor limits, stops and contacts change the
+    /// active set, and every partial re-solve must equal a full one bit for bit.
+    fn run_chain(hinged_to_world: bool) -> usize {
+        let before = RESOLVES_CHECKED.with(|c| c.get());
+        let mut world = World::new(WorldParams {
+            auto_disable: None,
+            ..WorldParams::default()
+        });
+        world.add_geom(GeomDesc::static_geom(Shape::Plane {
+            normal: Vec3::z(),
+            d: 0.0,
+        }));
+        let z = if hinged_to_world { 0.1 } else { 0.03 };
+        let mut parent = None;
+        let mut joints = Vec::new();
+        for k in 0..4 {
+            let x0 = 0.2 * k as f64;
+            let half = Vec3::new(0.1, 0.02, 0.02);
+            let body = world.add_body(BodyDesc::new(
+                na::Isometry3::translation(x0 + 0.1, 0.0, z),
+                MassProps::cuboid(0.5, half),
+            ));
+            world.add_geom(GeomDesc::attached(body, Shape::Box { half_extents: half }));
+            if hinged_to_world || parent.is_some() {
+                let mut desc = HingeDesc::new(body, parent, na::Point3::new(x0, 0.0, z), Vec3::y());
+                desc.max_force = 1.5;
+                desc.lo_stop = -0.6;
+                desc.hi_stop = 0.6;
+                joints.push(world.add_hinge(desc));
+            }
+            parent = Some(body);
+        }
+        for s in 0..150 {
+            for (k, &j) in joints.iter().enumerate() {
+                let v = if (s / 25 + k) % 2 == 0 { 3.0 } else { -3.0 };
+                world.set_hinge_velocity(j, v);
+            }
+            world.step(0.02).unwrap();
+        }
+        RESOLVES_CHECKED.with(|c| c.get()) - before
+    }
+
+    #[test]
+    fn partial_resolves_equal_full_solves_with_the_world_as_root() {
+        assert!(
+            run_chain(true) > 10,
+            "the active set must change within steps"
+        );
+    }
+
+    #[test]
+    fn partial_resolves_equal_full_solves_with_a_free_root_body() {
+        assert!(
+            run_chain(false) > 10,
+            "the active set must change within steps"
+        );
+    }
 }
