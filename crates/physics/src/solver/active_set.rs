@@ -130,6 +130,16 @@ pub(crate) fn constraint_accelerations(
     }
 }
 
+/// Row `r` of `J v`, summed over the columns in order as nalgebra's matrix-vector product sums them
+/// (column by column: `J_r0 v_0 + J_r1 v_1 + ...`), so the result is bit-identical to `(J * v)[r]`.
+fn row_times(j: &M6, r: usize, v: &V6) -> f64 {
+    let mut s = j[(r, 0)] * v[0];
+    for c in 1..6 {
+        s += j[(r, c)] * v[c];
+    }
+    s
+}
+
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
     match state {
         RowState::Free => 0.0,
@@ -193,9 +203,11 @@ pub(crate) fn solve_island(
         }
         ws.b.push(b);
         ws.cfm_h.push(cfm);
-        ws.edges.push((nb + ci, node.a));
-        if let Some(bi) = node.b {
-            ws.edges.push((nb + ci, bi));
+        if !tree {
+            ws.edges.push((nb + ci, node.a));
+            if let Some(bi) = node.b {
+                ws.edges.push((nb + ci, bi));
+            }
         }
     }
     let structure_index = if tree { 0 } else { ws.load_structure(n) };
@@ -306,17 +318,17 @@ pub(crate) fn solve_island(
             if (0..node.len).all(|r| states[ci][r] == RowState::Free) {
                 continue;
             }
-            // w = J x + C/h lambda - b on this node's rows.
-            let mut jx = node.ja * ws.rhs[node.a];
-            if let Some(bi) = node.b {
-                jx += node.jb * ws.rhs[bi];
-            }
+            // w = J x + C/h lambda - b on this node's clamped rows.
             for r in 0..node.len {
                 let state = states[ci][r];
                 if state == RowState::Free {
                     continue;
                 }
-                let w = jx[r] + ws.cfm_h[ci][r] * lambda[ci][r] - ws.b[ci][r];
+                let mut jx = row_times(&node.ja, r, &ws.rhs[node.a]);
+                if let Some(bi) = node.b {
+                    jx += row_times(&node.jb, r, &ws.rhs[bi]);
+                }
+                let w = jx + ws.cfm_h[ci][r] * lambda[ci][r] - ws.b[ci][r];
                 let violation = match state {
                     RowState::Lo => -w,
                     RowState::Hi => w,

@@ -43,6 +43,7 @@ impl Sym6 {
     }
 
     /// `D += k v v^T`.
+    #[inline(always)]
     fn add_outer(&mut self, k: f64, l: &Vec3, w: &Vec3) {
         let kl = l * k;
         let kw = w * k;
@@ -51,24 +52,16 @@ impl Sym6 {
         self.c += kw * w.transpose();
     }
 
-    /// `X^T E X` with `X = -[[I, T], [0, I]]` (what a child adds to its parent's pivot).
-    fn shifted(&self, t: &Mat3) -> Sym6 {
-        let at = self.a * t + self.b;
-        let mut br = t.tr_mul(&at) + self.b.tr_mul(t) + self.c;
+    /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
+    #[inline(always)]
+    fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
+        let at = e.a * t + e.b;
+        let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
         // Symmetric in exact arithmetic; make it symmetric in floating point too.
         br = (br + br.transpose()) * 0.5;
-        Sym6 {
-            a: self.a,
-            b: at,
-            c: br,
-        }
-    }
-
-    /// `D += E` block by block.
-    fn add(&mut self, e: &Sym6) {
         self.a += e.a;
-        self.b += e.b;
-        self.c += e.c;
+        self.b += at;
+        self.c += br;
     }
 
     /// The full 6x6 array (column-major `m[col][row]`).
@@ -114,14 +107,6 @@ struct EdgeTerms {
     free_axis: Option<FreeAxis>,
 }
 
-/// What the elimination of one joint adds to its parent: `X^T D X` to the pivot and `-(e_l, T^T e_l +
-/// e_a)` to the right-hand side (kept so that a re-solve with an unchanged subtree adds the same).
-#[derive(Debug, Clone, Copy)]
-struct Contribution {
-    pivot: Sym6,
-    rhs: (Vec3, Vec3),
-}
-
 #[derive(Debug, Clone, Copy)]
 struct FreeAxis {
     s: (Vec3, Vec3),
@@ -164,8 +149,6 @@ pub(crate) struct TreeSolver {
     pivot: Vec<Sym6>,
     rhs: Vec<(Vec3, Vec3)>,
     terms: Vec<EdgeTerms>,
-    /// Per edge: what its child's subtree added to the parent in the last solve.
-    contributions: Vec<Contribution>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
     key_scratch: Vec<(usize, usize, bool)>,
@@ -393,14 +376,21 @@ impl TreeSolver {
         let mut full_solver = incremental.then(|| self.clone());
         self.last_valid = false;
         self.mark_dirty(nodes, states, incremental);
-        let ok = self.eliminate_and_substitute(bodies, nodes, states, b, cfm_h, out);
+        let ok = self.eliminate_and_substitute(bodies, nodes, states, b, cfm_h, incremental, out);
         // Unit tests check every partial re-solve against a full solve, to the bit.
         #[cfg(test)]
         if let Some(full) = full_solver.as_mut() {
             let mut full_out = Vec::new();
             full.mark_dirty(nodes, states, false);
-            let full_ok =
-                full.eliminate_and_substitute(bodies, nodes, states, b, cfm_h, &mut full_out);
+            let full_ok = full.eliminate_and_substitute(
+                bodies,
+                nodes,
+                states,
+                b,
+                cfm_h,
+                false,
+                &mut full_out,
+            );
             assert_eq!(ok, full_ok);
             if ok {
                 assert_eq!(out.len(), full_out.len());
@@ -458,6 +448,7 @@ impl TreeSolver {
     }
 
     /// The elimination of the dirty bodies and the full back substitution (see `solve`).
+    #[allow(clippy::too_many_arguments)]
     fn eliminate_and_substitute(
         &mut self,
         bodies: &[super::IslandBody],
@@ -465,6 +456,7 @@ impl TreeSolver {
         states: &[[RowState; 6]],
         b: &[super::ldl::V6],
         cfm_h: &[super::ldl::V6],
+        incremental: bool,
         out: &mut Vec<super::ldl::V6>,
     ) -> bool {
         let nb = bodies.len();
@@ -473,7 +465,6 @@ impl TreeSolver {
             pivot,
             rhs,
             terms,
-            contributions,
             x,
             dirty,
             ..
@@ -486,13 +477,12 @@ impl TreeSolver {
             world_root,
             ..
         } = layout;
-        let zero6 = Sym6 {
-            a: Mat3::zeros(),
-            b: Mat3::zeros(),
-            c: Mat3::zeros(),
-        };
-        pivot.resize(nb, zero6);
-        rhs.resize(nb, (Vec3::zeros(), Vec3::zeros()));
+        // A full solve refills the buffers (a robot's island and the ball's alternate: resizing would
+        // first write zeros over the other island's length); a re-solve rewrites its dirty bodies.
+        if !incremental {
+            pivot.clear();
+            rhs.clear();
+        }
         for (k, body) in bodies.iter().enumerate() {
             if !dirty[k] {
                 continue;
@@ -501,12 +491,18 @@ impl TreeSolver {
             a[(0, 0)] = body.mass;
             a[(1, 1)] = body.mass;
             a[(2, 2)] = body.mass;
-            pivot[k] = Sym6 {
+            let d = Sym6 {
                 a,
                 b: Mat3::zeros(),
                 c: body.inertia,
             };
-            rhs[k] = (Vec3::zeros(), Vec3::zeros());
+            if incremental {
+                pivot[k] = d;
+                rhs[k] = (Vec3::zeros(), Vec3::zeros());
+            } else {
+                pivot.push(d);
+                rhs.push((Vec3::zeros(), Vec3::zeros()));
+            }
         }
         // Clamped rows' known forces J^T lambda on the bodies.
         for (ci, node) in nodes.iter().enumerate() {
@@ -545,18 +541,14 @@ impl TreeSolver {
             }
         }
         // Children before parents: fold each child and its joint into the parent.
+        if !incremental {
+            terms.clear();
+        }
         terms.resize(
             edges.len(),
             EdgeTerms {
                 u: (Vec3::zeros(), Vec3::zeros()),
                 free_axis: None,
-            },
-        );
-        contributions.resize(
-            edges.len(),
-            Contribution {
-                pivot: zero6,
-                rhs: (Vec3::zeros(), Vec3::zeros()),
             },
         );
         for &child in order.iter().rev() {
@@ -566,13 +558,26 @@ impl TreeSolver {
             }
             let edge = &edges[e];
             if !dirty[child] {
-                // Unchanged subtree: its softened pivot, terms and contribution are the last solve's.
+                // Unchanged subtree: the child's softened pivot and right-hand side and the edge's
+                // terms are the last solve's. A changed parent takes it in again, by the same
+                // operations as below (so bit for bit the same contribution).
                 if let Some(p) = edge.parent.filter(|&p| dirty[p]) {
-                    let add = &contributions[e];
-                    pivot[p].add(&add.pivot);
+                    let te = &terms[e];
+                    let d_c = &pivot[child];
+                    let r_c = rhs[child];
+                    let (du_l, du_a) = d_c.mul(&te.u.0, &te.u.1);
+                    let mut e_l = du_l - r_c.0;
+                    let mut e_a = du_a - r_c.1;
+                    let mut art = *d_c;
+                    if let Some(fa) = &te.free_axis {
+                        art.add_outer(-1.0 / fa.d, &fa.g.0, &fa.g.1);
+                        e_l += fa.g.0 * fa.eta;
+                        e_a += fa.g.1 * fa.eta;
+                    }
+                    pivot[p].add_shifted(&art, &edge.t);
                     let r = &mut rhs[p];
-                    r.0 -= add.rhs.0;
-                    r.1 -= add.rhs.1;
+                    r.0 -= e_l;
+                    r.1 -= edge.t.tr_mul(&e_l) + e_a;
                 }
                 continue;
             }
@@ -627,16 +632,11 @@ impl TreeSolver {
             terms[e] = EdgeTerms { u, free_axis };
             if let Some(p) = edge.parent {
                 let art = projected.unwrap_or(*d_c);
+                pivot[p].add_shifted(&art, &edge.t);
                 // r_p += X^T e = -(e_l, T^T e_l + e_a).
-                let add = Contribution {
-                    pivot: art.shifted(&edge.t),
-                    rhs: (e_l, edge.t.tr_mul(&e_l) + e_a),
-                };
-                pivot[p].add(&add.pivot);
                 let r = &mut rhs[p];
-                r.0 -= add.rhs.0;
-                r.1 -= add.rhs.1;
-                contributions[e] = add;
+                r.0 -= e_l;
+                r.1 -= edge.t.tr_mul(&e_l) + e_a;
             }
         }
         out.clear();
