@@ -118,9 +118,10 @@ struct FreeAxis {
 /// The elimination layout of one island shape.
 #[derive(Debug, Clone, Default)]
 struct Layout {
-    /// The island shape (body count; per node: bodies and whether it is a six-row joint) this layout
-    /// is for; empty if the last shape seen did not have the tree form.
-    key: Vec<(usize, usize, bool)>,
+    /// The joint tree this layout is for (body count; per joint node: its index and bodies); empty if
+    /// the last shape seen did not have the tree form. The contacts are not part of it: `leaves` is
+    /// collected anew on every `prepare`.
+    key: Vec<(usize, usize, usize)>,
     edges: Vec<Edge>,
     /// Bodies in breadth-first order from the root (parents before children).
     order: Vec<usize>,
@@ -151,7 +152,7 @@ pub(crate) struct TreeSolver {
     terms: Vec<EdgeTerms>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
-    key_scratch: Vec<(usize, usize, bool)>,
+    key_scratch: Vec<(usize, usize, usize)>,
     /// The row states of the last solve, and whether that solve's per-body and per-edge terms are
     /// still valid for the current layout and right-hand sides (a re-solve within one active-set run).
     last_states: Vec<[RowState; 6]>,
@@ -175,16 +176,20 @@ impl TreeSolver {
         self.last_valid = false;
         let mut key = std::mem::take(&mut self.key_scratch);
         key.clear();
-        key.push((nb, usize::MAX, false));
+        // The joint tree's shape: the contacts (leaves) change from step to step while the joints stay.
+        key.push((nb, usize::MAX, usize::MAX));
         key.extend(
             nodes
                 .iter()
-                .map(|n| (n.a, n.b.unwrap_or(usize::MAX), n.rigid && n.len == 6)),
+                .enumerate()
+                .filter(|(_, n)| n.rigid)
+                .map(|(ci, n)| (ci, n.a, n.b.unwrap_or(usize::MAX))),
         );
         // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
         let anchors_ok = nodes.iter().filter(|n| n.rigid).all(|n| {
             let c = &n.cfm[..3];
-            c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0)
+            n.len == 6
+                && (c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0))
         });
         if !anchors_ok {
             self.key_scratch = key;
@@ -207,11 +212,10 @@ impl TreeSolver {
         }
         if key == self.layout.key {
             self.key_scratch = key;
-            // Same shape as the last tree: only the geometry of the joints changed.
-            if !self.layout.leaves.iter().all(|&ci| {
-                let node = &nodes[ci];
-                node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0)
-            }) {
+            // Same joint tree as a layout built before: only the joints' geometry and the contacts
+            // changed.
+            if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
+                self.layout.leaves.clear();
                 return false;
             }
             for edge in self.layout.edges.iter_mut() {
@@ -231,27 +235,19 @@ impl TreeSolver {
     /// `prepare` for a new island shape: check the tree form and lay out the elimination.
     fn build_layout(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
         self.layout.edges.clear();
-        self.layout.leaves.clear();
+        if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
+            return false;
+        }
         let mut world_joints = 0;
         let mut body_joints = 0;
-        for (ci, node) in nodes.iter().enumerate() {
-            if node.rigid {
-                if node.len != 6 {
-                    return false;
-                }
-                match node.b {
-                    Some(b) if b != node.a => body_joints += 1,
-                    Some(_) => return false,
-                    None => world_joints += 1,
-                }
-            } else {
-                if node.b.is_some() {
-                    return false;
-                }
-                if !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
-                    return false;
-                }
-                self.layout.leaves.push(ci);
+        for node in nodes.iter().filter(|n| n.rigid) {
+            if node.len != 6 {
+                return false;
+            }
+            match node.b {
+                Some(b) if b != node.a => body_joints += 1,
+                Some(_) => return false,
+                None => world_joints += 1,
             }
         }
         if nb == 0 || world_joints > 1 || body_joints + 1 != nb {
@@ -324,6 +320,19 @@ impl TreeSolver {
         self.fill = visited;
         // With nb - 1 body joints, reaching every body means the joints form a spanning tree.
         self.layout.order.len() == nb
+    }
+
+    /// The contact nodes as leaves: each on one body and the static world, with a positive CFM on
+    /// every row (false otherwise).
+    fn collect_leaves(nodes: &[ConstraintNode], leaves: &mut Vec<usize>) -> bool {
+        leaves.clear();
+        for (ci, node) in nodes.iter().enumerate().filter(|(_, n)| !n.rigid) {
+            if node.b.is_some() || !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
+                return false;
+            }
+            leaves.push(ci);
+        }
+        true
     }
 
     fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
