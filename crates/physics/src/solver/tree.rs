@@ -726,43 +726,68 @@ impl TreeSolver {
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
-/// `K = diag(c, 0)` (a compliance of the child's translation): `D - V G^-1 V^T`, `r - V G^-1 r_l` with
-/// `V = D [I; 0]` and `G = diag(1/c) + D_ll`. False if `G` is not positive definite.
+/// `K = diag(c, 0)` (a compliance of the child's translation): `D - W W^T` and `r - W y` with
+/// `V = D [I; 0]`, `G = diag(1/c) + D_ll = L L^T` (3x3 Cholesky), `W = V L^-T` and `L y = r_l`; the
+/// symmetric blocks are computed once per entry pair. False if `G` is not positive definite.
 fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
-    let mut g = d.a;
-    for k in 0..3 {
-        g[(k, k)] += 1.0 / c[k];
-    }
-    // G is symmetric and dominated by its diagonal 1/c: the adjugate gives its inverse.
-    let cof = Mat3::new(
-        g[(1, 1)] * g[(2, 2)] - g[(1, 2)] * g[(2, 1)],
-        g[(0, 2)] * g[(2, 1)] - g[(0, 1)] * g[(2, 2)],
-        g[(0, 1)] * g[(1, 2)] - g[(0, 2)] * g[(1, 1)],
-        g[(1, 2)] * g[(2, 0)] - g[(1, 0)] * g[(2, 2)],
-        g[(0, 0)] * g[(2, 2)] - g[(0, 2)] * g[(2, 0)],
-        g[(0, 2)] * g[(1, 0)] - g[(0, 0)] * g[(1, 2)],
-        g[(1, 0)] * g[(2, 1)] - g[(1, 1)] * g[(2, 0)],
-        g[(0, 1)] * g[(2, 0)] - g[(0, 0)] * g[(2, 1)],
-        g[(0, 0)] * g[(1, 1)] - g[(0, 1)] * g[(1, 0)],
-    );
-    let det = g[(0, 0)] * cof[(0, 0)] + g[(0, 1)] * cof[(1, 0)] + g[(0, 2)] * cof[(2, 0)];
-    if !(det > 0.0 && det.is_finite() && g[(0, 0)] > 0.0 && cof[(2, 2)] > 0.0) {
+    let a = &d.a;
+    let g00 = a[(0, 0)] + 1.0 / c[0];
+    let g11 = a[(1, 1)] + 1.0 / c[1];
+    let g22 = a[(2, 2)] + 1.0 / c[2];
+    if !(g00 > 0.0 && g00.is_finite()) {
         return false;
     }
-    let inv = cof / det;
-    let am = d.a * inv;
-    let bm = d.b.tr_mul(&inv);
-    let rl = r.0;
-    let mut a = d.a - am * d.a;
-    let b = d.b - am * d.b;
-    let mut cc = d.c - bm * d.b;
-    a = (a + a.transpose()) * 0.5;
-    cc = (cc + cc.transpose()) * 0.5;
-    r.0 -= am * rl;
-    r.1 -= bm * rl;
-    d.a = a;
-    d.b = b;
-    d.c = cc;
+    let l00 = g00.sqrt();
+    let l10 = a[(1, 0)] / l00;
+    let l20 = a[(2, 0)] / l00;
+    let p11 = g11 - l10 * l10;
+    if !(p11 > 0.0 && p11.is_finite()) {
+        return false;
+    }
+    let l11 = p11.sqrt();
+    let l21 = (a[(2, 1)] - l20 * l10) / l11;
+    let p22 = g22 - l20 * l20 - l21 * l21;
+    if !(p22 > 0.0 && p22.is_finite()) {
+        return false;
+    }
+    let l22 = p22.sqrt();
+    // Forward substitution L w = v.
+    let fwd = |v0: f64, v1: f64, v2: f64| -> Vec3 {
+        let w0 = v0 / l00;
+        let w1 = (v1 - l10 * w0) / l11;
+        let w2 = (v2 - l20 * w0 - l21 * w1) / l22;
+        Vec3::new(w0, w1, w2)
+    };
+    // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
+    let wa = [
+        fwd(a[(0, 0)], a[(0, 1)], a[(0, 2)]),
+        fwd(a[(1, 0)], a[(1, 1)], a[(1, 2)]),
+        fwd(a[(2, 0)], a[(2, 1)], a[(2, 2)]),
+    ];
+    let b = &d.b;
+    let wb = [
+        fwd(b[(0, 0)], b[(1, 0)], b[(2, 0)]),
+        fwd(b[(0, 1)], b[(1, 1)], b[(2, 1)]),
+        fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
+    ];
+    let y = fwd(r.0.x, r.0.y, r.0.z);
+    for i in 0..3 {
+        r.0[i] -= wa[i].dot(&y);
+        r.1[i] -= wb[i].dot(&y);
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            d.b[(i, j)] -= wa[i].dot(&wb[j]);
+        }
+        for j in i..3 {
+            let va = d.a[(i, j)] - wa[i].dot(&wa[j]);
+            d.a[(i, j)] = va;
+            d.a[(j, i)] = va;
+            let vc = d.c[(i, j)] - wb[i].dot(&wb[j]);
+            d.c[(i, j)] = vc;
+            d.c[(j, i)] = vc;
+        }
+    }
     true
 }
 
