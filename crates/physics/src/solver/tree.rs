@@ -43,6 +43,7 @@ impl Sym6 {
     }
 
     /// `D += k v v^T`.
+    #[inline(always)]
     fn add_outer(&mut self, k: f64, l: &Vec3, w: &Vec3) {
         let kl = l * k;
         let kw = w * k;
@@ -52,6 +53,7 @@ impl Sym6 {
     }
 
     /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
+    #[inline(always)]
     fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
         let at = e.a * t + e.b;
         let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
@@ -116,9 +118,10 @@ struct FreeAxis {
 /// The elimination layout of one island shape.
 #[derive(Debug, Clone, Default)]
 struct Layout {
-    /// The island shape (body count; per node: bodies and whether it is a six-row joint) this layout
-    /// is for; empty if the last shape seen did not have the tree form.
-    key: Vec<(usize, usize, bool)>,
+    /// The joint tree this layout is for (body count; per joint node: its index and bodies); empty if
+    /// the last shape seen did not have the tree form. The contacts are not part of it: `leaves` is
+    /// collected anew on every `prepare`.
+    key: Vec<(usize, usize, usize)>,
     edges: Vec<Edge>,
     /// Bodies in breadth-first order from the root (parents before children).
     order: Vec<usize>,
@@ -149,7 +152,13 @@ pub(crate) struct TreeSolver {
     terms: Vec<EdgeTerms>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
-    key_scratch: Vec<(usize, usize, bool)>,
+    key_scratch: Vec<(usize, usize, usize)>,
+    /// The row states of the last solve, and whether that solve's per-body and per-edge terms are
+    /// still valid for the current layout and right-hand sides (a re-solve within one active-set run).
+    last_states: Vec<[RowState; 6]>,
+    last_valid: bool,
+    /// Per body: whether its subtree changed since the last solve (redo its elimination).
+    dirty: Vec<bool>,
 }
 
 fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
@@ -164,18 +173,23 @@ impl TreeSolver {
     /// Check that the island has the tree form this solver handles and lay out the elimination.
     /// Joint nodes are those with `rigid` set.
     pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
+        self.last_valid = false;
         let mut key = std::mem::take(&mut self.key_scratch);
         key.clear();
-        key.push((nb, usize::MAX, false));
+        // The joint tree's shape: the contacts (leaves) change from step to step while the joints stay.
+        key.push((nb, usize::MAX, usize::MAX));
         key.extend(
             nodes
                 .iter()
-                .map(|n| (n.a, n.b.unwrap_or(usize::MAX), n.rigid && n.len == 6)),
+                .enumerate()
+                .filter(|(_, n)| n.rigid)
+                .map(|(ci, n)| (ci, n.a, n.b.unwrap_or(usize::MAX))),
         );
         // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
         let anchors_ok = nodes.iter().filter(|n| n.rigid).all(|n| {
             let c = &n.cfm[..3];
-            c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0)
+            n.len == 6
+                && (c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0))
         });
         if !anchors_ok {
             self.key_scratch = key;
@@ -198,11 +212,10 @@ impl TreeSolver {
         }
         if key == self.layout.key {
             self.key_scratch = key;
-            // Same shape as the last tree: only the geometry of the joints changed.
-            if !self.layout.leaves.iter().all(|&ci| {
-                let node = &nodes[ci];
-                node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0)
-            }) {
+            // Same joint tree as a layout built before: only the joints' geometry and the contacts
+            // changed.
+            if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
+                self.layout.leaves.clear();
                 return false;
             }
             for edge in self.layout.edges.iter_mut() {
@@ -222,27 +235,19 @@ impl TreeSolver {
     /// `prepare` for a new island shape: check the tree form and lay out the elimination.
     fn build_layout(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
         self.layout.edges.clear();
-        self.layout.leaves.clear();
+        if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
+            return false;
+        }
         let mut world_joints = 0;
         let mut body_joints = 0;
-        for (ci, node) in nodes.iter().enumerate() {
-            if node.rigid {
-                if node.len != 6 {
-                    return false;
-                }
-                match node.b {
-                    Some(b) if b != node.a => body_joints += 1,
-                    Some(_) => return false,
-                    None => world_joints += 1,
-                }
-            } else {
-                if node.b.is_some() {
-                    return false;
-                }
-                if !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
-                    return false;
-                }
-                self.layout.leaves.push(ci);
+        for node in nodes.iter().filter(|n| n.rigid) {
+            if node.len != 6 {
+                return false;
+            }
+            match node.b {
+                Some(b) if b != node.a => body_joints += 1,
+                Some(_) => return false,
+                None => world_joints += 1,
             }
         }
         if nb == 0 || world_joints > 1 || body_joints + 1 != nb {
@@ -317,6 +322,19 @@ impl TreeSolver {
         self.layout.order.len() == nb
     }
 
+    /// The contact nodes as leaves: each on one body and the static world, with a positive CFM on
+    /// every row (false otherwise).
+    fn collect_leaves(nodes: &[ConstraintNode], leaves: &mut Vec<usize>) -> bool {
+        leaves.clear();
+        for (ci, node) in nodes.iter().enumerate().filter(|(_, n)| !n.rigid) {
+            if node.b.is_some() || !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
+                return false;
+            }
+            leaves.push(ci);
+        }
+        true
+    }
+
     fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
         let s_a = lin(&node.ja, 0, 3);
         let s_b = -lin(&node.jb, 0, 3);
@@ -341,6 +359,12 @@ impl TreeSolver {
     /// `out[k]` for body `k` is its constraint acceleration `M^-1 J^T lambda` (clamped rows included),
     /// `out[nb + c]` the forces of node `c`'s free rows. `b` holds the rows' right-hand sides and
     /// `cfm_h` the leaves' `CFM/h`. Returns false if the root pivot is not positive definite.
+    ///
+    /// With `resolve` (a later active-set iteration of the same island and step: same layout, `b` and
+    /// `cfm_h`, only some row states changed), only the bodies whose subtree holds a changed node are
+    /// eliminated again; the others keep their terms of the last solve. Every quantity is computed
+    /// by the same operations in the same order as in a full solve, so the result is bit-identical.
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         bodies: &[super::IslandBody],
@@ -348,6 +372,100 @@ impl TreeSolver {
         states: &[[RowState; 6]],
         b: &[super::ldl::V6],
         cfm_h: &[super::ldl::V6],
+        resolve: bool,
+        out: &mut Vec<super::ldl::V6>,
+    ) -> bool {
+        let nb = bodies.len();
+        let incremental = resolve
+            && self.last_valid
+            && self.last_states.len() == nodes.len()
+            && self.pivot.len() == nb
+            && self.terms.len() == self.layout.edges.len();
+        #[cfg(test)]
+        let mut full_solver = incremental.then(|| self.clone());
+        self.last_valid = false;
+        self.mark_dirty(nodes, states, incremental);
+        let ok = self.eliminate_and_substitute(bodies, nodes, states, b, cfm_h, incremental, out);
+        // Unit tests check every partial re-solve against a full solve, to the bit.
+        #[cfg(test)]
+        if let Some(full) = full_solver.as_mut() {
+            let mut full_out = Vec::new();
+            full.mark_dirty(nodes, states, false);
+            let full_ok = full.eliminate_and_substitute(
+                bodies,
+                nodes,
+                states,
+                b,
+                cfm_h,
+                false,
+                &mut full_out,
+            );
+            assert_eq!(ok, full_ok);
+            if ok {
+                assert_eq!(out.len(), full_out.len());
+                for (p, q) in out.iter().zip(&full_out) {
+                    assert!(
+                        p.iter()
+                            .zip(q.iter())
+                            .all(|(x, y)| x.to_bits() == y.to_bits())
+                    );
+                }
+                tests::RESOLVES_CHECKED.with(|c| c.set(c.get() + 1));
+            }
+        }
+        if ok {
+            self.last_states.clear();
+            self.last_states.extend_from_slice(states);
+            self.last_valid = true;
+        }
+        ok
+    }
+
+    /// Mark the bodies to eliminate again: all of them for a full solve, else the bodies of the nodes
+    /// whose row states changed since the last solve and their ancestors.
+    fn mark_dirty(
+        &mut self,
+        nodes: &[ConstraintNode],
+        states: &[[RowState; 6]],
+        incremental: bool,
+    ) {
+        let nb = self.layout.parent_edge.len();
+        self.dirty.clear();
+        self.dirty.resize(nb, !incremental);
+        if !incremental {
+            return;
+        }
+        for (ci, node) in nodes.iter().enumerate() {
+            if states[ci] == self.last_states[ci] {
+                continue;
+            }
+            for body in [Some(node.a), node.b].into_iter().flatten() {
+                let mut at = body;
+                loop {
+                    self.dirty[at] = true;
+                    let e = self.layout.parent_edge[at];
+                    if e == usize::MAX {
+                        break;
+                    }
+                    match self.layout.edges[e].parent {
+                        Some(p) => at = p,
+                        None => break,
+                    }
+                }
+            }
+        }
+    }
+
+    /// The elimination of the dirty bodies and the full back substitution (see `solve`).
+    #[allow(clippy::too_many_arguments)]
+    fn eliminate_and_substitute(
+        &mut self,
+        bodies: &[super::IslandBody],
+        nodes: &[ConstraintNode],
+        states: &[[RowState; 6]],
+        b: &[super::ldl::V6],
+        cfm_h: &[super::ldl::V6],
+        incremental: bool,
         out: &mut Vec<super::ldl::V6>,
     ) -> bool {
         let nb = bodies.len();
@@ -357,6 +475,7 @@ impl TreeSolver {
             rhs,
             terms,
             x,
+            dirty,
             ..
         } = self;
         let Layout {
@@ -367,19 +486,32 @@ impl TreeSolver {
             world_root,
             ..
         } = layout;
-        pivot.clear();
-        rhs.clear();
-        for body in bodies {
+        // A full solve refills the buffers (a robot's island and the ball's alternate: resizing would
+        // first write zeros over the other island's length); a re-solve rewrites its dirty bodies.
+        if !incremental {
+            pivot.clear();
+            rhs.clear();
+        }
+        for (k, body) in bodies.iter().enumerate() {
+            if !dirty[k] {
+                continue;
+            }
             let mut a = Mat3::zeros();
             a[(0, 0)] = body.mass;
             a[(1, 1)] = body.mass;
             a[(2, 2)] = body.mass;
-            pivot.push(Sym6 {
+            let d = Sym6 {
                 a,
                 b: Mat3::zeros(),
                 c: body.inertia,
-            });
-            rhs.push((Vec3::zeros(), Vec3::zeros()));
+            };
+            if incremental {
+                pivot[k] = d;
+                rhs[k] = (Vec3::zeros(), Vec3::zeros());
+            } else {
+                pivot.push(d);
+                rhs.push((Vec3::zeros(), Vec3::zeros()));
+            }
         }
         // Clamped rows' known forces J^T lambda on the bodies.
         for (ci, node) in nodes.iter().enumerate() {
@@ -390,8 +522,10 @@ impl TreeSolver {
                     RowState::Lo => node.lo[r],
                     RowState::Hi => node.hi[r],
                 };
-                add_row(&mut rhs[node.a], &node.ja, r, lam);
-                if let Some(bb) = node.b {
+                if dirty[node.a] {
+                    add_row(&mut rhs[node.a], &node.ja, r, lam);
+                }
+                if let Some(bb) = node.b.filter(|&bb| dirty[bb]) {
                     add_row(&mut rhs[bb], &node.jb, r, lam);
                 }
             }
@@ -400,6 +534,9 @@ impl TreeSolver {
         for &ci in leaves.iter() {
             let node = &nodes[ci];
             let k = node.a;
+            if !dirty[k] {
+                continue;
+            }
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
@@ -413,7 +550,9 @@ impl TreeSolver {
             }
         }
         // Children before parents: fold each child and its joint into the parent.
-        terms.clear();
+        if !incremental {
+            terms.clear();
+        }
         terms.resize(
             edges.len(),
             EdgeTerms {
@@ -427,6 +566,30 @@ impl TreeSolver {
                 continue;
             }
             let edge = &edges[e];
+            if !dirty[child] {
+                // Unchanged subtree: the child's softened pivot and right-hand side and the edge's
+                // terms are the last solve's. A changed parent takes it in again, by the same
+                // operations as below (so bit for bit the same contribution).
+                if let Some(p) = edge.parent.filter(|&p| dirty[p]) {
+                    let te = &terms[e];
+                    let d_c = &pivot[child];
+                    let r_c = rhs[child];
+                    let (du_l, du_a) = d_c.mul(&te.u.0, &te.u.1);
+                    let mut e_l = du_l - r_c.0;
+                    let mut e_a = du_a - r_c.1;
+                    let mut art = *d_c;
+                    if let Some(fa) = &te.free_axis {
+                        art.add_outer(-1.0 / fa.d, &fa.g.0, &fa.g.1);
+                        e_l += fa.g.0 * fa.eta;
+                        e_a += fa.g.1 * fa.eta;
+                    }
+                    pivot[p].add_shifted(&art, &edge.t);
+                    let r = &mut rhs[p];
+                    r.0 -= e_l;
+                    r.1 -= edge.t.tr_mul(&e_l) + e_a;
+                }
+                continue;
+            }
             let node = &nodes[edge.node];
             let clamped = states[edge.node][5] != RowState::Free;
             let mut bj = b[edge.node];
@@ -563,43 +726,68 @@ impl TreeSolver {
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
-/// `K = diag(c, 0)` (a compliance of the child's translation): `D - V G^-1 V^T`, `r - V G^-1 r_l` with
-/// `V = D [I; 0]` and `G = diag(1/c) + D_ll`. False if `G` is not positive definite.
+/// `K = diag(c, 0)` (a compliance of the child's translation): `D - W W^T` and `r - W y` with
+/// `V = D [I; 0]`, `G = diag(1/c) + D_ll = L L^T` (3x3 Cholesky), `W = V L^-T` and `L y = r_l`; the
+/// symmetric blocks are computed once per entry pair. False if `G` is not positive definite.
 fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
-    let mut g = d.a;
-    for k in 0..3 {
-        g[(k, k)] += 1.0 / c[k];
-    }
-    // G is symmetric and dominated by its diagonal 1/c: the adjugate gives its inverse.
-    let cof = Mat3::new(
-        g[(1, 1)] * g[(2, 2)] - g[(1, 2)] * g[(2, 1)],
-        g[(0, 2)] * g[(2, 1)] - g[(0, 1)] * g[(2, 2)],
-        g[(0, 1)] * g[(1, 2)] - g[(0, 2)] * g[(1, 1)],
-        g[(1, 2)] * g[(2, 0)] - g[(1, 0)] * g[(2, 2)],
-        g[(0, 0)] * g[(2, 2)] - g[(0, 2)] * g[(2, 0)],
-        g[(0, 2)] * g[(1, 0)] - g[(0, 0)] * g[(1, 2)],
-        g[(1, 0)] * g[(2, 1)] - g[(1, 1)] * g[(2, 0)],
-        g[(0, 1)] * g[(2, 0)] - g[(0, 0)] * g[(2, 1)],
-        g[(0, 0)] * g[(1, 1)] - g[(0, 1)] * g[(1, 0)],
-    );
-    let det = g[(0, 0)] * cof[(0, 0)] + g[(0, 1)] * cof[(1, 0)] + g[(0, 2)] * cof[(2, 0)];
-    if !(det > 0.0 && det.is_finite() && g[(0, 0)] > 0.0 && cof[(2, 2)] > 0.0) {
+    let a = &d.a;
+    let g00 = a[(0, 0)] + 1.0 / c[0];
+    let g11 = a[(1, 1)] + 1.0 / c[1];
+    let g22 = a[(2, 2)] + 1.0 / c[2];
+    if !(g00 > 0.0 && g00.is_finite()) {
         return false;
     }
-    let inv = cof / det;
-    let am = d.a * inv;
-    let bm = d.b.tr_mul(&inv);
-    let rl = r.0;
-    let mut a = d.a - am * d.a;
-    let b = d.b - am * d.b;
-    let mut cc = d.c - bm * d.b;
-    a = (a + a.transpose()) * 0.5;
-    cc = (cc + cc.transpose()) * 0.5;
-    r.0 -= am * rl;
-    r.1 -= bm * rl;
-    d.a = a;
-    d.b = b;
-    d.c = cc;
+    let l00 = g00.sqrt();
+    let l10 = a[(1, 0)] / l00;
+    let l20 = a[(2, 0)] / l00;
+    let p11 = g11 - l10 * l10;
+    if !(p11 > 0.0 && p11.is_finite()) {
+        return false;
+    }
+    let l11 = p11.sqrt();
+    let l21 = (a[(2, 1)] - l20 * l10) / l11;
+    let p22 = g22 - l20 * l20 - l21 * l21;
+    if !(p22 > 0.0 && p22.is_finite()) {
+        return false;
+    }
+    let l22 = p22.sqrt();
+    // Forward substitution L w = v.
+    let fwd = |v0: f64, v1: f64, v2: f64| -> Vec3 {
+        let w0 = v0 / l00;
+        let w1 = (v1 - l10 * w0) / l11;
+        let w2 = (v2 - l20 * w0 - l21 * w1) / l22;
+        Vec3::new(w0, w1, w2)
+    };
+    // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
+    let wa = [
+        fwd(a[(0, 0)], a[(0, 1)], a[(0, 2)]),
+        fwd(a[(1, 0)], a[(1, 1)], a[(1, 2)]),
+        fwd(a[(2, 0)], a[(2, 1)], a[(2, 2)]),
+    ];
+    let b = &d.b;
+    let wb = [
+        fwd(b[(0, 0)], b[(1, 0)], b[(2, 0)]),
+        fwd(b[(0, 1)], b[(1, 1)], b[(2, 1)]),
+        fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
+    ];
+    let y = fwd(r.0.x, r.0.y, r.0.z);
+    for i in 0..3 {
+        r.0[i] -= wa[i].dot(&y);
+        r.1[i] -= wb[i].dot(&y);
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            d.b[(i, j)] -= wa[i].dot(&wb[j]);
+        }
+        for j in i..3 {
+            let va = d.a[(i, j)] - wa[i].dot(&wa[j]);
+            d.a[(i, j)] = va;
+            d.a[(j, i)] = va;
+            let vc = d.c[(i, j)] - wb[i].dot(&wb[j]);
+            d.c[(i, j)] = vc;
+            d.c[(j, i)] = vc;
+        }
+    }
     true
 }
 
@@ -656,4 +844,74 @@ fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
         y[i] = v / m[i][i];
     }
     Some((Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5])))
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use crate::{BodyDesc, GeomDesc, HingeDesc, MassProps, Shape, Vec3, World, WorldParams, na};
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Partial re-solves that were compared with a full solve (see `TreeSolver::solve`).
+        pub(crate) static RESOLVES_CHECKED: Cell<usize> = const { Cell::new(0) };
+    }
+
+    /// A chain of driven links over the ground, either hinged to the static world (the world is the
+    /// root) or lying free (the root body's 6x6 solve): motor limits, stops and contacts change the
+    /// active set, and every partial re-solve must equal a full one bit for bit.
+    fn run_chain(hinged_to_world: bool) -> usize {
+        let before = RESOLVES_CHECKED.with(|c| c.get());
+        let mut world = World::new(WorldParams {
+            auto_disable: None,
+            ..WorldParams::default()
+        });
+        world.add_geom(GeomDesc::static_geom(Shape::Plane {
+            normal: Vec3::z(),
+            d: 0.0,
+        }));
+        let z = if hinged_to_world { 0.1 } else { 0.03 };
+        let mut parent = None;
+        let mut joints = Vec::new();
+        for k in 0..4 {
+            let x0 = 0.2 * k as f64;
+            let half = Vec3::new(0.1, 0.02, 0.02);
+            let body = world.add_body(BodyDesc::new(
+                na::Isometry3::translation(x0 + 0.1, 0.0, z),
+                MassProps::cuboid(0.5, half),
+            ));
+            world.add_geom(GeomDesc::attached(body, Shape::Box { half_extents: half }));
+            if hinged_to_world || parent.is_some() {
+                let mut desc = HingeDesc::new(body, parent, na::Point3::new(x0, 0.0, z), Vec3::y());
+                desc.max_force = 1.5;
+                desc.lo_stop = -0.6;
+                desc.hi_stop = 0.6;
+                joints.push(world.add_hinge(desc));
+            }
+            parent = Some(body);
+        }
+        for s in 0..150 {
+            for (k, &j) in joints.iter().enumerate() {
+                let v = if (s / 25 + k) % 2 == 0 { 3.0 } else { -3.0 };
+                world.set_hinge_velocity(j, v);
+            }
+            world.step(0.02).unwrap();
+        }
+        RESOLVES_CHECKED.with(|c| c.get()) - before
+    }
+
+    #[test]
+    fn partial_resolves_equal_full_solves_with_the_world_as_root() {
+        assert!(
+            run_chain(true) > 10,
+            "the active set must change within steps"
+        );
+    }
+
+    #[test]
+    fn partial_resolves_equal_full_solves_with_a_free_root_body() {
+        assert!(
+            run_chain(false) > 10,
+            "the active set must change within steps"
+        );
+    }
 }
