@@ -71,13 +71,7 @@ mod tests {
     use crate::ids::AgentId;
 
     fn player(id: u32, side: Side, x: f64, y: f64) -> PlayerSnapshot {
-        PlayerSnapshot {
-            agent: AgentId(id),
-            side,
-            unum: id,
-            torso: Vec3::new(x, y, 0.35),
-            velocity: Vec3::zeros(),
-        }
+        PlayerSnapshot::standing(id, side, x, y)
     }
 
     #[test]

@@ -527,13 +527,7 @@ mod tests {
     use super::*;
 
     fn player(id: u32, side: Side, unum: u32, x: f64, y: f64, z: f64) -> PlayerSnapshot {
-        PlayerSnapshot {
-            agent: AgentId(id),
-            side,
-            unum,
-            torso: Vec3::new(x, y, z),
-            velocity: Vec3::zeros(),
-        }
+        PlayerSnapshot::at_rest(id, side, unum, x, y, z)
     }
 
     fn run(

@@ -22,6 +22,27 @@ pub struct PlayerSnapshot {
     pub velocity: Vec3,
 }
 
+impl PlayerSnapshot {
+    /// A player at rest with its torso at (x, y, z), uniform number `unum` (hand-built
+    /// situations in tests).
+    #[cfg(test)]
+    pub(crate) fn at_rest(id: u32, side: Side, unum: u32, x: f64, y: f64, z: f64) -> Self {
+        PlayerSnapshot {
+            agent: AgentId(id),
+            side,
+            unum,
+            torso: Vec3::new(x, y, z),
+            velocity: Vec3::zeros(),
+        }
+    }
+
+    /// A standing player (torso at 0.35 m) whose uniform number is its agent number.
+    #[cfg(test)]
+    pub(crate) fn standing(id: u32, side: Side, x: f64, y: f64) -> Self {
+        Self::at_rest(id, side, id, x, y, 0.35)
+    }
+}
+
 /// The state of play after a step.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Situation {

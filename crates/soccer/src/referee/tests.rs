@@ -7,13 +7,7 @@ use super::*;
 const R: f64 = 0.042;
 
 fn player(id: u32, side: Side, x: f64, y: f64) -> PlayerSnapshot {
-    PlayerSnapshot {
-        agent: AgentId(id),
-        side,
-        unum: id,
-        torso: Vec3::new(x, y, 0.35),
-        velocity: Vec3::zeros(),
-    }
+    PlayerSnapshot::standing(id, side, x, y)
 }
 
 /// A game between agent 1 (left, at x -3) and agent 2 (right, at x 3), three players in all
