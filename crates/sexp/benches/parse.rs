@@ -16,26 +16,17 @@ use sexp::{Document, Node, Writer};
 
 #[path = "support/percept_decoder.rs"]
 mod percept_decoder;
+#[path = "support/recording.rs"]
+mod recording;
 use percept_decoder::{Percept, decode, decode_cursor};
 use std::hint::black_box;
 
 /// The recorded server-to-agent messages, or one synthetic percept when `../shared` is absent.
 fn percepts() -> Vec<Vec<u8>> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/conformance/rcssserver3d-0.7.3/a_type4_idle.txt"
-    );
-    match sparkrl_tests::read_transcript(std::path::Path::new(path)) {
-        Ok(lines) => lines
-            .into_iter()
-            .filter(|l| l.dir == sparkrl_tests::Direction::ServerToClient)
-            .map(|l| l.payload)
-            .collect(),
-        Err(e) => {
-            eprintln!("{e}: using a synthetic percept instead");
-            vec![synthetic_percept()]
-        }
-    }
+    recording::server_messages(&recording::default_transcript()).unwrap_or_else(|e| {
+        eprintln!("{e}: using a synthetic percept instead");
+        vec![synthetic_percept()]
+    })
 }
 
 fn synthetic_percept() -> Vec<u8> {
@@ -127,10 +118,7 @@ fn benches(c: &mut Criterion) {
     group.finish();
 
     // The message closest to 1.5 kB (a percept with See).
-    let sample = messages
-        .iter()
-        .min_by_key(|m| m.len().abs_diff(1500))
-        .expect("at least one message");
+    let sample = recording::near_1500_bytes(&messages).expect("at least one message");
     let mut group = c.benchmark_group("typed_decode");
     group.throughput(Throughput::Bytes(sample.len() as u64));
     group.bench_function("nao_percept_1.5kB", |b| {

@@ -10,37 +10,25 @@
 
 #[path = "../benches/support/percept_decoder.rs"]
 mod percept_decoder;
+#[path = "../benches/support/recording.rs"]
+mod recording;
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let reps: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(10_000);
-    let path = args.next().unwrap_or_else(|| {
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/conformance/rcssserver3d-0.7.3/a_type4_idle.txt"
-        )
-        .to_string()
-    });
-    let lines = match sparkrl_tests::read_transcript(std::path::Path::new(&path)) {
-        Ok(lines) => lines,
-        Err(e) => {
-            eprintln!("cannot read the transcript: {e}");
-            std::process::exit(2);
-        }
-    };
-    let Some(sample) = lines
-        .into_iter()
-        .filter(|l| l.dir == sparkrl_tests::Direction::ServerToClient)
-        .map(|l| l.payload)
-        .min_by_key(|m| m.len().abs_diff(1500))
-    else {
-        eprintln!("no server message in {path}");
+    let path = args
+        .next()
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(recording::default_transcript);
+    let messages = recording::server_messages_or_exit(&path);
+    let Some(sample) = recording::near_1500_bytes(&messages) else {
+        eprintln!("no server message in {}", path.display());
         std::process::exit(2);
     };
     let mut percept = percept_decoder::Percept::default();
     let mut checksum = 0.0f64;
     for _ in 0..reps {
-        percept_decoder::decode_cursor(std::hint::black_box(&sample), &mut percept);
+        percept_decoder::decode_cursor(std::hint::black_box(sample), &mut percept);
         checksum += percept
             .lines
             .iter()

@@ -12,6 +12,8 @@ use std::time::Instant;
 
 #[path = "../benches/support/percept_decoder.rs"]
 mod percept_decoder;
+#[path = "../benches/support/recording.rs"]
+mod recording;
 
 /// Repetitions; the best one is reported, which filters out time lost to other processes.
 const DEFAULT_REPS: usize = 2000;
@@ -28,13 +30,7 @@ fn check_decoders_agree(path: &std::path::Path, messages: &[Vec<u8>]) -> usize {
         if !is_transcript || file == path {
             continue;
         }
-        let lines = sparkrl_tests::read_transcript(&file).unwrap_or_default();
-        all.extend(
-            lines
-                .into_iter()
-                .filter(|l| l.dir == sparkrl_tests::Direction::ServerToClient)
-                .map(|l| l.payload),
-        );
+        all.extend(recording::server_messages(&file).unwrap_or_default());
     }
     let (mut players, mut heard) = (0, 0);
     for m in &all {
@@ -60,25 +56,11 @@ fn check_decoders_agree(path: &std::path::Path, messages: &[Vec<u8>]) -> usize {
 }
 
 fn main() {
-    let path = std::env::args().nth(1).unwrap_or_else(|| {
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/conformance/rcssserver3d-0.7.3/a_type4_idle.txt"
-        )
-        .to_string()
-    });
-    let lines = match sparkrl_tests::read_transcript(std::path::Path::new(&path)) {
-        Ok(lines) => lines,
-        Err(e) => {
-            eprintln!("cannot read the transcript: {e}");
-            std::process::exit(2);
-        }
-    };
-    let messages: Vec<Vec<u8>> = lines
-        .into_iter()
-        .filter(|l| l.dir == sparkrl_tests::Direction::ServerToClient)
-        .map(|l| l.payload)
-        .collect();
+    let path = std::env::args()
+        .nth(1)
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(recording::default_transcript);
+    let messages = recording::server_messages_or_exit(&path);
     let bytes: usize = messages.iter().map(Vec::len).sum();
     let mut buffer = Vec::new();
     let reps = std::env::var("PARSE_SPEED_REPS")
@@ -96,15 +78,12 @@ fn main() {
         }
         best = best.min(start.elapsed().as_secs_f64());
     }
-    let sample = messages
-        .iter()
-        .min_by_key(|m| m.len().abs_diff(1500))
-        .expect("at least one message");
+    let sample = recording::near_1500_bytes(&messages).expect("at least one message");
     let mut percept = percept_decoder::Percept::default();
     // The two decoders must agree on every value of every server message recorded beside this
     // transcript (players, `hear` and `FRP` appear in other recordings) before their speed means
     // anything.
-    let checked = check_decoders_agree(std::path::Path::new(&path), &messages);
+    let checked = check_decoders_agree(&path, &messages);
     println!("decoders_agree messages={checked}");
 
     let mut best_tree = f64::INFINITY;
