@@ -56,6 +56,20 @@ pub enum Shape {
 }
 
 impl Shape {
+    /// The part's collider as the physics engine describes it (centred on the body).
+    pub fn collider(&self) -> physics::Shape {
+        match *self {
+            Shape::Box([x, y, z]) => physics::Shape::Box {
+                half_extents: physics::Vec3::new(x, y, z) * 0.5,
+            },
+            Shape::Sphere { radius } => physics::Shape::Sphere { radius },
+            Shape::Capsule { radius, length } => physics::Shape::Capsule {
+                radius,
+                half_length: length * 0.5,
+            },
+        }
+    }
+
     fn dimensions_are_valid(&self) -> bool {
         let positive = |x: f64| x.is_finite() && x > 0.0;
         match *self {

@@ -91,19 +91,6 @@ fn mass_props(shape: &Shape, mass: f64) -> MassProps {
     }
 }
 
-fn collision_shape(shape: &Shape) -> physics::Shape {
-    match *shape {
-        Shape::Box([x, y, z]) => physics::Shape::Box {
-            half_extents: Vec3::new(x, y, z) * 0.5,
-        },
-        Shape::Sphere { radius } => physics::Shape::Sphere { radius },
-        Shape::Capsule { radius, length } => physics::Shape::Capsule {
-            radius,
-            half_length: length * 0.5,
-        },
-    }
-}
-
 fn vec3(v: [f64; 3]) -> Vec3 {
     Vec3::new(v[0], v[1], v[2])
 }
@@ -136,7 +123,7 @@ impl Robot {
             desc.group = group;
             let body = world.add_body(desc);
             let geom = (part.collider != Collider::None).then(|| {
-                let mut g = GeomDesc::attached(body, collision_shape(&part.shape));
+                let mut g = GeomDesc::attached(body, part.shape.collider());
                 g.surface = surface;
                 g.group = group;
                 world.add_geom(g)

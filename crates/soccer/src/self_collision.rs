@@ -61,20 +61,6 @@ fn pairs_of(model: &RobotModel) -> &'static [(usize, usize)] {
         .unwrap_or(&[])
 }
 
-/// A part's collider as the physics engine describes it.
-fn collider_shape(shape: &nao::Shape) -> Shape {
-    match *shape {
-        nao::Shape::Box([x, y, z]) => Shape::Box {
-            half_extents: physics::Vec3::new(x, y, z) / 2.0,
-        },
-        nao::Shape::Sphere { radius } => Shape::Sphere { radius },
-        nao::Shape::Capsule { radius, length } => Shape::Capsule {
-            radius,
-            half_length: length / 2.0,
-        },
-    }
-}
-
 /// Half the extents of the world-axis box around `shape` at `pose`.
 fn aabb_half_extents(shape: &Shape, pose: &Iso3) -> Vec3 {
     let r = pose.rotation.to_rotation_matrix();
@@ -96,30 +82,36 @@ fn aabb_half_extents(shape: &Shape, pose: &Iso3) -> Vec3 {
 pub fn self_collision_freezes(world: &World, robot: &Robot, tolerance: f64) -> Vec<usize> {
     let model = robot.model();
     let bodies = model.bodies();
+    // Each collider's shape, pose and world-axis box, once: the colliders sit at their bodies'
+    // centres (and body poses are current even right after a move, when the geoms' are updated
+    // only by the next step).
+    let parts: Vec<Option<(Shape, Iso3, Vec3)>> = bodies
+        .iter()
+        .zip(robot.bodies())
+        .zip(robot.geoms())
+        .map(|((part, &body), geom)| {
+            geom.map(|_| {
+                let shape = part.shape.collider();
+                let pose = world.body_pose(body);
+                let reach = aabb_half_extents(&shape, &pose);
+                (shape, pose, reach)
+            })
+        })
+        .collect();
     let mut joints = Vec::new();
     for &(a, b) in pairs_of(model) {
-        if robot.geoms()[a].is_none() || robot.geoms()[b].is_none() {
+        let (Some((sa, pa, ra)), Some((sb, pb, rb))) = (&parts[a], &parts[b]) else {
             continue;
-        }
-        // The colliders sit at their bodies' centres (and body poses are current even right
-        // after a move, when the geoms' are updated only by the next step).
-        let (pa, pb) = (
-            world.body_pose(robot.bodies()[a]),
-            world.body_pose(robot.bodies()[b]),
-        );
-        let (sa, sb) = (
-            collider_shape(&bodies[a].shape),
-            collider_shape(&bodies[b].shape),
-        );
+        };
         // Two convex shapes that interpenetrate by `tolerance` overlap by at least that much
         // along every axis, so their world-axis boxes must too: a cheap test that rules out
         // almost every pair.
-        let reach = aabb_half_extents(&sa, &pa) + aabb_half_extents(&sb, &pb);
+        let reach = ra + rb;
         let gap = (pa.translation.vector - pb.translation.vector).abs();
         if (0..3).any(|k| gap[k] > reach[k] - tolerance) {
             continue;
         }
-        if penetration_depth(&sa, &pa, &sb, &pb).is_some_and(|d| d > tolerance) {
+        if penetration_depth(sa, pa, sb, pb).is_some_and(|d| d > tolerance) {
             tracing::debug!(a = bodies[a].name, b = bodies[b].name, "self-collision");
             for &j in bodies[a]
                 .self_collision_freezes
