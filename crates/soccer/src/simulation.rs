@@ -411,7 +411,7 @@ impl Simulation {
             .referee
             .update(&mut state.game, &situation, config, state.cycle);
         apply_orders(state, &orders);
-        if state.referee.quit_due(&state.game, config) && !state.quit_requested {
+        if state.referee.quit_due(config) && !state.quit_requested {
             tracing::info!("game over: automatic quit");
             state.quit_requested = true;
         }

@@ -83,7 +83,8 @@ pub struct Referee {
     no_direct_goal: Option<NoDirectGoal>,
     fouls: FoulReferee,
     pass: PassReferee,
-    game_over_at: Option<f64>,
+    /// Seconds spent in GameOver (the clock stands then).
+    game_over_for: f64,
 }
 
 impl Referee {
@@ -106,7 +107,7 @@ impl Referee {
             no_direct_goal: None,
             fouls: FoulReferee::default(),
             pass: PassReferee::default(),
-            game_over_at: None,
+            game_over_for: 0.0,
         }
     }
 
@@ -134,11 +135,8 @@ impl Referee {
     }
 
     /// Whether the game should end now (`AutomaticQuit`, 10 s after GameOver).
-    pub fn quit_due(&self, game: &GameState, config: &SimConfig) -> bool {
-        config.automatic_quit
-            && self
-                .game_over_at
-                .is_some_and(|t| reached(game.lead_time - t, QUIT_DELAY))
+    pub fn quit_due(&self, config: &SimConfig) -> bool {
+        config.automatic_quit && reached(self.game_over_for, QUIT_DELAY)
     }
 
     /// One cycle of refereeing, after the physics step and the clock's advance.
@@ -645,8 +643,7 @@ impl Referee {
     fn check_time(&mut self, game: &mut GameState, config: &SimConfig) {
         let half = config.rule_half_time;
         if game.play_mode == PlayMode::GameOver {
-            game.lead_time += CYCLE;
-            self.game_over_at.get_or_insert(game.lead_time);
+            self.game_over_for += CYCLE;
             return;
         }
         if game.half == 1 && reached(game.game_time, half) {

@@ -378,10 +378,10 @@ fn halves_alternate_the_kick_off_and_the_game_ends_at_full_time() {
     let t = g.game.game_time;
     g.steps(10);
     assert_eq!(g.game.game_time, t, "the clock stops at game over");
-    assert!(!g.referee.quit_due(&g.game, &g.config));
+    assert!(!g.referee.quit_due(&g.config));
     g.config.automatic_quit = true;
     g.steps(500);
-    assert!(g.referee.quit_due(&g.game, &g.config));
+    assert!(g.referee.quit_due(&g.config));
     // A single half ends the game at half time.
     let mut g = Game::new(PlayMode::PlayOn);
     g.config.single_half_time = true;
