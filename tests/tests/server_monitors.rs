@@ -8,7 +8,7 @@ use std::net::TcpStream;
 use std::time::Duration;
 
 use common::{Client, TestServer};
-use sexp::FrameReader;
+use sexp::{FrameReader, FrameWriter};
 
 const TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -41,24 +41,18 @@ fn a_monitor_that_stops_reading_slows_nobody_and_gets_a_full_state_after_its_gap
     let server = TestServer::start_sync(Duration::from_secs(2));
     // The good monitor: read in a thread; its writer sends the trainer commands.
     let good = TcpStream::connect(server.monitors).unwrap();
-    let mut trainer = good.try_clone().unwrap();
+    let mut trainer = FrameWriter::new(good.try_clone().unwrap());
     let good_reader = reader(good);
     // The slow monitor connects and reads nothing for now.
     let slow = TcpStream::connect(server.monitors).unwrap();
     let mut agent = Client::connect(server.agents, TIMEOUT);
     agent.start_robot(0, 2, "Solo", -3.0);
-    let send = |stream: &mut TcpStream, payload: &[u8]| {
-        use std::io::Write;
-        let mut bytes = (payload.len() as u32).to_be_bytes().to_vec();
-        bytes.extend_from_slice(payload);
-        stream.write_all(&bytes).unwrap();
-    };
-    send(&mut trainer, b"(playMode PlayOn)");
+    trainer.write_frame(b"(playMode PlayOn)").unwrap();
     // Full states every monitor step fill the slow monitor's socket buffers quickly ...
     for _ in 0..1200 {
         agent.expect();
         agent.send(b"(syn)");
-        send(&mut trainer, b"(reqfullstate)");
+        trainer.write_frame(b"(reqfullstate)").unwrap();
     }
     // ... then plain updates.
     for _ in 0..600 {
