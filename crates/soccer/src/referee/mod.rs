@@ -209,7 +209,6 @@ impl Referee {
         if game.play_mode != PlayMode::PlayOn {
             self.no_direct_goal = None;
         }
-        self.mode_seen = game.play_mode;
     }
 
     fn record_touches(&mut self, game: &GameState, situation: &Situation) {
@@ -224,12 +223,6 @@ impl Referee {
         }
     }
 
-    /// Changes the play mode (remembering that the referee did it).
-    fn set_mode(&mut self, game: &mut GameState, mode: PlayMode) {
-        game.set_play_mode(mode);
-        self.mode_seen = mode;
-    }
-
     /// Starts a set piece for `mode` at `spot`: the ball is put there at once.
     fn start_set_piece(
         &mut self,
@@ -241,7 +234,7 @@ impl Referee {
         self.spot = spot;
         self.taker = None;
         self.no_direct_goal = None;
-        self.set_mode(game, mode);
+        game.set_play_mode(mode);
         orders.push(Order::PlaceBall(spot));
     }
 
@@ -267,7 +260,6 @@ impl Referee {
         }
         if config.automatic_kick_off && reached(game.lead_time, config.wait_before_kick_off) {
             game.kick_off(None);
-            self.mode_seen = game.play_mode;
         }
     }
 
@@ -315,7 +307,7 @@ impl Referee {
             orders,
         );
         if let Some(touch) = self.touched_since(game, 0.0) {
-            self.set_mode(game, PlayMode::PlayOn);
+            game.set_play_mode(PlayMode::PlayOn);
             if situation.players.len() > 2 {
                 self.taker = Some(TakerWatch {
                     agent: touch.agent,
@@ -422,7 +414,7 @@ impl Referee {
                 Side::Left => PlayMode::GoalLeft,
                 Side::Right => PlayMode::GoalRight,
             };
-            self.set_mode(game, mode);
+            game.set_play_mode(mode);
         }
         true
     }
@@ -514,7 +506,7 @@ impl Referee {
         if !area.contains(&situation.ball) {
             match touch {
                 Some(touch) => self.kick_taken(game, touch, false),
-                None => self.set_mode(game, PlayMode::PlayOn),
+                None => game.set_play_mode(PlayMode::PlayOn),
             }
         } else if game.mode_time() > config.rule_drop_ball_time + TIME_SLACK {
             self.drop_ball(game, situation, orders);
@@ -525,7 +517,7 @@ impl Referee {
 
     /// The set piece was taken by `touch`: play on, the kicker watched for a double touch.
     fn kick_taken(&mut self, game: &mut GameState, touch: Touch, indirect: bool) {
-        self.set_mode(game, PlayMode::PlayOn);
+        game.set_play_mode(PlayMode::PlayOn);
         self.taker = Some(TakerWatch {
             agent: touch.agent,
             side: touch.side,
@@ -564,7 +556,6 @@ impl Referee {
             orders.push(Order::PlaceBall(self.pitch.centre_spot()));
             self.last_touch = None;
             game.kick_off(Some(conceded));
-            self.mode_seen = game.play_mode;
         }
     }
 
@@ -591,7 +582,9 @@ impl Referee {
         self.taker = None;
         self.no_direct_goal = None;
         self.spot = spot;
-        self.set_mode(game, PlayMode::PlayOn);
+        game.set_play_mode(PlayMode::PlayOn);
+        // Also called outside `update` (the trainer's `dropBall`): this change is the referee's.
+        self.mode_seen = PlayMode::PlayOn;
     }
 
     /// Records a foul and starts the offender's penalty: held in the air, then put beside the
@@ -648,14 +641,14 @@ impl Referee {
         }
         if game.half == 1 && reached(game.game_time, half) {
             if config.single_half_time {
-                self.set_mode(game, PlayMode::GameOver);
+                game.set_play_mode(PlayMode::GameOver);
             } else {
                 game.half = 2;
                 game.lead_time = 0.0;
-                self.set_mode(game, PlayMode::BeforeKickOff);
+                game.set_play_mode(PlayMode::BeforeKickOff);
             }
         } else if game.half == 2 && reached(game.game_time, 2.0 * half) {
-            self.set_mode(game, PlayMode::GameOver);
+            game.set_play_mode(PlayMode::GameOver);
         }
     }
 }
