@@ -406,7 +406,6 @@ impl Simulation {
             && Referee::judges_fouls(state.game.play_mode))
         .then_some(config.self_collisions_tolerance);
         let situation = situation(state, tolerance);
-        state.pass_requests.clear();
         let orders = state
             .referee
             .update(&mut state.game, &situation, config, state.cycle);
@@ -555,7 +554,7 @@ pub(crate) fn situation(state: &mut SimState, self_collision_tolerance: Option<f
         players,
         ball_touchers: touchers.into_iter().map(id).collect(),
         player_contacts: pairs.into_iter().map(|(a, b)| (id(a), id(b))).collect(),
-        pass_requests: state.pass_requests.clone(),
+        pass_requests: std::mem::take(&mut state.pass_requests),
         self_collisions,
     }
 }
