@@ -363,10 +363,15 @@ impl World {
         }
     }
 
-    /// Refresh the angles of all hinges (after a teleport).
-    fn refresh_hinge_angles(&mut self) {
+    /// Refresh the angles of the hinges attached to body `b` (after it was teleported). Only
+    /// these can have changed; the others keep their cached angles (a trainer holding the ball in
+    /// place every cycle must not cost an `atan2` per hinge of every robot).
+    fn refresh_hinge_angles_of(&mut self, b: usize) {
         for ji in 0..self.joints.len() {
-            self.refresh_hinge_angle(ji);
+            let j = &self.joints[ji];
+            if j.body_a == b || j.body_b == Some(b) {
+                self.refresh_hinge_angle(ji);
+            }
         }
     }
 
@@ -419,7 +424,7 @@ impl World {
             body.pos = pose.translation.vector;
             body.rot = pose.rotation;
             wake(body);
-            self.refresh_hinge_angles();
+            self.refresh_hinge_angles_of(b.index());
         }
     }
 

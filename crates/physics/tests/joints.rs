@@ -166,3 +166,24 @@ fn pendulum_chain_without_drag_conserves_energy_approximately() {
     // And it really swung.
     assert!(world.body_pose(bodies[2]).translation.z < -0.1);
 }
+
+#[test]
+fn teleporting_a_body_updates_the_angles_of_its_hinges_only() {
+    let mut world = World::new(awake_params());
+    let (moved, turned) = rod_on_hinge(&mut world, Vec3::new(0.3, 0.0, 0.0), Vec3::z(), 1.0);
+    let (_, untouched) = rod_on_hinge(&mut world, Vec3::new(0.0, 0.3, 0.0), Vec3::z(), 1.0);
+    assert!(world.hinge_angle(turned).abs() < 1e-12);
+    // Swing the first rod 0.5 rad about its hinge's axis, as a teleport.
+    let rotation = na::UnitQuaternion::from_axis_angle(&Vec3::z_axis(), 0.5);
+    let centre = rotation * Vec3::new(0.3, 0.0, 0.0);
+    world.set_body_pose(
+        moved,
+        na::Isometry3::from_parts(na::Translation3::from(centre), rotation),
+    );
+    assert!(
+        (world.hinge_angle(turned) - 0.5).abs() < 1e-9,
+        "{}",
+        world.hinge_angle(turned)
+    );
+    assert!(world.hinge_angle(untouched).abs() < 1e-12);
+}
