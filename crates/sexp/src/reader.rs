@@ -19,10 +19,10 @@ use crate::error::{ParseError, ParseErrorKind};
 /// The cursor lives in its own module; it is reachable here too, where it used to be.
 pub use crate::cursor::Cursor;
 
-/// Index of "no node" in the arena's links.
+/// Index of "no node" (no parent: a top-level list while it is open).
 const NONE: u32 = u32::MAX;
 
-/// The `first_child` of an atom (a list with no children has `NONE`); keeps a node at 16 bytes.
+/// The `after` of an atom: its next sibling, if any, is simply the next node.
 const ATOM: u32 = u32::MAX - 1;
 
 /// Byte classes for the scanner: white space, parentheses, or atom bytes.
@@ -48,20 +48,34 @@ static CLASS: [Class; 256] = {
     table
 };
 
-/// One node of the parsed tree: an atom or a list, with links to its first child and next sibling.
+/// One node of the parsed tree: an atom or a list.
 ///
-/// Nodes are stored in the order their opening byte appears, so a list's descendants follow it
-/// directly in the arena.
+/// Nodes are stored in the order their first byte appears (pre-order), so a list's descendants
+/// follow it directly in the arena and its first child, if any, is the next node. A list records
+/// where its descendants end, which is where its next sibling starts; an atom's next sibling is
+/// the next node. Building the tree thus only appends nodes: no sibling links to patch (that
+/// patching, a store to an earlier node per child, was a fifth of the reader's time).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Node {
     /// Offset of the first byte (the `(` of a list).
     start: u32,
     /// Offset one past the last byte (past the `)` of a list).
     end: u32,
-    /// First child of a list, `NONE` for an empty list, `ATOM` for an atom.
-    first_child: u32,
-    /// Next sibling, or `NONE`.
-    next: u32,
+    /// A list: the index one past its last descendant (while it is open: its parent's index,
+    /// or `NONE` at the top level). An atom: `ATOM`.
+    after: u32,
+}
+
+impl Node {
+    /// The index of the node after this one and its descendants: its next sibling, if any.
+    #[inline(always)]
+    fn skip(&self, index: u32) -> u32 {
+        if self.after == ATOM {
+            index + 1
+        } else {
+            self.after
+        }
+    }
 }
 
 /// A parsed message: the input bytes and the node arena that points into them.
@@ -71,8 +85,8 @@ pub struct Node {
 #[derive(Clone, Debug)]
 pub struct Document<'a> {
     src: &'a [u8],
+    /// Every node of the complete top-level lists (an unfinished one is cut off).
     nodes: Vec<Node>,
-    first_top: u32,
 }
 
 /// The result of reading one message: the complete top-level lists, and what went wrong.
@@ -116,10 +130,7 @@ impl<'a> Document<'a> {
 
     /// The top-level lists in order.
     pub fn lists(&self) -> Lists<'_, 'a> {
-        Lists {
-            doc: self,
-            next: self.first_top,
-        }
+        Lists { doc: self, next: 0 }
     }
 
     /// The first top-level list whose head is `name`.
@@ -129,7 +140,7 @@ impl<'a> Document<'a> {
 
     /// True when no complete top-level list was read.
     pub fn is_empty(&self) -> bool {
-        self.first_top == NONE
+        self.nodes.is_empty()
     }
 
     fn node(&self, index: u32) -> &Node {
@@ -138,7 +149,7 @@ impl<'a> Document<'a> {
 
     fn element(&self, index: u32) -> Element<'_, 'a> {
         let node = self.node(index);
-        if node.first_child != ATOM {
+        if node.after != ATOM {
             Element::List(List { doc: self, index })
         } else {
             Element::Atom(Atom {
@@ -160,11 +171,10 @@ impl<'d, 'a> Iterator for Lists<'d, 'a> {
     type Item = List<'d, 'a>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.next == NONE {
-            return None;
-        }
         let index = self.next;
-        self.next = self.doc.node(index).next;
+        // Only lists are stored at the top level (bare atoms there are skipped).
+        let node = self.doc.nodes.get(index as usize)?;
+        self.next = node.skip(index);
         Some(List {
             doc: self.doc,
             index,
@@ -197,7 +207,8 @@ impl<'d, 'a> List<'d, 'a> {
     pub fn children(&self) -> Children<'d, 'a> {
         Children {
             doc: self.doc,
-            next: self.doc.node(self.index).first_child,
+            next: self.index + 1,
+            stop: self.doc.node(self.index).after,
         }
     }
 
@@ -250,17 +261,19 @@ impl std::fmt::Debug for List<'_, '_> {
 pub struct Children<'d, 'a> {
     doc: &'d Document<'a>,
     next: u32,
+    /// One past the parent's last descendant.
+    stop: u32,
 }
 
 impl<'d, 'a> Iterator for Children<'d, 'a> {
     type Item = Element<'d, 'a>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.next == NONE {
+        if self.next >= self.stop {
             return None;
         }
         let index = self.next;
-        self.next = self.doc.node(index).next;
+        self.next = self.doc.node(index).skip(index);
         Some(self.doc.element(index))
     }
 }
@@ -379,22 +392,17 @@ pub(crate) fn atom_end(src: &[u8], mut pos: usize) -> usize {
     pos
 }
 
-/// The iterative scanner. No stack of its own: while a list is open, its node's `next` field holds
-/// the index of its parent (its real `next` is set only after it closes, when a sibling follows).
-/// When a list closes it is, by construction, the last child of its parent, so the parent's last
-/// child needs no storage either. Deep nesting cannot overflow anything, and nothing but the
-/// reused arena is allocated.
+/// The iterative scanner. No stack of its own: while a list is open, its node's `after` field
+/// holds the index of its parent; when it closes, the parent comes back from there and `after`
+/// gets its final value. Deep nesting cannot overflow anything, and nothing but the reused arena
+/// is allocated.
 struct Builder<'a> {
     src: &'a [u8],
     nodes: Vec<Node>,
     /// The innermost open list, or `NONE` at the top level.
     current: u32,
-    /// The last child of `current` so far, or `NONE`.
-    last_child: u32,
     /// The outermost open list (dropped if the input ends inside it), or `NONE`.
     outermost: u32,
-    first_top: u32,
-    last_top: u32,
     skipped_atoms: Vec<Range<usize>>,
 }
 
@@ -407,10 +415,7 @@ impl<'a> Builder<'a> {
             src,
             nodes,
             current: NONE,
-            last_child: NONE,
             outermost: NONE,
-            first_top: NONE,
-            last_top: NONE,
             skipped_atoms: Vec::new(),
         }
     }
@@ -431,7 +436,7 @@ impl<'a> Builder<'a> {
                 let start = pos;
                 pos = atom_end(src, pos);
                 if pos > start {
-                    self.push_child(start as u32, pos as u32, ATOM);
+                    self.push_atom(start, pos);
                 }
             } else if byte == b')' {
                 if self.current == NONE {
@@ -451,7 +456,7 @@ impl<'a> Builder<'a> {
                 if self.current == NONE {
                     self.skipped_atoms.push(start..pos);
                 } else {
-                    self.push_child(start as u32, pos as u32, ATOM);
+                    self.push_atom(start, pos);
                 }
             }
         }
@@ -469,73 +474,47 @@ impl<'a> Builder<'a> {
             doc: Document {
                 src: self.src,
                 nodes: self.nodes,
-                first_top: self.first_top,
             },
             error,
             skipped_atoms: self.skipped_atoms,
         }
     }
 
-    /// Appends a node after the last child of the innermost open list and returns its index.
+    /// Appends an atom to the innermost open list.
     #[inline(always)]
-    fn push_child(&mut self, start: u32, end: u32, first_child: u32) -> u32 {
-        let index = self.nodes.len() as u32;
+    fn push_atom(&mut self, start: usize, end: usize) {
         self.nodes.push(Node {
-            start,
-            end,
-            first_child,
-            next: NONE,
+            start: start as u32,
+            end: end as u32,
+            after: ATOM,
         });
-        if self.last_child != NONE {
-            self.nodes[self.last_child as usize].next = index;
-        } else if self.current != NONE {
-            self.nodes[self.current as usize].first_child = index;
-        }
-        self.last_child = index;
-        index
     }
 
     #[inline(always)]
     fn open(&mut self, pos: usize) {
-        let index = if self.current == NONE {
-            // Top-level lists are linked only once complete (an unclosed one is dropped).
-            self.nodes.push(Node {
-                start: pos as u32,
-                end: pos as u32,
-                first_child: NONE,
-                next: NONE,
-            });
-            let index = self.nodes.len() as u32 - 1;
+        let index = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            start: pos as u32,
+            end: pos as u32,
+            after: self.current, // the parent, until the list closes
+        });
+        if self.current == NONE {
             self.outermost = index;
-            index
-        } else {
-            let index = self.push_child(pos as u32, pos as u32, NONE);
-            self.nodes[index as usize].next = self.current; // parent, until the list closes
-            index
-        };
+        }
         self.current = index;
-        self.last_child = NONE;
     }
 
     #[inline(always)]
     fn close(&mut self, end: usize) {
-        let index = self.current;
-        let node = &mut self.nodes[index as usize];
-        let parent = node.next;
-        node.next = NONE;
+        let after = self.nodes.len() as u32;
+        let node = &mut self.nodes[self.current as usize];
+        let parent = node.after;
+        node.after = after;
         node.end = end as u32;
         self.current = parent;
-        self.last_child = index;
         if parent == NONE {
-            // A top-level list is complete: link it into the document's list of lists.
-            if self.last_top == NONE {
-                self.first_top = index;
-            } else {
-                self.nodes[self.last_top as usize].next = index;
-            }
-            self.last_top = index;
+            // A top-level list is complete: it stays even if a later one is cut off.
             self.outermost = NONE;
-            self.last_child = NONE;
         }
     }
 }
