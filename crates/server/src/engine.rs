@@ -27,7 +27,14 @@ pub trait Engine {
     fn push_monitor_message(&mut self, id: Self::Monitor, payload: &[u8]);
     /// One cycle of 0.02 s.
     fn step(&mut self);
-    /// The message for this agent after the last `step`, if any.
+    /// Makes the agents' messages of the coming `step` available now, if the engine builds
+    /// them a step ahead (as `soccer::Simulation` does: a percept goes out one cycle after it
+    /// was taken, as in rcssserver3d). Returns whether it did; the server then sends them
+    /// before stepping, so the physics runs while the agents think. The default: no.
+    fn release_percepts(&mut self) -> bool {
+        false
+    }
+    /// The message for this agent after the last `step` (or `release_percepts`), if any.
     fn percept(&self, id: Self::Agent) -> Option<&[u8]>;
     /// The message for this monitor after the last `step`, if any.
     fn monitor_message(&self, id: Self::Monitor) -> Option<&[u8]>;

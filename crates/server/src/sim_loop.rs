@@ -372,10 +372,22 @@ impl<E: Engine> SimLoop<E> {
         }
     }
 
-    /// Steps the engine once and queues every client's message.
+    /// Steps the engine once and queues every client's message. The agents' messages go out
+    /// before the physics when the engine has them ready then ([`Engine::release_percepts`]): the
+    /// agents think while the server steps, instead of one after the other.
     pub fn step_and_send(&mut self) {
-        self.engine.step();
+        if self.engine.release_percepts() {
+            self.send_percepts();
+            self.engine.step();
+        } else {
+            self.engine.step();
+            self.send_percepts();
+        }
         self.stats.cycles += 1;
+        self.send_monitor_messages();
+    }
+
+    fn send_percepts(&mut self) {
         let now = Instant::now();
         self.first_reply_seen = false;
         for slot in self.agents.values_mut() {
@@ -391,6 +403,9 @@ impl<E: Engine> SimLoop<E> {
             }
             slot.waiting_since = now;
         }
+    }
+
+    fn send_monitor_messages(&mut self) {
         for slot in self.monitors.values_mut() {
             slot.peer.release();
             let message = self.engine.monitor_message(slot.id);

@@ -29,6 +29,10 @@ impl Engine for Simulation {
     fn step(&mut self) {
         Simulation::step(self)
     }
+    fn release_percepts(&mut self) -> bool {
+        Simulation::release_percepts(self);
+        true
+    }
     fn percept(&self, id: AgentId) -> Option<&[u8]> {
         Simulation::percept(self, id)
     }

@@ -7,7 +7,8 @@
 //!    deferred;
 //! 2. the send phase: the percepts built at the end of the previous step become the messages to
 //!    send now (the original sends them in the next cycle's SenseAgent phase, hence a command sent
-//!    in reply to message k shows in message k+2);
+//!    in reply to message k shows in message k+2). A server may run this phase on its own,
+//!    before the step, with [`Simulation::release_percepts`], and send them while the physics runs;
 //! 3. pre-physics: accelerometers, then the deferred actions, then the rules that hold the ball;
 //! 4. one physics step of 0.02 s, then the force sensors;
 //! 5. rules and clocks;
@@ -99,6 +100,8 @@ pub struct SimState {
     next_group: u32,
     parked: Vec<ParkedRobot>,
     writer: Writer,
+    /// [`Simulation::release_percepts`] ran since the last step (the step must not swap again).
+    percepts_released: bool,
 }
 
 /// The soccer simulation: model plus state.
@@ -137,6 +140,7 @@ impl Simulation {
                 next_group: 1,
                 parked: Vec::new(),
                 writer: Writer::with_capacity(4096),
+                percepts_released: false,
             },
             model: SimModel { config, marks },
         }
@@ -303,10 +307,8 @@ impl Simulation {
     /// One cycle (see the module notes for the order).
     pub fn step(&mut self) {
         self.remove_disconnected();
-        for agent in &mut self.state.agents {
-            std::mem::swap(&mut agent.outbox, &mut agent.next_outbox);
-            agent.next_outbox.clear();
-        }
+        self.release_percepts();
+        self.state.percepts_released = false;
         self.pre_physics();
         let state = &mut self.state;
         if let Err(error) = state.world.step(CYCLE) {
@@ -322,6 +324,21 @@ impl Simulation {
         self.rules();
         self.write_percepts();
         monitor::prepare_messages(&mut self.state, &self.model.config);
+    }
+
+    /// Makes the messages the last step built the ones [`Simulation::percept`] returns, as the
+    /// next [`Simulation::step`] would do first (a percept goes out one cycle after it was
+    /// taken, as in rcssserver3d). A server may call this, send them, and then step: the physics
+    /// then runs while the agents think, and what an agent receives, and which step realises its
+    /// reply, stay the same, since no message is realised in between.
+    pub fn release_percepts(&mut self) {
+        if std::mem::replace(&mut self.state.percepts_released, true) {
+            return;
+        }
+        for agent in &mut self.state.agents {
+            std::mem::swap(&mut agent.outbox, &mut agent.next_outbox);
+            agent.next_outbox.clear();
+        }
     }
 
     fn remove_disconnected(&mut self) {
