@@ -17,19 +17,77 @@ pub fn write_fixed2(out: &mut Vec<u8>, value: f32) {
     }
     // An f32 has 24 significant bits and 100 needs 7, so this product is exact in f64:
     // rounding it is rounding the exact decimal value, as glibc does.
-    let scaled = (value as f64 * 100.0).abs().round_ties_even();
+    let scaled = round_half_even((value as f64 * 100.0).abs());
     if scaled >= 1e18 {
         // Beyond u64 range: the general (slow, exact) path.
         let _ = write!(out, "{:.2}", value as f64);
         return;
     }
-    if value.is_sign_negative() {
-        out.push(b'-');
-    }
+    let negative = value.is_sign_negative();
     let cents = scaled as u64;
-    write_u64(out, cents / 100);
-    let frac = (cents % 100) as u8;
-    out.extend_from_slice(&[b'.', b'0' + frac / 10, b'0' + frac % 10]);
+    if cents < 100_000 {
+        write_short_fixed2(out, cents, negative);
+        return;
+    }
+    // Written in place into room of a fixed size that is then cut to length: a copy of the
+    // exact length would be a `memcpy` call per number, and a number built in a local buffer
+    // and copied whole stalls on reading back the bytes just stored.
+    let start = out.len();
+    out.extend_from_slice(&[0u8; 24]);
+    let text = &mut out[start..start + 24];
+    text[0] = b'-';
+    let mut len = usize::from(negative);
+    let (mut int, frac) = (cents / 100, (cents % 100) as u8);
+    let digits = decimal_digits(int);
+    for i in (len..len + digits).rev() {
+        text[i] = b'0' + (int % 10) as u8;
+        int /= 10;
+    }
+    len += digits;
+    text[len..len + 3].copy_from_slice(&[b'.', b'0' + frac / 10, b'0' + frac % 10]);
+    len += 3;
+    out.truncate(start + len);
+}
+
+/// `-ddd.dd` for `cents` below 100 000 (what percepts print almost always), with no branch on
+/// the digits or the sign (their patterns are random, so branches on them mispredict): the
+/// characters are put together in one word, the unused leading digits shifted out, and the word
+/// appended as eight bytes and cut to length.
+fn write_short_fixed2(out: &mut Vec<u8>, cents: u64, negative: bool) {
+    let (int, frac) = (cents / 100, cents % 100);
+    let digits = 1 + u64::from(int >= 10) + u64::from(int >= 100);
+    let zero = u64::from(b'0');
+    let chars = (zero + int / 100)
+        | (zero + int / 10 % 10) << 8
+        | (zero + int % 10) << 16
+        | u64::from(b'.') << 24
+        | (zero + frac / 10) << 32
+        | (zero + frac % 10) << 40;
+    let sign = u64::from(negative);
+    let word = (chars >> (8 * (3 - digits))) << (8 * sign) | u64::from(b'-') * sign;
+    let len = (3 + digits + sign) as usize;
+    let start = out.len();
+    out.extend_from_slice(&word.to_le_bytes());
+    out.truncate(start + len);
+}
+
+/// The number of decimal digits of `n` (1 for 0); `n` is below 10^16 here.
+fn decimal_digits(n: u64) -> usize {
+    let mut digits = 1;
+    let mut bound = 10;
+    while digits < 20 && n >= bound {
+        digits += 1;
+        bound = bound.saturating_mul(10);
+    }
+    digits
+}
+
+/// `x.round_ties_even()` for `0 <= x`, without the library call it compiles to on baseline x86-64:
+/// below 2^52, adding and subtracting 2^52 rounds to an integer in the default (half-even)
+/// rounding mode, and above it every f64 is an integer already.
+fn round_half_even(x: f64) -> f64 {
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    if x < TWO_52 { (x + TWO_52) - TWO_52 } else { x }
 }
 
 /// Appends `value` like a default C++ stream (`%g`, 6 significant digits, trailing zeros removed).
@@ -178,6 +236,23 @@ mod tests {
                 continue;
             }
             assert_eq!(fixed2(v), format!("{:.2}", v as f64), "value {v:e}");
+        }
+    }
+
+    #[test]
+    fn fixed2_rounds_exact_ties_to_even_and_covers_the_percept_range() {
+        // Multiples of 1/8 are exact in binary: x.125 and x.375 are true ties at two decimals.
+        for k in -80_000..80_000 {
+            let v = k as f32 / 8.0;
+            assert_eq!(fixed2(v), format!("{:.2}", v as f64), "value {v}");
+        }
+        // Every value a percept prints, on a fine grid, and the large ones.
+        for k in -200_000..200_000 {
+            let v = k as f32 * 0.0137;
+            assert_eq!(fixed2(v), format!("{:.2}", v as f64), "value {v}");
+        }
+        for v in [9.999e14_f32, 4.5036e15, 1.0e16, 9.2e17, -3.3e17] {
+            assert_eq!(fixed2(v), format!("{:.2}", v as f64), "value {v}");
         }
     }
 

@@ -97,13 +97,31 @@ impl Camera<'_> {
             + self.calibration
     }
 
-    fn visible(local: Vec3) -> bool {
-        let [distance, theta, phi] = polar(local);
+    /// Whether the exact polar test can only say "not seen": a few multiplications instead of
+    /// two `atan2` (most objects of a crowded field are outside the cone). The bounds lie a
+    /// little outside the view (61 degrees, 0.0995 m), so every object they reject the exact
+    /// test rejects too, and what is seen is exactly what it was without them.
+    fn certainly_unseen(local: Vec3) -> bool {
+        // Horizontal: seen only in front (y > 0) and within 60 degrees of straight ahead, where
+        // |x| <= y tan(60) = 1.732 y.
+        let (x2, y, z2) = (local.x * local.x, local.y, local.z * local.z);
+        let horizontal2 = x2 + y * y;
+        y <= 0.0
+            || x2 > 3.3 * y * y
+            || z2 > 3.3 * horizontal2
+            || horizontal2 + z2 < (0.995 * MIN_DISTANCE).powi(2)
+    }
+
+    fn visible([distance, theta, phi]: [f64; 3]) -> bool {
         distance > MIN_DISTANCE && theta.abs() <= HALF_VIEW_ANGLE && phi.abs() <= HALF_VIEW_ANGLE
     }
 
     fn measure(&mut self, local: Vec3) -> [f64; 3] {
-        let [mut d, mut theta, mut phi] = polar(local);
+        let exact = polar(local);
+        self.add_noise(exact)
+    }
+
+    fn add_noise(&mut self, [mut d, mut theta, mut phi]: [f64; 3]) -> [f64; 3] {
         if let Some((nd, nt, np)) = &self.noise {
             d += nd.sample(self.rng) * d / 100.0;
             theta += nt.sample(self.rng);
@@ -115,7 +133,11 @@ impl Camera<'_> {
     /// The point as seen, or `None`.
     fn observe(&mut self, world_point: Vec3) -> Option<[f64; 3]> {
         let local = self.local(world_point);
-        Self::visible(local).then(|| self.measure(local))
+        if Self::certainly_unseen(local) {
+            return None;
+        }
+        let exact = polar(local);
+        Self::visible(exact).then(|| self.add_noise(exact))
     }
 }
 
@@ -196,22 +218,23 @@ pub fn write(
         out.close();
     }
     for player in view.players {
-        let seen: Vec<(&str, [f64; 3])> = player
-            .parts
-            .iter()
-            .filter_map(|(name, position)| camera.observe(*position).map(|pol| (*name, pol)))
-            .collect();
-        if seen.is_empty() {
-            continue;
-        }
-        out.child("P").child("team").atom(&player.team).close();
-        out.child("id").int(player.unum as i64).close();
-        for (name, pol) in seen {
+        // The player's header goes out with its first seen part (a player with none is left out).
+        let mut any_seen = false;
+        for (name, position) in &player.parts {
+            let Some(pol) = camera.observe(*position) else {
+                continue;
+            };
+            if !std::mem::replace(&mut any_seen, true) {
+                out.child("P").child("team").atom(&player.team).close();
+                out.child("id").int(player.unum as i64).close();
+            }
             out.child(name);
             write_pol(out, pol);
             out.close();
         }
-        out.close();
+        if any_seen {
+            out.close();
+        }
     }
     for line in &view.marks.lines {
         let (a, b) = (camera.local(line.begin), camera.local(line.end));
@@ -240,6 +263,37 @@ mod tests {
         assert!((theta - 180.0).abs() < 1e-9);
         let [_, _, phi] = polar(Vec3::new(0.0, 1.0, -1.0));
         assert!((phi + 45.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_quick_cull_rejects_only_what_the_exact_test_rejects() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut culled = 0;
+        for k in 0..200_000 {
+            // Points everywhere, and points close to the cone's edges and the minimum distance.
+            let p = if k % 2 == 0 {
+                Vec3::new(
+                    rng.random_range(-30.0..30.0),
+                    rng.random_range(-30.0..30.0),
+                    rng.random_range(-3.0..3.0),
+                )
+            } else {
+                let theta = (90.0 + rng.random_range(-61.0..61.0_f64)).to_radians();
+                let phi = rng.random_range(-61.0..61.0_f64).to_radians();
+                let d = rng.random_range(0.09..0.2);
+                Vec3::new(
+                    d * phi.cos() * theta.cos(),
+                    d * phi.cos() * theta.sin(),
+                    d * phi.sin(),
+                )
+            };
+            if Camera::certainly_unseen(p) {
+                culled += 1;
+                assert!(!Camera::visible(polar(p)), "culled a visible point {p:?}");
+            }
+        }
+        assert!(culled > 60_000, "the cull rejects too little: {culled}");
     }
 
     #[test]
