@@ -64,7 +64,7 @@ fn write_short_fixed2(out: &mut Vec<u8>, cents: u64, negative: bool) {
         | (zero + frac / 10) << 32
         | (zero + frac % 10) << 40;
     let sign = u64::from(negative);
-    let word = (chars >> (8 * (3 - digits))) << (8 * sign) | u64::from(b'-') * sign;
+    let word = ((chars >> (8 * (3 - digits))) << (8 * sign)) | (u64::from(b'-') * sign);
     let len = (3 + digits + sign) as usize;
     let start = out.len();
     out.extend_from_slice(&word.to_le_bytes());
