@@ -52,6 +52,10 @@ pub(crate) struct Body {
     pub inertia_valid: bool,
     pub idle_steps: u32,
     pub idle_time: f64,
+    /// Set by every change from outside the step (creation, pose, velocity, force): the next step
+    /// checks this body's state for finiteness. Every other body's state came out of a step that
+    /// checked it, so the step need not look at it again.
+    pub touched: bool,
 }
 
 impl Body {
@@ -81,6 +85,7 @@ impl Body {
             inertia_valid,
             idle_steps: 0,
             idle_time: 0.0,
+            touched: true,
         }
     }
 
@@ -90,11 +95,28 @@ impl Body {
 
     /// True if every number of the state is finite.
     pub fn is_finite(&self) -> bool {
-        self.pos.iter().all(|x| x.is_finite())
-            && self.rot.coords.iter().all(|x| x.is_finite())
-            && self.lin_vel.iter().all(|x| x.is_finite())
-            && self.ang_vel.iter().all(|x| x.is_finite())
-            && self.force.iter().all(|x| x.is_finite())
-            && self.torque.iter().all(|x| x.is_finite())
+        let (p, q, v, w) = (&self.pos, &self.rot.coords, &self.lin_vel, &self.ang_vel);
+        let (f, t) = (&self.force, &self.torque);
+        all_finite(&[
+            p.x, p.y, p.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, t.x,
+            t.y, t.z,
+        ])
     }
+
+    /// True if force and torque are finite.
+    pub fn forces_finite(&self) -> bool {
+        let (f, t) = (&self.force, &self.torque);
+        all_finite(&[f.x, f.y, f.z, t.x, t.y, t.z])
+    }
+}
+
+/// True if every number is finite, without a branch per number: `x * 0` is zero for a finite `x`
+/// and NaN for an infinite or NaN one, and a NaN survives the sum.
+#[inline(always)]
+fn all_finite(xs: &[f64]) -> bool {
+    let mut sum = 0.0;
+    for &x in xs {
+        sum += x * 0.0;
+    }
+    sum == 0.0
 }

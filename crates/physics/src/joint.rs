@@ -2,7 +2,7 @@
 
 use crate::body::Body;
 use crate::solver::{ConstraintNode, Row};
-use crate::{BodyId, Point3, Quat, Vec3};
+use crate::{BodyId, Mat3, Point3, Quat, Vec3};
 
 /// Description of a hinge joint. [`HingeDesc::new`] fills in rcssserver3d's `hingejoint.rsg` values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -181,13 +181,15 @@ impl Hinge {
     }
 
     /// Fill the constraint rows for one step (ODE's hinge `getInfo2` plus `addLimot`) given the current
-    /// hinge angle. Returns the torque to add to body a (body b gets its negative) when the motor pushes
+    /// hinge angle and the bodies' rotation matrices (computed once per step for all of an island's
+    /// uses). Returns the torque to add to body a (body b gets its negative) when the motor pushes
     /// away from a stop.
     #[allow(clippy::too_many_arguments)]
     pub fn rows(
         &self,
         a: &Body,
-        b: Option<&Body>,
+        rot_a: &Mat3,
+        b: Option<(&Body, &Mat3)>,
         angle: f64,
         fps: f64,
         erp: f64,
@@ -195,38 +197,45 @@ impl Hinge {
         node: &mut ConstraintNode,
     ) -> Option<Vec3> {
         let k = fps * erp;
-        let r1 = a.rot * self.anchor_a;
+        let inf = f64::INFINITY;
+        let r1 = rot_a * self.anchor_a;
         let (r2, p2) = match b {
-            Some(b) => (b.rot * self.anchor_b, b.pos),
+            Some((b, rot_b)) => (rot_b * self.anchor_b, b.pos),
             None => (Vec3::zeros(), self.anchor_b),
         };
         let err = (p2 + r2) - (a.pos + r1);
-        for (i, dir) in [Vec3::x(), Vec3::y(), Vec3::z()].iter().enumerate() {
-            let mut row = Row::equality(world_cfm);
-            row.set_a(dir, &skew_cross_row(&r1, dir));
+        // Anchor row i: J_a = (e_i, r1 x e_i), J_b = -(e_i, r2 x e_i), written out (r x e_i has two
+        // non-zero entries).
+        let cross_e = |r: &Vec3| [[0.0, r.z, -r.y], [-r.z, 0.0, r.x], [r.y, -r.x, 0.0]];
+        let (s1, s2) = (cross_e(&r1), cross_e(&r2));
+        for i in 0..3 {
+            let mut ja = [0.0; 6];
+            ja[i] = 1.0;
+            ja[3..].copy_from_slice(&s1[i]);
+            let mut jb = [0.0; 6];
             if b.is_some() {
-                row.set_b(&-dir, &-skew_cross_row(&r2, dir));
+                jb[i] = -1.0;
+                jb[3..].copy_from_slice(&[-s2[i][0], -s2[i][1], -s2[i][2]]);
             }
-            row.c = k * err[i];
-            node.push(row);
+            node.push_with(&ja, &jb, k * err[i], world_cfm, -inf, inf);
         }
-        let ax1 = self.world_axis(a);
+        let ax1 = rot_a * self.axis_a;
         let ax2 = match b {
-            Some(b) => b.rot * self.axis_b,
+            Some((_, rot_b)) => rot_b * self.axis_b,
             None => self.axis_b,
         };
         let (p, q) = plane_space(&ax1);
         let u = ax1.cross(&ax2);
         for dir in [p, q] {
-            let mut row = Row::equality(world_cfm);
-            row.set_a(&Vec3::zeros(), &dir);
-            if b.is_some() {
-                row.set_b(&Vec3::zeros(), &-dir);
-            }
-            row.c = k * u.dot(&dir);
-            node.push(row);
+            let ja = [0.0, 0.0, 0.0, dir.x, dir.y, dir.z];
+            let jb = if b.is_some() {
+                [0.0, 0.0, 0.0, -dir.x, -dir.y, -dir.z]
+            } else {
+                [0.0; 6]
+            };
+            node.push_with(&ja, &jb, k * u.dot(&dir), world_cfm, -inf, inf);
         }
-        self.limot_row(a, b, angle, &ax1, fps, node)
+        self.limot_row(a, b.map(|(b, _)| b), angle, &ax1, fps, node)
     }
 
     fn limot_row(
@@ -298,7 +307,12 @@ impl Hinge {
                     row.hi = 0.0;
                 }
                 if d.stop_bounce > 0.0 {
-                    let vel = self.rate(a, b);
+                    // The hinge rate about this step's axis.
+                    let mut w = a.ang_vel;
+                    if let Some(b) = b {
+                        w -= b.ang_vel;
+                    }
+                    let vel = ax1.dot(&w);
                     if limit == 1 && vel < 0.0 {
                         row.c = row.c.max(-d.stop_bounce * vel);
                     } else if limit == 2 && vel > 0.0 {

@@ -17,7 +17,7 @@ use crate::solver::{
     ConstraintNode, IslandBody, Row, RowState, SolverStats, constraint_accelerations, solve_island,
 };
 use crate::{
-    BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId, PhysicsError, Quat,
+    BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId, Mat3, PhysicsError, Quat,
     SurfaceParams, Vec3, WorldParams,
 };
 use nalgebra::Vector6;
@@ -61,6 +61,8 @@ pub struct World {
     hinge_angles: Vec<f64>,
     contact_states: Vec<(ContactKey, [RowState; 6])>,
     poisoned: bool,
+    /// A motor velocity was set to a non-finite value since the last step (the step reports it).
+    check_motor_velocities: bool,
     time: f64,
     stats: SolverStats,
     scratch: Scratch,
@@ -140,6 +142,9 @@ struct IslandScratch {
     lambda: Vec<[f64; 6]>,
     constraint_force: Vec<V6>,
     states: Vec<[RowState; 6]>,
+    /// Rotation matrix of each island body (island-local), computed once for the joint rows and the
+    /// world inertias.
+    rots: Vec<Mat3>,
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -177,6 +182,7 @@ impl World {
             hinge_angles: Vec::new(),
             contact_states: Vec::new(),
             poisoned: false,
+            check_motor_velocities: false,
             time: 0.0,
             stats: SolverStats::default(),
             scratch: Scratch::default(),
@@ -325,6 +331,9 @@ impl World {
         };
         if let JointKind::Hinge(h) = &mut joint.kind {
             h.velocity = target_rad_per_s;
+            if !target_rad_per_s.is_finite() {
+                self.check_motor_velocities = true;
+            }
             if target_rad_per_s != 0.0 {
                 let (a, b) = (joint.body_a, joint.body_b);
                 for body in [Some(a), b].into_iter().flatten() {
@@ -423,8 +432,15 @@ impl World {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.pos = pose.translation.vector;
             body.rot = pose.rotation;
+            body.touched = true;
             wake(body);
             self.refresh_hinge_angles_of(b.index());
+            // Geom poses are kept current (the step updates those of the bodies it moved).
+            for gi in 0..self.geoms.len() {
+                if self.geoms[gi].desc.body == Some(b) {
+                    self.update_geom_pose(gi);
+                }
+            }
         }
     }
 
@@ -443,6 +459,7 @@ impl World {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.lin_vel = lin;
             body.ang_vel = ang;
+            body.touched = true;
             wake(body);
         }
     }
@@ -456,6 +473,7 @@ impl World {
     pub fn add_force(&mut self, b: BodyId, f: Vec3) {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.force += f;
+            body.touched = true;
         }
     }
 
@@ -463,6 +481,7 @@ impl World {
     pub fn add_torque(&mut self, b: BodyId, t: Vec3) {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.torque += t;
+            body.touched = true;
         }
     }
 
@@ -471,6 +490,7 @@ impl World {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.force += f;
             body.torque += (point.coords - body.pos).cross(&f);
+            body.touched = true;
         }
     }
 
@@ -556,8 +576,14 @@ impl World {
         PhysicsError::NonFinite(what)
     }
 
+    /// Check what changed since the last step: the bodies created or changed from outside (a step
+    /// leaves every body it moved checked, and a body it did not move unchanged) and, after a
+    /// non-finite motor command, the motor velocities.
     fn validate(&mut self) -> Result<(), PhysicsError> {
         for (i, b) in self.bodies.iter().enumerate() {
+            if !b.touched {
+                continue;
+            }
             if !(b.mass > 0.0 && b.mass.is_finite()) {
                 self.poisoned = true;
                 return Err(PhysicsError::InvalidBody(format!(
@@ -575,11 +601,17 @@ impl World {
             let ok = if b.enabled {
                 b.is_finite()
             } else {
-                b.force.iter().chain(b.torque.iter()).all(|x| x.is_finite())
+                b.forces_finite()
             };
             if !ok {
                 return Err(self.poison(format!("body {i} state before the step")));
             }
+        }
+        for b in self.bodies.iter_mut() {
+            b.touched = false;
+        }
+        if !self.check_motor_velocities {
+            return Ok(());
         }
         for (i, j) in self.joints.iter().enumerate() {
             if let JointKind::Hinge(h) = &j.kind
@@ -588,6 +620,7 @@ impl World {
                 return Err(self.poison(format!("joint {i} motor velocity")));
             }
         }
+        self.check_motor_velocities = false;
         Ok(())
     }
 
@@ -609,8 +642,15 @@ impl World {
             b.force = Vec3::zeros();
             b.torque = Vec3::zeros();
         }
+        // Only the stepped (awake) bodies moved; static geoms and sleeping bodies keep their poses.
         for gi in 0..self.geoms.len() {
-            self.update_geom_pose(gi);
+            let moved = self.geoms[gi]
+                .desc
+                .body
+                .is_some_and(|b| self.bodies[b.index()].enabled);
+            if moved {
+                self.update_geom_pose(gi);
+            }
         }
         self.refresh_moving_hinge_angles();
         self.time += h;
@@ -657,17 +697,9 @@ impl World {
         true
     }
 
+    /// Contacts of the current poses. Geom poses are current already: the last step updated those
+    /// of the bodies it moved, and a teleport updates the moved body's.
     fn collide(&mut self) {
-        for gi in 0..self.geoms.len() {
-            let asleep = self.geoms[gi]
-                .desc
-                .body
-                .is_some_and(|b| !self.bodies[b.index()].enabled);
-            // A sleeping body does not move, so its geoms keep their poses.
-            if !asleep {
-                self.update_geom_pose(gi);
-            }
-        }
         self.contacts.clear();
         self.contact_keys.clear();
         self.contact_surfaces.clear();
@@ -958,7 +990,14 @@ impl World {
             lambda,
             constraint_force,
             states,
+            rots,
         } = scratch;
+        rots.clear();
+        rots.extend(
+            bodies
+                .iter()
+                .map(|&bi| self.bodies[bi].rot.to_rotation_matrix().into_inner()),
+        );
         // Nodes are reused in place (a node is 800 bytes; clearing and pushing would zero each anew).
         let mut used = 0;
         origins.clear();
@@ -978,7 +1017,9 @@ impl World {
             match &joint.kind {
                 JointKind::Hinge(hinge) => {
                     let angle = self.hinge_angles[ji];
-                    if let Some(t) = hinge.rows(a, b, angle, fps, erp, cfm, node) {
+                    let rot_a = &rots[local[joint.body_a]];
+                    let b = b.map(|b| (b, &rots[local[joint.body_b.unwrap_or(0)]]));
+                    if let Some(t) = hinge.rows(a, rot_a, b, angle, fps, erp, cfm, node) {
                         extra_torque[local[joint.body_a]] += t;
                         if let Some(bb) = joint.body_b {
                             extra_torque[local[bb]] -= t;
@@ -1011,18 +1052,24 @@ impl World {
         island_bodies.clear();
         island_bodies.extend(bodies.iter().enumerate().map(|(k, &bi)| {
             let b = &self.bodies[bi];
-            let r = b.rot.to_rotation_matrix();
-            let inertia = r * b.inertia * r.transpose();
-            let inv_inertia = r * b.inv_inertia * r.transpose();
+            let r = rots[k];
+            let inertia = world_inertia(&r, &b.inertia);
             let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
             let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque[k];
             if gyro {
                 t -= b.ang_vel.cross(&(inertia * b.ang_vel));
             }
+            // M^-1 f through the body frame: cheaper than forming the world inverse inertia.
+            let lin_acc = f / b.mass;
+            let ang_acc = r * (b.inv_inertia * r.tr_mul(&t));
             IslandBody {
                 mass: b.mass,
                 inertia,
-                inv_inertia,
+                free_acc: V6::new(
+                    lin_acc.x, lin_acc.y, lin_acc.z, ang_acc.x, ang_acc.y, ang_acc.z,
+                ),
+                rot: r,
+                inv_inertia_body: b.inv_inertia,
                 vel: V6::new(
                     b.lin_vel.x,
                     b.lin_vel.y,
@@ -1031,7 +1078,6 @@ impl World {
                     b.ang_vel.y,
                     b.ang_vel.z,
                 ),
-                force: V6::new(f.x, f.y, f.z, t.x, t.y, t.z),
             }
         }));
         let nodes = &nodes[..used];
@@ -1096,7 +1142,7 @@ impl World {
         for (k, &bi) in bodies.iter().enumerate() {
             let ib = &island_bodies[k];
             // v += h M^-1 (f_ext + J^T lambda), the constraint part as the solver computed it.
-            let acc = ib.inv_mass_times(&ib.force) + constraint_force[k];
+            let acc = ib.free_acc + constraint_force[k];
             let b = &mut self.bodies[bi];
             b.lin_vel += Vec3::new(acc[0], acc[1], acc[2]) * h;
             b.ang_vel += Vec3::new(acc[3], acc[4], acc[5]) * h;
@@ -1176,9 +1222,24 @@ fn next_node<'a>(
 }
 
 fn wake(body: &mut Body) {
+    // A sleeping body was last checked with its forces only; check all of it before it moves.
+    if !body.enabled {
+        body.touched = true;
+    }
     body.enabled = true;
     body.idle_steps = 0;
     body.idle_time = 0.0;
+}
+
+/// The world inertia `R I R^T`, each symmetric pair of entries computed once (so it is exactly
+/// symmetric).
+fn world_inertia(r: &Mat3, body_inertia: &Mat3) -> Mat3 {
+    let ri = r * body_inertia;
+    let e = |i: usize, j: usize| {
+        ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)]
+    };
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
 }
 
 /// Position and orientation update with the (new) velocities, like ODE's `dxStepBody` without finite

@@ -11,21 +11,26 @@ use super::ldl::{BuildScratch, Factor, M6, Structure, V6};
 use super::tree::TreeSolver;
 use crate::Mat3;
 
-/// What the solver needs of a body: mass, world inertia, velocity and external force (linear, angular).
+/// What the solver needs of a body: mass, world inertia, velocity (linear, angular) and the
+/// acceleration its external force gives, `M^-1 f`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct IslandBody {
     pub mass: f64,
     pub inertia: Mat3,
-    pub inv_inertia: Mat3,
     pub vel: V6,
-    pub force: V6,
+    /// `M^-1 f_ext`, computed once (the solver's right-hand side and the integration both use it).
+    pub free_acc: V6,
+    /// The body's rotation and its body-frame inverse inertia: `M^-1` for other forces without
+    /// forming the world inverse inertia (only the rare capped solve needs it).
+    pub rot: Mat3,
+    pub inv_inertia_body: Mat3,
 }
 
 impl IslandBody {
-    /// M^-1 f for a 6-vector f.
+    /// M^-1 f for a 6-vector f: `(f_l / m, R I_body^-1 R^T f_a)`.
     pub fn inv_mass_times(&self, f: &V6) -> V6 {
         let lin = f.fixed_rows::<3>(0) / self.mass;
-        let ang = self.inv_inertia * f.fixed_rows::<3>(3);
+        let ang = self.rot * (self.inv_inertia_body * self.rot.tr_mul(&f.fixed_rows::<3>(3)));
         V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
     }
 }
@@ -171,11 +176,8 @@ pub(crate) fn solve_island(
     ws.edges.clear();
     // Unconstrained accelerations v/h + M^-1 f of every body.
     ws.rhs.clear();
-    ws.rhs.extend(
-        bodies
-            .iter()
-            .map(|b| b.vel * inv_h + b.inv_mass_times(&b.force)),
-    );
+    ws.rhs
+        .extend(bodies.iter().map(|b| b.vel * inv_h + b.free_acc));
     let mut bmax: f64 = 0.0;
     for (ci, node) in nodes.iter().enumerate() {
         // b = c/h - J (v/h + M^-1 f).
