@@ -78,7 +78,11 @@ struct Scratch {
     local: Vec<usize>,
     island: IslandScratch,
     pairs: Vec<(usize, usize)>,
+    /// Bounding boxes of the bounded geoms in last step's sweep order (nearly sorted again this step),
+    /// and the geom count they were built for.
     boxes: Vec<(Vec3, Vec3, usize)>,
+    boxes_for_geoms: usize,
+    unbounded: Vec<usize>,
     attached: Vec<bool>,
     islands: IslandLists,
     /// Next step's contact warm-start states, filled while this step's are read.
@@ -745,13 +749,25 @@ impl World {
         let mut pairs = std::mem::take(&mut self.scratch.pairs);
         pairs.clear();
         let mut boxes = std::mem::take(&mut self.scratch.boxes);
-        boxes.clear();
-        let mut unbounded = Vec::new();
-        for (i, g) in self.geoms.iter().enumerate() {
-            match collision::aabb(&g.desc.shape, &g.pose) {
-                Some((lo, hi)) => boxes.push((lo, hi, i)),
-                None => unbounded.push(i),
+        let mut unbounded = std::mem::take(&mut self.scratch.unbounded);
+        if self.scratch.boxes_for_geoms == self.geoms.len() {
+            // Same geoms as last step: refresh the boxes in last step's order.
+            for (lo, hi, i) in boxes.iter_mut() {
+                let g = &self.geoms[*i];
+                if let Some((l, h)) = collision::aabb(&g.desc.shape, &g.pose) {
+                    (*lo, *hi) = (l, h);
+                }
             }
+        } else {
+            boxes.clear();
+            unbounded.clear();
+            for (i, g) in self.geoms.iter().enumerate() {
+                match collision::aabb(&g.desc.shape, &g.pose) {
+                    Some((lo, hi)) => boxes.push((lo, hi, i)),
+                    None => unbounded.push(i),
+                }
+            }
+            self.scratch.boxes_for_geoms = self.geoms.len();
         }
         // Sweep along the horizontal axis with the larger spread (robots standing in a row share x).
         let spread = |k: usize| {
@@ -764,7 +780,11 @@ impl World {
         };
         let axis = if spread(1) > spread(0) { 1 } else { 0 };
         let (o1, o2) = if axis == 0 { (1, 2) } else { (0, 2) };
-        boxes.sort_unstable_by(|a, b| a.0[axis].total_cmp(&b.0[axis]).then(a.2.cmp(&b.2)));
+        // Sorted by (low end, geom index), a total order, so the result does not depend on the order
+        // the boxes come in; they come in last step's order, so an insertion sort has little to do.
+        insertion_sort_by(&mut boxes, |a, b| {
+            a.0[axis].total_cmp(&b.0[axis]).then(a.2.cmp(&b.2))
+        });
         for (k, &(lo_a, hi_a, ia)) in boxes.iter().enumerate() {
             for &(lo_b, hi_b, ib) in &boxes[k + 1..] {
                 if lo_b[axis] > hi_a[axis] {
@@ -784,7 +804,11 @@ impl World {
             }
         }
         for &u in &unbounded {
-            for &(_, _, ib) in &boxes {
+            let plane = collision::WorldPlane::of(&self.geoms[u].desc.shape, &self.geoms[u].pose);
+            for &(lo, hi, ib) in &boxes {
+                if plane.is_some_and(|p| collision::plane_clear_of_box(&p, &lo, &hi)) {
+                    continue;
+                }
                 let (i, j) = if u < ib { (u, ib) } else { (ib, u) };
                 if self.may_collide(&self.geoms[i], &self.geoms[j]) {
                     pairs.push((i, j));
@@ -793,6 +817,7 @@ impl World {
         }
         pairs.sort_unstable();
         self.scratch.boxes = boxes;
+        self.scratch.unbounded = unbounded;
         pairs
     }
 
@@ -1229,6 +1254,20 @@ fn wake(body: &mut Body) {
     body.enabled = true;
     body.idle_steps = 0;
     body.idle_time = 0.0;
+}
+
+/// Sort `v` by `cmp` with an insertion sort: linear time on nearly sorted input (the broad phase's
+/// boxes in last step's order).
+fn insertion_sort_by<T: Copy>(v: &mut [T], mut cmp: impl FnMut(&T, &T) -> std::cmp::Ordering) {
+    for k in 1..v.len() {
+        let x = v[k];
+        let mut at = k;
+        while at > 0 && cmp(&v[at - 1], &x) == std::cmp::Ordering::Greater {
+            v[at] = v[at - 1];
+            at -= 1;
+        }
+        v[at] = x;
+    }
 }
 
 /// The world inertia `R I R^T`, each symmetric pair of entries computed once (so it is exactly

@@ -62,6 +62,44 @@ pub(crate) fn aabb(shape: &Shape, pose: &Iso3) -> Option<(Vec3, Vec3)> {
     Some((c - half, c + half))
 }
 
+/// Whether a plane (a [`Shape::Plane`] at `plane_pose`; false for any other shape) lies clearly below
+/// the bounding box `lo..hi`: the box's lowest point along the plane's normal is more than a
+/// micrometre above it. The shape inside the box reaches no lower than the box, and the plane test
+/// reports a contact only at a depth >= 0, so such a pair has no contact and the narrow phase can skip
+/// it (a robot's upper body against the ground). Non-finite numbers never skip.
+pub(crate) fn plane_clear_of_box(plane: &WorldPlane, lo: &Vec3, hi: &Vec3) -> bool {
+    let c = (lo + hi) * 0.5;
+    let half = (hi - lo) * 0.5;
+    let lowest = plane.normal.dot(&c) - plane.normal.abs().dot(&half);
+    lowest > plane.d + 1e-6
+}
+
+/// A plane geom's unit normal and offset in world coordinates (`normal . p <= d` inside).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WorldPlane {
+    pub normal: Vec3,
+    pub d: f64,
+}
+
+impl WorldPlane {
+    /// The world plane of a [`Shape::Plane`] at `pose`, as the plane test computes it; `None` for other
+    /// shapes and degenerate normals.
+    pub(crate) fn of(shape: &Shape, pose: &Iso3) -> Option<WorldPlane> {
+        let Shape::Plane { normal, d } = *shape else {
+            return None;
+        };
+        let len = normal.norm();
+        if !(len > 0.0 && len.is_finite()) {
+            return None;
+        }
+        let n = pose.rotation * (normal / len);
+        Some(WorldPlane {
+            normal: n,
+            d: d / len + n.dot(&pose.translation.vector),
+        })
+    }
+}
+
 fn flipped(mut v: Vec<RawContact>) -> Vec<RawContact> {
     for c in v.iter_mut() {
         c.normal = -c.normal;
@@ -195,4 +233,38 @@ pub(crate) fn reduce(mut points: Vec<RawContact>, max: usize) -> Vec<RawContact>
         picked.push(points.swap_remove(best));
     }
     picked
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The broad phase's plane prefilter skips a box only where the plane test finds no contact.
+    #[test]
+    fn plane_prefilter_skips_only_boxes_clear_of_the_plane() {
+        let plane = Shape::Plane {
+            normal: Vec3::new(0.0, 0.0, 2.0),
+            d: 0.0,
+        };
+        let world_plane = WorldPlane::of(&plane, &Iso3::identity()).unwrap();
+        let cube = Shape::Box {
+            half_extents: Vec3::new(0.05, 0.05, 0.05),
+        };
+        for (z, clear) in [(0.2, true), (0.0502, true), (0.05, false), (0.049, false)] {
+            let pose = Iso3::translation(1.0, -2.0, z);
+            let (lo, hi) = aabb(&cube, &pose).unwrap();
+            assert_eq!(plane_clear_of_box(&world_plane, &lo, &hi), clear, "z = {z}");
+            let mut out = Vec::new();
+            collide(&cube, &pose, &plane, &Iso3::identity(), 4, &mut out);
+            if clear {
+                assert!(
+                    out.is_empty(),
+                    "a skipped box must have no contact (z = {z})"
+                );
+            }
+        }
+        let nan = Vec3::new(f64::NAN, 0.0, 0.0);
+        assert!(!plane_clear_of_box(&world_plane, &nan, &nan));
+        assert!(WorldPlane::of(&cube, &Iso3::identity()).is_none());
+    }
 }
