@@ -52,16 +52,48 @@ impl Sym6 {
         self.c += kw * w.transpose();
     }
 
-    /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
+    /// `D += X^T E X` with `X = -[[I, T], [0, I]]` and `T = [t]x` (`T v = t x v`): the blocks
+    /// `A`, `A T + B` and `T^T A T + T^T B + B^T T + C`, each product with `T` a cross product
+    /// (`v^T T = (v x t)^T`, `T^T v = v x t`).
     #[inline(always)]
-    fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
-        let at = e.a * t + e.b;
-        let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
-        // Symmetric in exact arithmetic; make it symmetric in floating point too.
-        br = (br + br.transpose()) * 0.5;
+    fn add_shifted(&mut self, e: &Sym6, t: &Vec3) {
+        let row = |m: &Mat3, i: usize| Vec3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]);
+        let col = |m: &Mat3, j: usize| Vec3::new(m[(0, j)], m[(1, j)], m[(2, j)]);
+        // Rows of A T + B.
+        let at = [
+            row(&e.a, 0).cross(t) + row(&e.b, 0),
+            row(&e.a, 1).cross(t) + row(&e.b, 1),
+            row(&e.a, 2).cross(t) + row(&e.b, 2),
+        ];
+        // Columns of T^T (A T + B) and of T^T B.
+        let at_col = |j: usize| Vec3::new(at[0][j], at[1][j], at[2][j]);
+        let tat = [at_col(0).cross(t), at_col(1).cross(t), at_col(2).cross(t)];
+        let tb = [
+            col(&e.b, 0).cross(t),
+            col(&e.b, 1).cross(t),
+            col(&e.b, 2).cross(t),
+        ];
+        // C' = T^T (A T + B) + (T^T B)^T + C, symmetric in exact arithmetic; made symmetric in
+        // floating point too.
+        let entry = |i: usize, j: usize| tat[j][i] + tb[i][j] + e.c[(i, j)];
+        let (c01, c02, c12) = (
+            (entry(0, 1) + entry(1, 0)) * 0.5,
+            (entry(0, 2) + entry(2, 0)) * 0.5,
+            (entry(1, 2) + entry(2, 1)) * 0.5,
+        );
+        self.c += Mat3::new(
+            entry(0, 0),
+            c01,
+            c02,
+            c01,
+            entry(1, 1),
+            c12,
+            c02,
+            c12,
+            entry(2, 2),
+        );
+        self.b += Mat3::from_rows(&[at[0].transpose(), at[1].transpose(), at[2].transpose()]);
         self.a += e.a;
-        self.b += at;
-        self.c += br;
     }
 
     /// The full 6x6 array (column-major `m[col][row]`).
@@ -90,10 +122,10 @@ struct Edge {
     parent: Option<usize>,
     /// +1 if the child is the node's body a, -1 if it is body b.
     sigma: f64,
-    /// `S` of the child side.
-    s_child: Mat3,
-    /// `S_parent - S_child`.
-    t: Mat3,
+    /// `S` of the child side, a cross product: `S_child v = s_child x v`.
+    s_child: Vec3,
+    /// `T = S_parent - S_child` likewise: `T v = t x v`.
+    t: Vec3,
     /// The orthonormal angular block of the joint's rows 3..6 (body a's sign).
     p: Mat3,
 }
@@ -165,6 +197,17 @@ fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
     m.fixed_view::<3, 3>(r0, c0).into_owned()
 }
 
+/// The vector `s` of a skew-symmetric `S = [s]x` (`S v = s x v`), or `None` if `S` is not skew.
+fn skew_vector(m: &Mat3) -> Option<Vec3> {
+    let skew = m[(0, 0)] == 0.0
+        && m[(1, 1)] == 0.0
+        && m[(2, 2)] == 0.0
+        && m[(0, 1)] == -m[(1, 0)]
+        && m[(0, 2)] == -m[(2, 0)]
+        && m[(1, 2)] == -m[(2, 1)];
+    skew.then(|| Vec3::new(m[(2, 1)], m[(0, 2)], m[(1, 0)]))
+}
+
 fn split(v: &super::ldl::V6) -> (Vec3, Vec3) {
     (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
 }
@@ -219,7 +262,10 @@ impl TreeSolver {
                 return false;
             }
             for edge in self.layout.edges.iter_mut() {
-                *edge = Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent);
+                match Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent) {
+                    Some(e) => *edge = e,
+                    None => return false,
+                }
             }
             return true;
         }
@@ -287,7 +333,10 @@ impl TreeSolver {
             Some(ci) => {
                 let node = &nodes[ci];
                 self.layout.parent_edge[node.a] = self.layout.edges.len();
-                self.layout.edges.push(Self::edge(node, ci, node.a, None));
+                let Some(edge) = Self::edge(node, ci, node.a, None) else {
+                    return false;
+                };
+                self.layout.edges.push(edge);
                 node.a
             }
             None => 0,
@@ -313,7 +362,11 @@ impl TreeSolver {
                 }
                 visited[other] = 1;
                 self.layout.parent_edge[other] = self.layout.edges.len();
-                self.layout.edges.push(Self::edge(node, ci, other, Some(k)));
+                let Some(edge) = Self::edge(node, ci, other, Some(k)) else {
+                    self.fill = visited;
+                    return false;
+                };
+                self.layout.edges.push(edge);
                 self.layout.order.push(other);
             }
         }
@@ -335,16 +388,18 @@ impl TreeSolver {
         true
     }
 
-    fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
-        let s_a = lin(&node.ja, 0, 3);
-        let s_b = -lin(&node.jb, 0, 3);
+    /// The edge of joint node `ci`, or `None` if its anchor rows' angular blocks are not cross
+    /// products (`S v = s x v`, a skew-symmetric `S`; every hinge and fixed joint has them).
+    fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Option<Edge> {
+        let s_a = skew_vector(&lin(&node.ja, 0, 3))?;
+        let s_b = -skew_vector(&lin(&node.jb, 0, 3))?;
         let p = lin(&node.ja, 3, 3);
         let (sigma, s_child, s_parent) = if child == node.a {
             (1.0, s_a, s_b)
         } else {
             (-1.0, s_b, s_a)
         };
-        Edge {
+        Some(Edge {
             node: ci,
             child,
             parent,
@@ -352,7 +407,7 @@ impl TreeSolver {
             s_child,
             t: s_parent - s_child,
             p,
-        }
+        })
     }
 
     /// Solve the equality system of the current free rows (the layout of `Factor::solve`'s result):
@@ -586,7 +641,7 @@ impl TreeSolver {
                     pivot[p].add_shifted(&art, &edge.t);
                     let r = &mut rhs[p];
                     r.0 -= e_l;
-                    r.1 -= edge.t.tr_mul(&e_l) + e_a;
+                    r.1 -= e_l.cross(&edge.t) + e_a;
                 }
                 continue;
             }
@@ -599,7 +654,7 @@ impl TreeSolver {
             let (bl, ba) = split(&bj);
             // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
             let pb = edge.p.tr_mul(&ba);
-            let u = ((bl - edge.s_child * pb) * edge.sigma, pb * edge.sigma);
+            let u = ((bl - edge.s_child.cross(&pb)) * edge.sigma, pb * edge.sigma);
             // The anchor rows keep their CFM: the child as the joint sees it, (D^-1 + K)^-1 with
             // K = J_c^-1 C J_c^-T = diag(c_0, c_1, c_2, 0, 0, 0) (a translation of the child moves the
             // anchor rows only), by Woodbury with a 3x3 inverse; the back substitution undoes it.
@@ -621,7 +676,7 @@ impl TreeSolver {
             if clamped {
                 // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
                 let ax = Vec3::new(node.ja[(5, 3)], node.ja[(5, 4)], node.ja[(5, 5)]);
-                let s = (-(edge.s_child * ax), ax);
+                let s = (-(edge.s_child.cross(&ax)), ax);
                 let g = d_c.mul(&s.0, &s.1);
                 let d = s.0.dot(&g.0) + s.1.dot(&g.1);
                 if !(d > 0.0 && d.is_finite()) {
@@ -645,7 +700,7 @@ impl TreeSolver {
                 // r_p += X^T e = -(e_l, T^T e_l + e_a).
                 let r = &mut rhs[p];
                 r.0 -= e_l;
-                r.1 -= edge.t.tr_mul(&e_l) + e_a;
+                r.1 -= e_l.cross(&edge.t) + e_a;
             }
         }
         out.clear();
@@ -672,7 +727,7 @@ impl TreeSolver {
             let (xl, xa) = match edge.parent {
                 Some(p) => {
                     let (pl, pa) = x[p];
-                    (-(pl + edge.t * pa), -pa)
+                    (-(pl + edge.t.cross(&pa)), -pa)
                 }
                 None => (Vec3::zeros(), Vec3::zeros()),
             };
@@ -696,7 +751,7 @@ impl TreeSolver {
                 cfm_h[edge.node][2],
             );
             x[child] = (cl - c_anchor.component_mul(&yl), ca);
-            let la = edge.p * (ya - edge.s_child.tr_mul(&yl)) * edge.sigma;
+            let la = edge.p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
             if terms.free_axis.is_some() {
@@ -738,24 +793,27 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
         return false;
     }
     let l00 = g00.sqrt();
-    let l10 = a[(1, 0)] / l00;
-    let l20 = a[(2, 0)] / l00;
+    let i00 = 1.0 / l00;
+    let l10 = a[(1, 0)] * i00;
+    let l20 = a[(2, 0)] * i00;
     let p11 = g11 - l10 * l10;
     if !(p11 > 0.0 && p11.is_finite()) {
         return false;
     }
     let l11 = p11.sqrt();
-    let l21 = (a[(2, 1)] - l20 * l10) / l11;
+    let i11 = 1.0 / l11;
+    let l21 = (a[(2, 1)] - l20 * l10) * i11;
     let p22 = g22 - l20 * l20 - l21 * l21;
     if !(p22 > 0.0 && p22.is_finite()) {
         return false;
     }
     let l22 = p22.sqrt();
-    // Forward substitution L w = v.
+    // Forward substitution L w = v with the pivots' reciprocals (three divisions, not one per entry).
+    let i22 = 1.0 / l22;
     let fwd = |v0: f64, v1: f64, v2: f64| -> Vec3 {
-        let w0 = v0 / l00;
-        let w1 = (v1 - l10 * w0) / l11;
-        let w2 = (v2 - l20 * w0 - l21 * w1) / l22;
+        let w0 = v0 * i00;
+        let w1 = (v1 - l10 * w0) * i11;
+        let w2 = (v2 - l20 * w0 - l21 * w1) * i22;
         Vec3::new(w0, w1, w2)
     };
     // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
@@ -771,23 +829,36 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
         fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
     ];
     let y = fwd(r.0.x, r.0.y, r.0.z);
-    for i in 0..3 {
-        r.0[i] -= wa[i].dot(&y);
-        r.1[i] -= wb[i].dot(&y);
-    }
-    for i in 0..3 {
-        for j in 0..3 {
-            d.b[(i, j)] -= wa[i].dot(&wb[j]);
-        }
-        for j in i..3 {
-            let va = d.a[(i, j)] - wa[i].dot(&wa[j]);
-            d.a[(i, j)] = va;
-            d.a[(j, i)] = va;
-            let vc = d.c[(i, j)] - wb[i].dot(&wb[j]);
-            d.c[(i, j)] = vc;
-            d.c[(j, i)] = vc;
-        }
-    }
+    r.0 -= Vec3::new(wa[0].dot(&y), wa[1].dot(&y), wa[2].dot(&y));
+    r.1 -= Vec3::new(wb[0].dot(&y), wb[1].dot(&y), wb[2].dot(&y));
+    let wab = |i: usize, j: usize| wa[i].dot(&wb[j]);
+    d.b -= Mat3::new(
+        wab(0, 0),
+        wab(0, 1),
+        wab(0, 2),
+        wab(1, 0),
+        wab(1, 1),
+        wab(1, 2),
+        wab(2, 0),
+        wab(2, 1),
+        wab(2, 2),
+    );
+    let sym = |w: &[Vec3; 3]| {
+        let (x01, x02, x12) = (w[0].dot(&w[1]), w[0].dot(&w[2]), w[1].dot(&w[2]));
+        Mat3::new(
+            w[0].dot(&w[0]),
+            x01,
+            x02,
+            x01,
+            w[1].dot(&w[1]),
+            x12,
+            x02,
+            x12,
+            w[2].dot(&w[2]),
+        )
+    };
+    d.a -= sym(&wa);
+    d.c -= sym(&wb);
     true
 }
 
