@@ -284,19 +284,13 @@ impl Robot {
         {
             return;
         }
-        let sensor_geoms: Vec<Option<GeomId>> = frps.iter().map(|f| self.geoms[f.body]).collect();
         let mut sums = vec![ContactSum::default(); frps.len()];
-        // One pass over the step's contacts for all of this robot's force sensors.
-        for contact in world.contacts() {
-            for (sum, geom) in sums.iter_mut().zip(&sensor_geoms) {
-                match *geom {
-                    Some(g) if contact.geom_a == g => {
-                        sum.add(contact.point.coords, contact.force_on_a)
-                    }
-                    Some(g) if contact.geom_b == g => {
-                        sum.add(contact.point.coords, -contact.force_on_a)
-                    }
-                    _ => {}
+        // Each sensor's contacts through the world's per-geom index (in contact order, so the sums
+        // are the same as over a scan of all contacts, which cost every robot the whole field's).
+        for (sum, frp) in sums.iter_mut().zip(frps) {
+            if let Some(g) = self.geoms[frp.body] {
+                for contact in world.geom_contacts(g) {
+                    sum.add(contact.point.coords, contact.force);
                 }
             }
         }

@@ -53,6 +53,9 @@ pub struct World {
     /// Per body: the bodies joined to it by a joint (sorted), which it never collides with.
     connected: Vec<Vec<u32>>,
     contacts: Vec<Contact>,
+    /// The contacts of each geom (indices into `contacts`, in contact order), so that a geom's
+    /// contacts are found without scanning all of them (every robot reads its feet's each cycle).
+    contacts_by_geom: Grouped,
     contact_keys: Vec<ContactKey>,
     contact_surfaces: Vec<SurfaceParams>,
     joint_states: Vec<[RowState; 6]>,
@@ -180,6 +183,7 @@ impl World {
             joints: Vec::new(),
             connected: Vec::new(),
             contacts: Vec::new(),
+            contacts_by_geom: Grouped::default(),
             contact_keys: Vec::new(),
             contact_surfaces: Vec::new(),
             joint_states: Vec::new(),
@@ -550,7 +554,13 @@ impl World {
 
     /// The contacts of the last step that involve geom `g`, with the force applied on `g`.
     pub fn geom_contacts(&self, g: GeomId) -> impl Iterator<Item = ContactFeedback> + '_ {
-        self.contacts.iter().filter_map(move |c| {
+        let own: &[usize] = if g.index() + 1 < self.contacts_by_geom.start.len() {
+            self.contacts_by_geom.group(g.index())
+        } else {
+            &[]
+        };
+        own.iter().filter_map(move |&ci| {
+            let c = &self.contacts[ci];
             if c.geom_a == g {
                 Some(ContactFeedback {
                     point: c.point,
@@ -740,6 +750,14 @@ impl World {
         }
         self.scratch.raw = raw;
         self.scratch.pairs = pairs;
+        let contacts = &self.contacts;
+        self.contacts_by_geom.build(
+            self.geoms.len(),
+            contacts
+                .iter()
+                .enumerate()
+                .flat_map(|(ci, c)| [(c.geom_a.index(), ci), (c.geom_b.index(), ci)]),
+        );
     }
 
     /// Geom pairs that pass the filters and whose bounding boxes overlap, sorted by (a, b) so the
@@ -1093,8 +1111,6 @@ impl World {
                 free_acc: V6::new(
                     lin_acc.x, lin_acc.y, lin_acc.z, ang_acc.x, ang_acc.y, ang_acc.z,
                 ),
-                rot: r,
-                inv_inertia_body: b.inv_inertia,
                 vel: V6::new(
                     b.lin_vel.x,
                     b.lin_vel.y,
@@ -1138,8 +1154,17 @@ impl World {
             self.stats.rows += nodes.iter().map(|n| n.len).sum::<usize>();
             self.stats.factorizations += outcome.factorizations;
             self.stats.capped += usize::from(outcome.capped);
+            let all_bodies = &self.bodies;
+            let inv_mass_times = |k: usize, f: &V6| {
+                let b = &all_bodies[bodies[k]];
+                let r = &rots[k];
+                let lin = f.fixed_rows::<3>(0) / b.mass;
+                let ang = r * (b.inv_inertia * r.tr_mul(&f.fixed_rows::<3>(3)));
+                V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+            };
             constraint_accelerations(
                 island_bodies,
+                inv_mass_times,
                 nodes,
                 lambda,
                 &self.scratch.ws,

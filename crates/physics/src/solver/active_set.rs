@@ -20,19 +20,6 @@ pub(crate) struct IslandBody {
     pub vel: V6,
     /// `M^-1 f_ext`, computed once (the solver's right-hand side and the integration both use it).
     pub free_acc: V6,
-    /// The body's rotation and its body-frame inverse inertia: `M^-1` for other forces without
-    /// forming the world inverse inertia (only the rare capped solve needs it).
-    pub rot: Mat3,
-    pub inv_inertia_body: Mat3,
-}
-
-impl IslandBody {
-    /// M^-1 f for a 6-vector f: `(f_l / m, R I_body^-1 R^T f_a)`.
-    pub fn inv_mass_times(&self, f: &V6) -> V6 {
-        let lin = f.fixed_rows::<3>(0) / self.mass;
-        let ang = self.rot * (self.inv_inertia_body * self.rot.tr_mul(&f.fixed_rows::<3>(3)));
-        V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
-    }
 }
 
 /// Whether a row is solved for or held at a bound.
@@ -107,9 +94,11 @@ pub(crate) struct Outcome {
 }
 
 /// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case), else
-/// recomputed from `lambda` (after hitting the iteration cap).
+/// recomputed from `lambda` (after hitting the iteration cap) with `inv_mass_times(k, f)`, body
+/// `k`'s `M^-1 f` (the island bodies carry no inverse inertia: only this rare case needs one).
 pub(crate) fn constraint_accelerations(
     bodies: &[IslandBody],
+    inv_mass_times: impl Fn(usize, &V6) -> V6,
     nodes: &[ConstraintNode],
     lambda: &[[f64; 6]],
     ws: &Workspace,
@@ -130,8 +119,8 @@ pub(crate) fn constraint_accelerations(
             force[b] += node.jb.tr_mul(&lam);
         }
     }
-    for (k, body) in bodies.iter().enumerate() {
-        out[k] = body.inv_mass_times(&force[k]);
+    for k in 0..bodies.len() {
+        out[k] = inv_mass_times(k, &force[k]);
     }
 }
 
@@ -186,22 +175,31 @@ pub(crate) fn solve_island(
             b -= node.jb * ws.rhs[bi];
         }
         let mut cfm = V6::from_element(1.0);
-        for r in 0..node.len {
-            // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.
-            cfm[r] = if tree && node.rigid && r >= 3 {
+        // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.
+        let hard_angular = tree && node.rigid;
+        let len = node.len.min(6);
+        let (st, lam) = (&mut states[ci], &mut lambda[ci]);
+        for r in 0..len {
+            cfm[r] = if hard_angular && r >= 3 {
                 0.0
             } else {
                 node.cfm[r] * inv_h
             };
             bmax = bmax.max(b[r].abs());
-            // A guessed bound that is infinite (or a row now unbounded there) starts free.
-            if !bound_of(node, r, states[ci][r]).is_finite() {
-                states[ci][r] = RowState::Free;
+            // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that
+            // is infinite (or a row now unbounded there) starts free.
+            let bound = bound_of(node, r, st[r]);
+            if bound.is_finite() {
+                lam[r] = bound;
+            } else {
+                st[r] = RowState::Free;
+                lam[r] = 0.0;
             }
         }
-        for r in node.len..6 {
+        for r in len..6 {
             b[r] = 0.0;
-            states[ci][r] = RowState::Free;
+            st[r] = RowState::Free;
+            lam[r] = 0.0;
         }
         ws.b.push(b);
         ws.cfm_h.push(cfm);
@@ -213,16 +211,6 @@ pub(crate) fn solve_island(
         }
     }
     let structure_index = if tree { 0 } else { ws.load_structure(n) };
-    // Feasible start: clamped rows at their bound, free rows at zero.
-    for (ci, node) in nodes.iter().enumerate() {
-        for r in 0..6 {
-            lambda[ci][r] = if r < node.len {
-                bound_of(node, r, states[ci][r])
-            } else {
-                0.0
-            };
-        }
-    }
     let tol_w = 1e-10 * (1.0 + bmax);
     let max_iter = 4 * 6 * nc + 20;
     let mut factorizations = 0;
@@ -256,16 +244,18 @@ pub(crate) fn solve_island(
         // Newton point of the free rows.
         let mut alpha = 1.0;
         let mut blocking: Option<(usize, usize, RowState)> = None;
-        for (ci, node) in nodes.iter().enumerate() {
-            for r in 0..node.len {
-                if states[ci][r] != RowState::Free {
-                    ws.trial[ci][r] = lambda[ci][r];
+        let rows = nodes.iter().zip(states.iter()).zip(lambda.iter());
+        let targets = ws.trial.iter_mut().zip(&ws.rhs[nb..]);
+        for (ci, (((node, st), lam), (trial, out))) in rows.zip(targets).enumerate() {
+            for r in 0..node.len.min(6) {
+                if st[r] != RowState::Free {
+                    trial[r] = lam[r];
                     continue;
                 }
-                let target = ws.rhs[nb + ci][r];
-                ws.trial[ci][r] = target;
+                let target = out[r];
+                trial[r] = target;
                 let (lo, hi) = (node.lo[r], node.hi[r]);
-                let cur = lambda[ci][r];
+                let cur = lam[r];
                 let slack = 1e-12 * (1.0 + cur.abs());
                 if target < lo - slack {
                     let a = (lo - cur) / (target - cur);
@@ -284,11 +274,12 @@ pub(crate) fn solve_island(
         }
         if let Some((bc, br, bstate)) = blocking {
             let alpha = alpha.clamp(0.0, 1.0);
-            for (ci, node) in nodes.iter().enumerate() {
-                for r in 0..node.len {
-                    if states[ci][r] == RowState::Free {
-                        let v = lambda[ci][r] + alpha * (ws.trial[ci][r] - lambda[ci][r]);
-                        lambda[ci][r] = v.clamp(node.lo[r], node.hi[r]);
+            let rows = nodes.iter().zip(states.iter());
+            for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
+                for r in 0..node.len.min(6) {
+                    if st[r] == RowState::Free {
+                        let v = lam[r] + alpha * (trial[r] - lam[r]);
+                        lam[r] = v.clamp(node.lo[r], node.hi[r]);
                     }
                 }
             }
@@ -299,10 +290,11 @@ pub(crate) fn solve_island(
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
         let mut any_clamped = false;
-        for (ci, node) in nodes.iter().enumerate() {
-            for r in 0..node.len {
-                if states[ci][r] == RowState::Free {
-                    lambda[ci][r] = ws.trial[ci][r].clamp(node.lo[r], node.hi[r]);
+        let rows = nodes.iter().zip(states.iter());
+        for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
+            for r in 0..node.len.min(6) {
+                if st[r] == RowState::Free {
+                    lam[r] = trial[r].clamp(node.lo[r], node.hi[r]);
                 } else {
                     any_clamped = true;
                 }
