@@ -9,7 +9,7 @@
 use super::ConstraintNode;
 use super::ldl::{BuildScratch, Factor, M6, Structure, V6};
 use super::tree::TreeSolver;
-use crate::Mat3;
+use crate::{Mat3, Vec3};
 
 /// What the solver needs of a body: mass, world inertia, velocity (linear, angular) and the
 /// acceleration its external force gives, `M^-1 f`.
@@ -134,6 +134,26 @@ fn row_times(j: &M6, r: usize, v: &V6) -> f64 {
     s
 }
 
+/// `J_a x_a + J_b x_b` for a joint node in the form the tree solver relies on (`solver/tree.rs`):
+/// `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` with skew `S v = s x v`, so two cross
+/// products and one 3x3 product instead of two dense 6x6 products.
+fn rigid_times(node: &ConstraintNode, xa: &V6, xb: Option<&V6>) -> V6 {
+    let skew = |m: &M6| Vec3::new(m[(2, 4)], m[(0, 5)], m[(1, 3)]);
+    let split = |x: &V6| (Vec3::new(x[0], x[1], x[2]), Vec3::new(x[3], x[4], x[5]));
+    let (al, aw) = split(xa);
+    let mut lin = al + skew(&node.ja).cross(&aw);
+    let mut ang = aw;
+    if let Some(xb) = xb {
+        let (bl, bw) = split(xb);
+        // The anchor rows of J_b hold -S_b.
+        lin -= bl - skew(&node.jb).cross(&bw);
+        ang -= bw;
+    }
+    let p = node.ja.fixed_view::<3, 3>(3, 3);
+    let pa = p * ang;
+    V6::new(lin.x, lin.y, lin.z, pa.x, pa.y, pa.z)
+}
+
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
     match state {
         RowState::Free => 0.0,
@@ -170,9 +190,14 @@ pub(crate) fn solve_island(
     let mut bmax: f64 = 0.0;
     for (ci, node) in nodes.iter().enumerate() {
         // b = c/h - J (v/h + M^-1 f).
-        let mut b = V6::from_column_slice(&node.c) * inv_h - node.ja * ws.rhs[node.a];
-        if let Some(bi) = node.b {
-            b -= node.jb * ws.rhs[bi];
+        let mut b = V6::from_column_slice(&node.c) * inv_h;
+        if tree && node.rigid {
+            b -= rigid_times(node, &ws.rhs[node.a], node.b.map(|bi| &ws.rhs[bi]));
+        } else {
+            b -= node.ja * ws.rhs[node.a];
+            if let Some(bi) = node.b {
+                b -= node.jb * ws.rhs[bi];
+            }
         }
         let mut cfm = V6::from_element(1.0);
         // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.

@@ -605,9 +605,7 @@ impl TreeSolver {
             }
         }
         // Children before parents: fold each child and its joint into the parent.
-        if !incremental {
-            terms.clear();
-        }
+        // A full solve writes every edge's terms (every child is dirty), so they need no clearing.
         terms.resize(
             edges.len(),
             EdgeTerms {
@@ -703,9 +701,9 @@ impl TreeSolver {
                 r.1 -= e_l.cross(&edge.t) + e_a;
             }
         }
-        out.clear();
+        // Every entry of `out` and `x` is written below before it is read (each body is the root
+        // or the child of one edge, each node an edge or a leaf), so old contents need no clearing.
         out.resize(nb + nodes.len(), super::ldl::V6::zeros());
-        x.clear();
         x.resize(nb, (Vec3::zeros(), Vec3::zeros()));
         // Root solve.
         if !*world_root {
