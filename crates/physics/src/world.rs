@@ -1036,11 +1036,9 @@ impl World {
             rots,
         } = scratch;
         rots.clear();
-        rots.extend(
-            bodies
-                .iter()
-                .map(|&bi| self.bodies[bi].rot.to_rotation_matrix().into_inner()),
-        );
+        for &bi in bodies {
+            rots.push(self.bodies[bi].rot.to_rotation_matrix().into_inner());
+        }
         // Nodes are reused in place (a node is 800 bytes; clearing and pushing would zero each anew).
         let mut used = 0;
         origins.clear();
@@ -1093,34 +1091,15 @@ impl World {
         let gravity = self.params.gravity;
         let gyro = self.params.gyroscopic;
         island_bodies.clear();
-        island_bodies.extend(bodies.iter().enumerate().map(|(k, &bi)| {
-            let b = &self.bodies[bi];
-            let r = rots[k];
-            let inertia = world_inertia(&r, &b.inertia);
-            let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
-            let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque[k];
-            if gyro {
-                t -= b.ang_vel.cross(&(inertia * b.ang_vel));
-            }
-            // M^-1 f through the body frame: cheaper than forming the world inverse inertia.
-            let lin_acc = f / b.mass;
-            let ang_acc = r * (b.inv_inertia * r.tr_mul(&t));
-            IslandBody {
-                mass: b.mass,
-                inertia,
-                free_acc: V6::new(
-                    lin_acc.x, lin_acc.y, lin_acc.z, ang_acc.x, ang_acc.y, ang_acc.z,
-                ),
-                vel: V6::new(
-                    b.lin_vel.x,
-                    b.lin_vel.y,
-                    b.lin_vel.z,
-                    b.ang_vel.x,
-                    b.ang_vel.y,
-                    b.ang_vel.z,
-                ),
-            }
-        }));
+        for (k, &bi) in bodies.iter().enumerate() {
+            island_bodies.push(island_body(
+                &self.bodies[bi],
+                &rots[k],
+                &extra_torque[k],
+                gravity,
+                gyro,
+            ));
+        }
         let nodes = &nodes[..used];
         lambda.clear();
         lambda.resize(nodes.len(), [0.0; 6]);
@@ -1128,15 +1107,17 @@ impl World {
         constraint_force.resize(bodies.len(), V6::zeros());
         if !nodes.is_empty() {
             states.clear();
-            states.extend(origins.iter().map(|o| match *o {
-                NodeOrigin::Joint(ji) => self.joint_states[ji],
-                NodeOrigin::Contact(ci, _) => {
-                    let key = self.contact_keys[ci];
-                    self.contact_states
-                        .binary_search_by_key(&key, |x| x.0)
-                        .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
-                }
-            }));
+            for o in origins.iter() {
+                states.push(match *o {
+                    NodeOrigin::Joint(ji) => self.joint_states[ji],
+                    NodeOrigin::Contact(ci, _) => {
+                        let key = self.contact_keys[ci];
+                        self.contact_states
+                            .binary_search_by_key(&key, |x| x.0)
+                            .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
+                    }
+                });
+            }
             let outcome = solve_island(
                 island_bodies,
                 nodes,
@@ -1279,6 +1260,36 @@ fn wake(body: &mut Body) {
     body.enabled = true;
     body.idle_steps = 0;
     body.idle_time = 0.0;
+}
+
+/// What the solver needs of body `b`: its world inertia, velocity and `M^-1 f` of the external
+/// forces (user forces, gravity, drag, the explicit gyroscopic torque, motor-at-stop torques).
+#[inline(always)]
+fn island_body(b: &Body, r: &Mat3, extra_torque: &Vec3, gravity: Vec3, gyro: bool) -> IslandBody {
+    let inertia = world_inertia(r, &b.inertia);
+    let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
+    let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque;
+    if gyro {
+        t -= b.ang_vel.cross(&(inertia * b.ang_vel));
+    }
+    // M^-1 f through the body frame: cheaper than forming the world inverse inertia.
+    let lin_acc = f / b.mass;
+    let ang_acc = r * (b.inv_inertia * r.tr_mul(&t));
+    IslandBody {
+        mass: b.mass,
+        inertia,
+        free_acc: V6::new(
+            lin_acc.x, lin_acc.y, lin_acc.z, ang_acc.x, ang_acc.y, ang_acc.z,
+        ),
+        vel: V6::new(
+            b.lin_vel.x,
+            b.lin_vel.y,
+            b.lin_vel.z,
+            b.ang_vel.x,
+            b.ang_vel.y,
+            b.ang_vel.z,
+        ),
+    }
 }
 
 /// Sort `v` by `cmp` with an insertion sort: linear time on nearly sorted input (the broad phase's
