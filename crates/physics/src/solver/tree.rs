@@ -126,8 +126,6 @@ struct Edge {
     s_child: Vec3,
     /// `T = S_parent - S_child` likewise: `T v = t x v`.
     t: Vec3,
-    /// The orthonormal angular block of the joint's rows 3..6 (body a's sign).
-    p: Mat3,
 }
 
 /// What the elimination of one joint leaves for the back substitution.
@@ -184,7 +182,6 @@ pub(crate) struct TreeSolver {
     terms: Vec<EdgeTerms>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
-    key_scratch: Vec<(usize, usize, usize)>,
     /// The row states of the last solve, and whether that solve's per-body and per-edge terms are
     /// still valid for the current layout and right-hand sides (a re-solve within one active-set run).
     last_states: Vec<[RowState; 6]>,
@@ -193,19 +190,17 @@ pub(crate) struct TreeSolver {
     dirty: Vec<bool>,
 }
 
-fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
-    m.fixed_view::<3, 3>(r0, c0).into_owned()
-}
-
-/// The vector `s` of a skew-symmetric `S = [s]x` (`S v = s x v`), or `None` if `S` is not skew.
-fn skew_vector(m: &Mat3) -> Option<Vec3> {
-    let skew = m[(0, 0)] == 0.0
-        && m[(1, 1)] == 0.0
-        && m[(2, 2)] == 0.0
-        && m[(0, 1)] == -m[(1, 0)]
-        && m[(0, 2)] == -m[(2, 0)]
-        && m[(1, 2)] == -m[(2, 1)];
-    skew.then(|| Vec3::new(m[(2, 1)], m[(0, 2)], m[(1, 0)]))
+/// The vector `s` of the anchor rows' angular block `S = [s]x` (`S v = s x v`; rows 0..3, columns
+/// 3..6 of a joint Jacobian), or `None` if the block is not skew-symmetric.
+fn skew_vector(j: &nalgebra::Matrix6<f64>) -> Option<Vec3> {
+    let m = |r: usize, c: usize| j[(r, c + 3)];
+    let skew = m(0, 0) == 0.0
+        && m(1, 1) == 0.0
+        && m(2, 2) == 0.0
+        && m(0, 1) == -m(1, 0)
+        && m(0, 2) == -m(2, 0)
+        && m(1, 2) == -m(2, 1);
+    skew.then(|| Vec3::new(m(2, 1), m(0, 2), m(1, 0)))
 }
 
 fn split(v: &super::ldl::V6) -> (Vec3, Vec3) {
@@ -217,65 +212,93 @@ impl TreeSolver {
     /// Joint nodes are those with `rigid` set.
     pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
         self.last_valid = false;
-        let mut key = std::mem::take(&mut self.key_scratch);
-        key.clear();
-        // The joint tree's shape: the contacts (leaves) change from step to step while the joints stay.
-        key.push((nb, usize::MAX, usize::MAX));
-        key.extend(
+        // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
+        for n in nodes.iter().filter(|n| n.rigid) {
+            let c = &n.cfm;
+            let soft = c[0] > 0.0
+                && c[1] > 0.0
+                && c[2] > 0.0
+                && c[0].is_finite()
+                && c[1].is_finite()
+                && c[2].is_finite();
+            let hard = c[0] == 0.0 && c[1] == 0.0 && c[2] == 0.0;
+            if n.len != 6 || !(soft || hard) {
+                return false;
+            }
+        }
+        // The joint tree's shape: the contacts (leaves) change from step to step while the joints
+        // stay. The same islands (a robot's, the ball's) come back every step: compare the layouts'
+        // keys with the nodes directly before building a key.
+        if Self::same_tree(&self.layout.key, nb, nodes) {
+            return self.refresh_layout(nodes);
+        }
+        if let Some(hit) = self
+            .stash
+            .iter()
+            .position(|l| Self::same_tree(&l.key, nb, nodes))
+        {
+            // The current layout goes where the hit was, kept for when its island comes back.
+            std::mem::swap(&mut self.layout, &mut self.stash[hit]);
+            return self.refresh_layout(nodes);
+        }
+        if !self.layout.key.is_empty() {
+            // Keep the current layout for when its island comes back.
+            let evicted = if self.stash.len() < STASHED_LAYOUTS {
+                self.stash.push(Layout::default());
+                self.stash.len() - 1
+            } else {
+                self.stash_next = (self.stash_next + 1) % STASHED_LAYOUTS;
+                self.stash_next
+            };
+            std::mem::swap(&mut self.layout, &mut self.stash[evicted]);
+        }
+        self.layout.key.clear();
+        if !self.build_layout(nb, nodes) {
+            return false;
+        }
+        self.layout.key.push((nb, usize::MAX, usize::MAX));
+        self.layout.key.extend(
             nodes
                 .iter()
                 .enumerate()
                 .filter(|(_, n)| n.rigid)
                 .map(|(ci, n)| (ci, n.a, n.b.unwrap_or(usize::MAX))),
         );
-        // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
-        let anchors_ok = nodes.iter().filter(|n| n.rigid).all(|n| {
-            let c = &n.cfm[..3];
-            n.len == 6
-                && (c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0))
-        });
-        if !anchors_ok {
-            self.key_scratch = key;
+        true
+    }
+
+    /// Whether `key` is the key of this island's joint tree: its body count, then per joint node its
+    /// index and bodies.
+    fn same_tree(key: &[(usize, usize, usize)], nb: usize, nodes: &[ConstraintNode]) -> bool {
+        if key.first() != Some(&(nb, usize::MAX, usize::MAX)) {
             return false;
         }
-        if key != self.layout.key {
-            if let Some(hit) = self.stash.iter().position(|l| l.key == key) {
-                std::mem::swap(&mut self.layout, &mut self.stash[hit]);
-            } else if !self.layout.key.is_empty() {
-                // Keep the current layout for when its island comes back.
-                let evicted = if self.stash.len() < STASHED_LAYOUTS {
-                    self.stash.push(Layout::default());
-                    self.stash.len() - 1
-                } else {
-                    self.stash_next = (self.stash_next + 1) % STASHED_LAYOUTS;
-                    self.stash_next
-                };
-                std::mem::swap(&mut self.layout, &mut self.stash[evicted]);
+        let mut k = 1;
+        for (ci, n) in nodes.iter().enumerate() {
+            if !n.rigid {
+                continue;
             }
-        }
-        if key == self.layout.key {
-            self.key_scratch = key;
-            // Same joint tree as a layout built before: only the joints' geometry and the contacts
-            // changed.
-            if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
-                self.layout.leaves.clear();
+            if key.get(k) != Some(&(ci, n.a, n.b.unwrap_or(usize::MAX))) {
                 return false;
             }
-            for edge in self.layout.edges.iter_mut() {
-                match Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent) {
-                    Some(e) => *edge = e,
-                    None => return false,
-                }
+            k += 1;
+        }
+        k == key.len()
+    }
+
+    /// Same joint tree as the current layout: only the joints' geometry and the contacts changed.
+    fn refresh_layout(&mut self, nodes: &[ConstraintNode]) -> bool {
+        if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
+            self.layout.leaves.clear();
+            return false;
+        }
+        for edge in self.layout.edges.iter_mut() {
+            match Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent) {
+                Some(e) => *edge = e,
+                None => return false,
             }
-            return true;
         }
-        self.layout.key.clear();
-        let ok = self.build_layout(nb, nodes);
-        if ok {
-            self.layout.key.extend_from_slice(&key);
-        }
-        self.key_scratch = key;
-        ok
+        true
     }
 
     /// `prepare` for a new island shape: check the tree form and lay out the elimination.
@@ -391,9 +414,8 @@ impl TreeSolver {
     /// The edge of joint node `ci`, or `None` if its anchor rows' angular blocks are not cross
     /// products (`S v = s x v`, a skew-symmetric `S`; every hinge and fixed joint has them).
     fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Option<Edge> {
-        let s_a = skew_vector(&lin(&node.ja, 0, 3))?;
-        let s_b = -skew_vector(&lin(&node.jb, 0, 3))?;
-        let p = lin(&node.ja, 3, 3);
+        let s_a = skew_vector(&node.ja)?;
+        let s_b = -skew_vector(&node.jb)?;
         let (sigma, s_child, s_parent) = if child == node.a {
             (1.0, s_a, s_b)
         } else {
@@ -406,7 +428,6 @@ impl TreeSolver {
             sigma,
             s_child,
             t: s_parent - s_child,
-            p,
         })
     }
 
@@ -651,7 +672,8 @@ impl TreeSolver {
             }
             let (bl, ba) = split(&bj);
             // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
-            let pb = edge.p.tr_mul(&ba);
+            // P: the orthonormal angular block of the joint's rows 3..6 (body a's sign).
+            let pb = node.ja.fixed_view::<3, 3>(3, 3).tr_mul(&ba);
             let u = ((bl - edge.s_child.cross(&pb)) * edge.sigma, pb * edge.sigma);
             // The anchor rows keep their CFM: the child as the joint sees it, (D^-1 + K)^-1 with
             // K = J_c^-1 C J_c^-T = diag(c_0, c_1, c_2, 0, 0, 0) (a translation of the child moves the
@@ -749,7 +771,8 @@ impl TreeSolver {
                 cfm_h[edge.node][2],
             );
             x[child] = (cl - c_anchor.component_mul(&yl), ca);
-            let la = edge.p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
+            let p = nodes[edge.node].ja.fixed_view::<3, 3>(3, 3);
+            let la = p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
             if terms.free_axis.is_some() {
