@@ -72,6 +72,15 @@ pub(crate) struct Hinge {
     pub velocity: f64,
 }
 
+/// The scalars of a hinge's motor/stop row.
+#[derive(Debug, Clone, Copy)]
+struct LimotRow {
+    c: f64,
+    cfm: f64,
+    lo: f64,
+    hi: f64,
+}
+
 /// A fixed joint: keeps body a at its creation pose relative to body b (or the world).
 #[derive(Debug, Clone)]
 pub(crate) struct Fixed {
@@ -204,21 +213,6 @@ impl Hinge {
             None => (Vec3::zeros(), self.anchor_b),
         };
         let err = (p2 + r2) - (a.pos + r1);
-        // Anchor row i: J_a = (e_i, r1 x e_i), J_b = -(e_i, r2 x e_i), written out (r x e_i has two
-        // non-zero entries).
-        let cross_e = |r: &Vec3| [[0.0, r.z, -r.y], [-r.z, 0.0, r.x], [r.y, -r.x, 0.0]];
-        let (s1, s2) = (cross_e(&r1), cross_e(&r2));
-        for i in 0..3 {
-            let mut ja = [0.0; 6];
-            ja[i] = 1.0;
-            ja[3..].copy_from_slice(&s1[i]);
-            let mut jb = [0.0; 6];
-            if b.is_some() {
-                jb[i] = -1.0;
-                jb[3..].copy_from_slice(&[-s2[i][0], -s2[i][1], -s2[i][2]]);
-            }
-            node.push_with(&ja, &jb, k * err[i], world_cfm, -inf, inf);
-        }
         let ax1 = rot_a * self.axis_a;
         let ax2 = match b {
             Some((_, rot_b)) => rot_b * self.axis_b,
@@ -226,18 +220,89 @@ impl Hinge {
         };
         let (p, q) = plane_space(&ax1);
         let u = ax1.cross(&ax2);
-        for dir in [p, q] {
-            let ja = [0.0, 0.0, 0.0, dir.x, dir.y, dir.z];
-            let jb = if b.is_some() {
-                [0.0, 0.0, 0.0, -dir.x, -dir.y, -dir.z]
-            } else {
-                [0.0; 6]
-            };
-            node.push_with(&ja, &jb, k * u.dot(&dir), world_cfm, -inf, inf);
-        }
-        self.limot_row(a, b.map(|(b, _)| b), angle, &ax1, fps, node)
+        let (limot, extra_torque) = self.limot_row(a, b.map(|(b, _)| b), angle, &ax1, fps);
+        // Rows: three anchor rows (J_a = (e_i, r1 x e_i), J_b = -(e_i, r2 x e_i)), two alignment
+        // rows about p and q, and the motor/stop row about the axis (zero if there is none). The
+        // blocks are written whole rather than row by row (the joints' rows are most of an island's).
+        let (m, axis) = match limot {
+            Some(_) => (1.0, ax1),
+            None => (0.0, Vec3::zeros()),
+        };
+        node.ja = nalgebra::Matrix6::new(
+            1.0, 0.0, 0.0, 0.0, r1.z, -r1.y, //
+            0.0, 1.0, 0.0, -r1.z, 0.0, r1.x, //
+            0.0, 0.0, 1.0, r1.y, -r1.x, 0.0, //
+            0.0, 0.0, 0.0, p.x, p.y, p.z, //
+            0.0, 0.0, 0.0, q.x, q.y, q.z, //
+            0.0, 0.0, 0.0, axis.x, axis.y, axis.z,
+        );
+        node.jb = if b.is_some() {
+            nalgebra::Matrix6::new(
+                -1.0,
+                0.0,
+                0.0,
+                -0.0,
+                -r2.z,
+                r2.y, //
+                0.0,
+                -1.0,
+                0.0,
+                r2.z,
+                -0.0,
+                -r2.x, //
+                0.0,
+                0.0,
+                -1.0,
+                -r2.y,
+                r2.x,
+                -0.0, //
+                0.0,
+                0.0,
+                0.0,
+                -p.x,
+                -p.y,
+                -p.z, //
+                0.0,
+                0.0,
+                0.0,
+                -q.x,
+                -q.y,
+                -q.z, //
+                0.0,
+                0.0,
+                0.0,
+                -m * axis.x,
+                -m * axis.y,
+                -m * axis.z,
+            )
+        } else {
+            nalgebra::Matrix6::zeros()
+        };
+        let row5 = limot.unwrap_or(LimotRow {
+            c: 0.0,
+            cfm: 1.0,
+            lo: 0.0,
+            hi: 0.0,
+        });
+        node.c = [
+            k * err.x,
+            k * err.y,
+            k * err.z,
+            k * u.dot(&p),
+            k * u.dot(&q),
+            row5.c,
+        ];
+        node.cfm = [
+            world_cfm, world_cfm, world_cfm, world_cfm, world_cfm, row5.cfm,
+        ];
+        node.lo = [-inf, -inf, -inf, -inf, -inf, row5.lo];
+        node.hi = [inf, inf, inf, inf, inf, row5.hi];
+        node.len = if limot.is_some() { 6 } else { 5 };
+        extra_torque
     }
 
+    /// The motor/stop row about `ax1` (its target, CFM and bounds; `None` for a free, unpowered
+    /// hinge) and the torque on body a when the motor pushes away from a stop.
     fn limot_row(
         &self,
         a: &Body,
@@ -245,8 +310,7 @@ impl Hinge {
         angle: f64,
         ax1: &Vec3,
         fps: f64,
-        node: &mut ConstraintNode,
-    ) -> Option<Vec3> {
+    ) -> (Option<LimotRow>, Option<Vec3>) {
         let d = &self.desc;
         // 0: free, 1: at or below the low stop, 2: at or above the high stop.
         let (limit, limit_err) = if d.lo_stop <= d.hi_stop {
@@ -262,16 +326,17 @@ impl Hinge {
         };
         let mut powered = d.max_force > 0.0;
         if limit == 0 && !powered {
-            return None;
+            return (None, None);
         }
         if limit != 0 && d.lo_stop == d.hi_stop {
             powered = false;
         }
-        let mut row = Row::equality(d.cfm);
-        row.set_a(&Vec3::zeros(), ax1);
-        if b.is_some() {
-            row.set_b(&Vec3::zeros(), &-ax1);
-        }
+        let mut row = LimotRow {
+            c: 0.0,
+            cfm: d.cfm,
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+        };
         let mut extra_torque = None;
         if powered {
             if limit == 0 {
@@ -321,8 +386,7 @@ impl Hinge {
                 }
             }
         }
-        node.push(row);
-        extra_torque
+        (Some(row), extra_torque)
     }
 }
 

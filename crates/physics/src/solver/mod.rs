@@ -133,27 +133,6 @@ impl ConstraintNode {
         }
     }
 
-    /// Append a row given its Jacobian on body a and on body b (zero for the static world), target
-    /// velocity, CFM and bounds: [`Self::push`] without building a [`Row`] first (the joints' rows
-    /// are most of an island's rows). Ignored beyond six rows.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub fn push_with(&mut self, ja: &[f64; 6], jb: &[f64; 6], c: f64, cfm: f64, lo: f64, hi: f64) {
-        let r = self.len;
-        if r >= 6 {
-            return;
-        }
-        for j in 0..6 {
-            self.ja[(r, j)] = ja[j];
-            self.jb[(r, j)] = jb[j];
-        }
-        self.c[r] = c;
-        self.cfm[r] = cfm;
-        self.lo[r] = lo;
-        self.hi[r] = hi;
-        self.len += 1;
-    }
-
     /// Append a row (silently ignored beyond six; callers never produce more).
     pub fn push(&mut self, row: Row) {
         let r = self.len;

@@ -831,55 +831,42 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
     let l22 = p22.sqrt();
     // Forward substitution L w = v with the pivots' reciprocals (three divisions, not one per entry).
     let i22 = 1.0 / l22;
-    let fwd = |v0: f64, v1: f64, v2: f64| -> Vec3 {
+    let fwd = |v0: f64, v1: f64, v2: f64| -> [f64; 3] {
         let w0 = v0 * i00;
         let w1 = (v1 - l10 * w0) * i11;
         let w2 = (v2 - l20 * w0 - l21 * w1) * i22;
-        Vec3::new(w0, w1, w2)
+        [w0, w1, w2]
     };
+    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
     // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
-    let wa = [
+    let b = &d.b;
+    let w = [
         fwd(a[(0, 0)], a[(0, 1)], a[(0, 2)]),
         fwd(a[(1, 0)], a[(1, 1)], a[(1, 2)]),
         fwd(a[(2, 0)], a[(2, 1)], a[(2, 2)]),
-    ];
-    let b = &d.b;
-    let wb = [
         fwd(b[(0, 0)], b[(1, 0)], b[(2, 0)]),
         fwd(b[(0, 1)], b[(1, 1)], b[(2, 1)]),
         fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
     ];
     let y = fwd(r.0.x, r.0.y, r.0.z);
-    r.0 -= Vec3::new(wa[0].dot(&y), wa[1].dot(&y), wa[2].dot(&y));
-    r.1 -= Vec3::new(wb[0].dot(&y), wb[1].dot(&y), wb[2].dot(&y));
-    let wab = |i: usize, j: usize| wa[i].dot(&wb[j]);
-    d.b -= Mat3::new(
-        wab(0, 0),
-        wab(0, 1),
-        wab(0, 2),
-        wab(1, 0),
-        wab(1, 1),
-        wab(1, 2),
-        wab(2, 0),
-        wab(2, 1),
-        wab(2, 2),
-    );
-    let sym = |w: &[Vec3; 3]| {
-        let (x01, x02, x12) = (w[0].dot(&w[1]), w[0].dot(&w[2]), w[1].dot(&w[2]));
-        Mat3::new(
-            w[0].dot(&w[0]),
-            x01,
-            x02,
-            x01,
-            w[1].dot(&w[1]),
-            x12,
-            x02,
-            x12,
-            w[2].dot(&w[2]),
-        )
-    };
-    d.a -= sym(&wa);
-    d.c -= sym(&wb);
+    for i in 0..3 {
+        r.0[i] -= dot(&w[i], &y);
+        r.1[i] -= dot(&w[3 + i], &y);
+    }
+    // D -= W W^T, each symmetric pair once.
+    for i in 0..3 {
+        for j in 0..3 {
+            d.b[(i, j)] -= dot(&w[i], &w[3 + j]);
+        }
+        for j in i..3 {
+            let va = d.a[(i, j)] - dot(&w[i], &w[j]);
+            d.a[(i, j)] = va;
+            d.a[(j, i)] = va;
+            let vc = d.c[(i, j)] - dot(&w[3 + i], &w[3 + j]);
+            d.c[(i, j)] = vc;
+            d.c[(j, i)] = vc;
+        }
+    }
     true
 }
 
