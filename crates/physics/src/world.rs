@@ -1101,11 +1101,13 @@ impl World {
             ));
         }
         let nodes = &nodes[..used];
-        lambda.clear();
+        // The solver sets every force of `lambda` and `constraint_accelerations` every entry of
+        // `constraint_force`; an island without constraints gets none.
         lambda.resize(nodes.len(), [0.0; 6]);
-        constraint_force.clear();
-        constraint_force.resize(bodies.len(), V6::zeros());
-        if !nodes.is_empty() {
+        if nodes.is_empty() {
+            constraint_force.clear();
+            constraint_force.resize(bodies.len(), V6::zeros());
+        } else {
             states.clear();
             for o in origins.iter() {
                 states.push(match *o {

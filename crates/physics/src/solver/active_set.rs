@@ -334,7 +334,8 @@ pub(crate) fn solve_island(
         let mut worst = tol_w;
         let mut release: Option<(usize, usize)> = None;
         for (ci, node) in nodes.iter().enumerate() {
-            if (0..node.len).all(|r| states[ci][r] == RowState::Free) {
+            // Rows beyond `len` are always free, so this is "no clamped row".
+            if states[ci] == [RowState::Free; 6] {
                 continue;
             }
             // w = J x + C/h lambda - b on this node's clamped rows.

@@ -590,9 +590,12 @@ impl TreeSolver {
             }
         }
         // Clamped rows' known forces J^T lambda on the bodies.
-        for (ci, node) in nodes.iter().enumerate() {
-            let st = &states[ci];
-            for r in 0..node.len {
+        for (node, st) in nodes.iter().zip(states) {
+            // Most nodes have no clamped row: one comparison of the six states skips them.
+            if *st == [RowState::Free; 6] {
+                continue;
+            }
+            for r in 0..node.len.min(6) {
                 let lam = match st[r] {
                     RowState::Free => continue,
                     RowState::Lo => node.lo[r],
