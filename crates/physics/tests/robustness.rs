@@ -86,6 +86,34 @@ fn non_finite_velocity_is_reported_and_the_world_refuses_to_step() {
     );
 }
 
+/// The step checks only the bodies changed since the last step (the others came out of a checked
+/// step): a bad value is still caught before the step however late and however it is set.
+#[test]
+fn bad_values_set_between_steps_are_caught_before_the_step() {
+    let before = |r: Result<(), PhysicsError>| matches!(r, Err(PhysicsError::NonFinite(m)) if m.contains("before the step"));
+    // An infinite force on a robot body after some clean steps.
+    let (mut world, robot, _) = scene();
+    drive(&mut world, &robot, 5, 0);
+    world.add_force(robot.bodies[3], Vec3::new(f64::INFINITY, 0.0, 0.0));
+    assert!(before(world.step(0.02)));
+    // A NaN velocity given to a body that is then put to sleep: a sleeping body's velocity does
+    // not count (the step passes), but waking it has it checked before it moves.
+    let (mut world, robot, ball) = scene();
+    drive(&mut world, &robot, 5, 0);
+    world.set_body_velocity(ball, Vec3::new(f64::NAN, 0.0, 0.0), Vec3::zeros());
+    world.disable_body(ball);
+    world.step(0.02).unwrap();
+    world.enable_body(ball);
+    assert!(before(world.step(0.02)));
+    // A NaN pose after clean steps.
+    let (mut world, robot, ball) = scene();
+    drive(&mut world, &robot, 5, 0);
+    let mut pose = world.body_pose(ball);
+    pose.translation.vector.z = f64::NAN;
+    world.set_body_pose(ball, pose);
+    assert!(before(world.step(0.02)));
+}
+
 #[test]
 fn invalid_mass_is_an_error_not_a_panic() {
     let mut world = World::new(WorldParams::default());
