@@ -594,35 +594,40 @@ impl World {
     /// leaves every body it moved checked, and a body it did not move unchanged) and, after a
     /// non-finite motor command, the motor velocities.
     fn validate(&mut self) -> Result<(), PhysicsError> {
-        for (i, b) in self.bodies.iter().enumerate() {
+        // One pass: check each touched body and clear its flag (after an error the world is
+        // poisoned, so flags left set do not matter).
+        let mut bad = None;
+        for (i, b) in self.bodies.iter_mut().enumerate() {
             if !b.touched {
                 continue;
             }
-            if !(b.mass > 0.0 && b.mass.is_finite()) {
-                self.poisoned = true;
-                return Err(PhysicsError::InvalidBody(format!(
-                    "body {i} has mass {} (must be positive and finite)",
-                    b.mass
-                )));
-            }
-            if !b.inertia_valid {
-                self.poisoned = true;
-                return Err(PhysicsError::InvalidBody(format!(
-                    "body {i} has an inertia that is not symmetric positive definite: {:?}",
-                    b.inertia
-                )));
-            }
-            let ok = if b.enabled {
+            let finite = if b.enabled {
                 b.is_finite()
             } else {
                 b.forces_finite()
             };
-            if !ok {
-                return Err(self.poison(format!("body {i} state before the step")));
+            if !(b.mass > 0.0 && b.mass.is_finite()) || !b.inertia_valid || !finite {
+                bad = Some(i);
+                break;
             }
-        }
-        for b in self.bodies.iter_mut() {
             b.touched = false;
+        }
+        if let Some(i) = bad {
+            let b = &self.bodies[i];
+            self.poisoned = true;
+            return Err(if !(b.mass > 0.0 && b.mass.is_finite()) {
+                PhysicsError::InvalidBody(format!(
+                    "body {i} has mass {} (must be positive and finite)",
+                    b.mass
+                ))
+            } else if !b.inertia_valid {
+                PhysicsError::InvalidBody(format!(
+                    "body {i} has an inertia that is not symmetric positive definite: {:?}",
+                    b.inertia
+                ))
+            } else {
+                PhysicsError::NonFinite(format!("body {i} state before the step"))
+            });
         }
         if !self.check_motor_velocities {
             return Ok(());
@@ -652,9 +657,15 @@ impl World {
         self.auto_disable(h);
         self.stats = SolverStats::default();
         self.step_islands(h)?;
-        for b in self.bodies.iter_mut() {
+        // One pass: clear the force accumulators and find the first stepped body that came out
+        // non-finite (sleeping bodies were not stepped, and were checked before the step).
+        let mut bad = None;
+        for (i, b) in self.bodies.iter_mut().enumerate() {
             b.force = Vec3::zeros();
             b.torque = Vec3::zeros();
+            if bad.is_none() && b.enabled && !b.is_finite() {
+                bad = Some(i);
+            }
         }
         // Only the stepped (awake) bodies moved; static geoms and sleeping bodies keep their poses.
         for gi in 0..self.geoms.len() {
@@ -668,14 +679,10 @@ impl World {
         }
         self.refresh_moving_hinge_angles();
         self.time += h;
-        // Sleeping bodies were not stepped (and were checked before the step).
-        for (i, b) in self.bodies.iter().enumerate() {
-            if b.enabled && !b.is_finite() {
-                let what = format!("body {i} after the step");
-                return Err(self.poison(what));
-            }
+        match bad {
+            Some(i) => Err(self.poison(format!("body {i} after the step"))),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn may_collide(&self, ga: &Geom, gb: &Geom) -> bool {
