@@ -888,9 +888,11 @@ fn add_row(v: &mut (Vec3, Vec3), j: &nalgebra::Matrix6<f64>, r: usize, lam: f64)
     v.1 += g * lam;
 }
 
-/// Solve `D x = r` for a symmetric positive definite 6x6 `D` (Cholesky).
+/// Solve `D x = r` for a symmetric positive definite 6x6 `D` (Cholesky; each column divides once,
+/// by its pivot's reciprocal).
 fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
     let mut m = d.to_cols();
+    let mut inv = [0.0; 6];
     // Lower Cholesky, column by column (m[col][row]).
     for j in 0..6 {
         let mut dj = m[j][j];
@@ -901,13 +903,15 @@ fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
             return None;
         }
         let l = dj.sqrt();
+        let il = 1.0 / l;
         m[j][j] = l;
+        inv[j] = il;
         for i in j + 1..6 {
             let mut v = m[j][i];
             for k in 0..j {
                 v -= m[k][i] * m[k][j];
             }
-            m[j][i] = v / l;
+            m[j][i] = v * il;
         }
     }
     let mut y = [r.0.x, r.0.y, r.0.z, r.1.x, r.1.y, r.1.z];
@@ -916,14 +920,14 @@ fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
         for k in 0..i {
             v -= m[k][i] * y[k];
         }
-        y[i] = v / m[i][i];
+        y[i] = v * inv[i];
     }
     for i in (0..6).rev() {
         let mut v = y[i];
         for k in i + 1..6 {
             v -= m[i][k] * y[k];
         }
-        y[i] = v / m[i][i];
+        y[i] = v * inv[i];
     }
     Some((Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5])))
 }
