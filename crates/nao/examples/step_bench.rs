@@ -51,6 +51,10 @@ fn chirp(t: f64, r: usize, j: usize) -> f64 {
 
 /// CPU time of this thread in seconds, if the system reports it.
 fn thread_cpu_seconds() -> Option<f64> {
+    // The kernel brings a running thread's CPU time up to date only at a scheduler tick or a
+    // context switch, so a plain read can be a tick (4 ms here: 4 us per robot step of a
+    // 1000-step one-robot run) stale; a yield updates it first.
+    std::thread::yield_now();
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let nanos: f64 = text.split_whitespace().next()?.parse().ok()?;
     Some(nanos * 1e-9)
