@@ -606,7 +606,7 @@ impl World {
             } else {
                 b.forces_finite()
             };
-            if !(b.mass > 0.0 && b.mass.is_finite()) || !b.inertia_valid || !finite {
+            if !(b.mass > 0.0 && b.mass.is_finite() && b.inertia_valid && finite) {
                 bad = Some(i);
                 break;
             }
