@@ -224,60 +224,54 @@ impl Hinge {
         // Rows: three anchor rows (J_a = (e_i, r1 x e_i), J_b = -(e_i, r2 x e_i)), two alignment
         // rows about p and q, and the motor/stop row about the axis (zero if there is none). The
         // blocks are written whole rather than row by row (the joints' rows are most of an island's).
-        let (m, axis) = match limot {
-            Some(_) => (1.0, ax1),
-            None => (0.0, Vec3::zeros()),
-        };
-        node.ja = nalgebra::Matrix6::new(
-            1.0, 0.0, 0.0, 0.0, r1.z, -r1.y, //
-            0.0, 1.0, 0.0, -r1.z, 0.0, r1.x, //
-            0.0, 0.0, 1.0, r1.y, -r1.x, 0.0, //
-            0.0, 0.0, 0.0, p.x, p.y, p.z, //
-            0.0, 0.0, 0.0, q.x, q.y, q.z, //
-            0.0, 0.0, 0.0, axis.x, axis.y, axis.z,
-        );
-        node.jb = if b.is_some() {
-            nalgebra::Matrix6::new(
-                -1.0,
-                0.0,
-                0.0,
-                -0.0,
-                -r2.z,
-                r2.y, //
-                0.0,
-                -1.0,
-                0.0,
-                r2.z,
-                -0.0,
-                -r2.x, //
-                0.0,
-                0.0,
-                -1.0,
-                -r2.y,
-                r2.x,
-                -0.0, //
-                0.0,
-                0.0,
-                0.0,
-                -p.x,
-                -p.y,
-                -p.z, //
-                0.0,
-                0.0,
-                0.0,
-                -q.x,
-                -q.y,
-                -q.z, //
-                0.0,
-                0.0,
-                0.0,
-                -m * axis.x,
-                -m * axis.y,
-                -m * axis.z,
-            )
-        } else {
-            nalgebra::Matrix6::zeros()
-        };
+        let axis = if limot.is_some() { ax1 } else { Vec3::zeros() };
+        let has_b = b.is_some();
+        let constants = Some((has_b, world_cfm.to_bits()));
+        if node.hinge_constants != constants {
+            // The parts that stay from step to step (see `ConstraintNode::hinge_constants`).
+            node.ja = nalgebra::Matrix6::zeros();
+            node.jb = nalgebra::Matrix6::zeros();
+            for i in 0..3 {
+                node.ja[(i, i)] = 1.0;
+                if has_b {
+                    node.jb[(i, i)] = -1.0;
+                }
+            }
+            node.cfm[..5].fill(world_cfm);
+            node.lo[..5].fill(-inf);
+            node.hi[..5].fill(inf);
+            node.hinge_constants = constants;
+        }
+        // The angular columns: S = [r x e_i] on the anchor rows, then p, q and the axis (zero if
+        // there is no motor/stop row); body b's are the negatives with r2.
+        let ang_a = [
+            [0.0, r1.z, -r1.y],
+            [-r1.z, 0.0, r1.x],
+            [r1.y, -r1.x, 0.0],
+            [p.x, p.y, p.z],
+            [q.x, q.y, q.z],
+            [axis.x, axis.y, axis.z],
+        ];
+        for (r, row) in ang_a.iter().enumerate() {
+            for (k, &v) in row.iter().enumerate() {
+                node.ja[(r, 3 + k)] = v;
+            }
+        }
+        if has_b {
+            let ang_b = [
+                [-0.0, -r2.z, r2.y],
+                [r2.z, -0.0, -r2.x],
+                [-r2.y, r2.x, -0.0],
+                [-p.x, -p.y, -p.z],
+                [-q.x, -q.y, -q.z],
+                [-axis.x, -axis.y, -axis.z],
+            ];
+            for (r, row) in ang_b.iter().enumerate() {
+                for (k, &v) in row.iter().enumerate() {
+                    node.jb[(r, 3 + k)] = v;
+                }
+            }
+        }
         let row5 = limot.unwrap_or(LimotRow {
             c: 0.0,
             cfm: 1.0,
@@ -292,11 +286,9 @@ impl Hinge {
             k * u.dot(&q),
             row5.c,
         ];
-        node.cfm = [
-            world_cfm, world_cfm, world_cfm, world_cfm, world_cfm, row5.cfm,
-        ];
-        node.lo = [-inf, -inf, -inf, -inf, -inf, row5.lo];
-        node.hi = [inf, inf, inf, inf, inf, row5.hi];
+        node.cfm[5] = row5.cfm;
+        node.lo[5] = row5.lo;
+        node.hi[5] = row5.hi;
         node.len = if limot.is_some() { 6 } else { 5 };
         extra_torque
     }

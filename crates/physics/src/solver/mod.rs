@@ -92,6 +92,12 @@ pub(crate) struct ConstraintNode {
     /// an orthonormal `P` (three anchor rows along x, y, z, then three angular rows; for a hinge the
     /// sixth is the motor or stop row about the axis). The tree solver relies on this form.
     pub rigid: bool,
+    /// `Some((has_b, world_cfm bits))` while the node holds what [`crate::joint::Hinge`]'s rows keep
+    /// from step to step: the linear columns `[I; 0]` on body a and `-[I; 0]` (or zero, and a zero
+    /// angular block, without body b) on body b, and rows 0..5's CFM and infinite bounds. A hinge
+    /// writing into the node it had last step then writes only what changes; every other row write
+    /// (`push`) clears it.
+    pub hinge_constants: Option<(bool, u64)>,
 }
 
 impl ConstraintNode {
@@ -107,6 +113,7 @@ impl ConstraintNode {
             a,
             b,
             rigid: false,
+            hinge_constants: None,
         }
     }
 
@@ -135,6 +142,7 @@ impl ConstraintNode {
 
     /// Append a row (silently ignored beyond six; callers never produce more).
     pub fn push(&mut self, row: Row) {
+        self.hinge_constants = None;
         let r = self.len;
         if r >= 6 {
             return;
