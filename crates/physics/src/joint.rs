@@ -2,7 +2,7 @@
 
 use crate::body::Body;
 use crate::solver::{ConstraintNode, Row};
-use crate::{BodyId, Point3, Quat, Vec3};
+use crate::{BodyId, Mat3, Point3, Quat, Vec3};
 
 /// Description of a hinge joint. [`HingeDesc::new`] fills in rcssserver3d's `hingejoint.rsg` values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +70,15 @@ pub(crate) struct Hinge {
     pub rel0: Quat,
     /// Commanded motor velocity (rad/s).
     pub velocity: f64,
+}
+
+/// The scalars of a hinge's motor/stop row.
+#[derive(Debug, Clone, Copy)]
+struct LimotRow {
+    c: f64,
+    cfm: f64,
+    lo: f64,
+    hi: f64,
 }
 
 /// A fixed joint: keeps body a at its creation pose relative to body b (or the world).
@@ -181,13 +190,15 @@ impl Hinge {
     }
 
     /// Fill the constraint rows for one step (ODE's hinge `getInfo2` plus `addLimot`) given the current
-    /// hinge angle. Returns the torque to add to body a (body b gets its negative) when the motor pushes
+    /// hinge angle and the bodies' rotation matrices (computed once per step for all of an island's
+    /// uses). Returns the torque to add to body a (body b gets its negative) when the motor pushes
     /// away from a stop.
     #[allow(clippy::too_many_arguments)]
     pub fn rows(
         &self,
         a: &Body,
-        b: Option<&Body>,
+        rot_a: &Mat3,
+        b: Option<(&Body, &Mat3)>,
         angle: f64,
         fps: f64,
         erp: f64,
@@ -195,40 +206,95 @@ impl Hinge {
         node: &mut ConstraintNode,
     ) -> Option<Vec3> {
         let k = fps * erp;
-        let r1 = a.rot * self.anchor_a;
+        let inf = f64::INFINITY;
+        let r1 = rot_a * self.anchor_a;
         let (r2, p2) = match b {
-            Some(b) => (b.rot * self.anchor_b, b.pos),
+            Some((b, rot_b)) => (rot_b * self.anchor_b, b.pos),
             None => (Vec3::zeros(), self.anchor_b),
         };
         let err = (p2 + r2) - (a.pos + r1);
-        for (i, dir) in [Vec3::x(), Vec3::y(), Vec3::z()].iter().enumerate() {
-            let mut row = Row::equality(world_cfm);
-            row.set_a(dir, &skew_cross_row(&r1, dir));
-            if b.is_some() {
-                row.set_b(&-dir, &-skew_cross_row(&r2, dir));
-            }
-            row.c = k * err[i];
-            node.push(row);
-        }
-        let ax1 = self.world_axis(a);
+        let ax1 = rot_a * self.axis_a;
         let ax2 = match b {
-            Some(b) => b.rot * self.axis_b,
+            Some((_, rot_b)) => rot_b * self.axis_b,
             None => self.axis_b,
         };
         let (p, q) = plane_space(&ax1);
         let u = ax1.cross(&ax2);
-        for dir in [p, q] {
-            let mut row = Row::equality(world_cfm);
-            row.set_a(&Vec3::zeros(), &dir);
-            if b.is_some() {
-                row.set_b(&Vec3::zeros(), &-dir);
+        let (limot, extra_torque) = self.limot_row(a, b.map(|(b, _)| b), angle, &ax1, fps);
+        // Rows: three anchor rows (J_a = (e_i, r1 x e_i), J_b = -(e_i, r2 x e_i)), two alignment
+        // rows about p and q, and the motor/stop row about the axis (zero if there is none). The
+        // blocks are written whole rather than row by row (the joints' rows are most of an island's).
+        let axis = if limot.is_some() { ax1 } else { Vec3::zeros() };
+        let has_b = b.is_some();
+        let constants = Some((has_b, world_cfm.to_bits()));
+        if node.hinge_constants != constants {
+            // The parts that stay from step to step (see `ConstraintNode::hinge_constants`).
+            node.ja = nalgebra::Matrix6::zeros();
+            node.jb = nalgebra::Matrix6::zeros();
+            for i in 0..3 {
+                node.ja[(i, i)] = 1.0;
+                if has_b {
+                    node.jb[(i, i)] = -1.0;
+                }
             }
-            row.c = k * u.dot(&dir);
-            node.push(row);
+            node.cfm[..5].fill(world_cfm);
+            node.lo[..5].fill(-inf);
+            node.hi[..5].fill(inf);
+            node.hinge_constants = constants;
         }
-        self.limot_row(a, b, angle, &ax1, fps, node)
+        // The angular columns: S = [r x e_i] on the anchor rows, then p, q and the axis (zero if
+        // there is no motor/stop row); body b's are the negatives with r2.
+        let ang_a = [
+            [0.0, r1.z, -r1.y],
+            [-r1.z, 0.0, r1.x],
+            [r1.y, -r1.x, 0.0],
+            [p.x, p.y, p.z],
+            [q.x, q.y, q.z],
+            [axis.x, axis.y, axis.z],
+        ];
+        for (r, row) in ang_a.iter().enumerate() {
+            for (k, &v) in row.iter().enumerate() {
+                node.ja[(r, 3 + k)] = v;
+            }
+        }
+        if has_b {
+            let ang_b = [
+                [-0.0, -r2.z, r2.y],
+                [r2.z, -0.0, -r2.x],
+                [-r2.y, r2.x, -0.0],
+                [-p.x, -p.y, -p.z],
+                [-q.x, -q.y, -q.z],
+                [-axis.x, -axis.y, -axis.z],
+            ];
+            for (r, row) in ang_b.iter().enumerate() {
+                for (k, &v) in row.iter().enumerate() {
+                    node.jb[(r, 3 + k)] = v;
+                }
+            }
+        }
+        let row5 = limot.unwrap_or(LimotRow {
+            c: 0.0,
+            cfm: 1.0,
+            lo: 0.0,
+            hi: 0.0,
+        });
+        node.c = [
+            k * err.x,
+            k * err.y,
+            k * err.z,
+            k * u.dot(&p),
+            k * u.dot(&q),
+            row5.c,
+        ];
+        node.cfm[5] = row5.cfm;
+        node.lo[5] = row5.lo;
+        node.hi[5] = row5.hi;
+        node.len = if limot.is_some() { 6 } else { 5 };
+        extra_torque
     }
 
+    /// The motor/stop row about `ax1` (its target, CFM and bounds; `None` for a free, unpowered
+    /// hinge) and the torque on body a when the motor pushes away from a stop.
     fn limot_row(
         &self,
         a: &Body,
@@ -236,8 +302,7 @@ impl Hinge {
         angle: f64,
         ax1: &Vec3,
         fps: f64,
-        node: &mut ConstraintNode,
-    ) -> Option<Vec3> {
+    ) -> (Option<LimotRow>, Option<Vec3>) {
         let d = &self.desc;
         // 0: free, 1: at or below the low stop, 2: at or above the high stop.
         let (limit, limit_err) = if d.lo_stop <= d.hi_stop {
@@ -253,16 +318,17 @@ impl Hinge {
         };
         let mut powered = d.max_force > 0.0;
         if limit == 0 && !powered {
-            return None;
+            return (None, None);
         }
         if limit != 0 && d.lo_stop == d.hi_stop {
             powered = false;
         }
-        let mut row = Row::equality(d.cfm);
-        row.set_a(&Vec3::zeros(), ax1);
-        if b.is_some() {
-            row.set_b(&Vec3::zeros(), &-ax1);
-        }
+        let mut row = LimotRow {
+            c: 0.0,
+            cfm: d.cfm,
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+        };
         let mut extra_torque = None;
         if powered {
             if limit == 0 {
@@ -298,7 +364,12 @@ impl Hinge {
                     row.hi = 0.0;
                 }
                 if d.stop_bounce > 0.0 {
-                    let vel = self.rate(a, b);
+                    // The hinge rate about this step's axis.
+                    let mut w = a.ang_vel;
+                    if let Some(b) = b {
+                        w -= b.ang_vel;
+                    }
+                    let vel = ax1.dot(&w);
                     if limit == 1 && vel < 0.0 {
                         row.c = row.c.max(-d.stop_bounce * vel);
                     } else if limit == 2 && vel > 0.0 {
@@ -307,8 +378,7 @@ impl Hinge {
                 }
             }
         }
-        node.push(row);
-        extra_torque
+        (Some(row), extra_torque)
     }
 }
 

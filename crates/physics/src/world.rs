@@ -17,7 +17,7 @@ use crate::solver::{
     ConstraintNode, IslandBody, Row, RowState, SolverStats, constraint_accelerations, solve_island,
 };
 use crate::{
-    BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId, PhysicsError, Quat,
+    BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId, Mat3, PhysicsError, Quat,
     SurfaceParams, Vec3, WorldParams,
 };
 use nalgebra::Vector6;
@@ -53,6 +53,9 @@ pub struct World {
     /// Per body: the bodies joined to it by a joint (sorted), which it never collides with.
     connected: Vec<Vec<u32>>,
     contacts: Vec<Contact>,
+    /// The contacts of each geom (indices into `contacts`, in contact order), so that a geom's
+    /// contacts are found without scanning all of them (every robot reads its feet's each cycle).
+    contacts_by_geom: Grouped,
     contact_keys: Vec<ContactKey>,
     contact_surfaces: Vec<SurfaceParams>,
     joint_states: Vec<[RowState; 6]>,
@@ -61,6 +64,8 @@ pub struct World {
     hinge_angles: Vec<f64>,
     contact_states: Vec<(ContactKey, [RowState; 6])>,
     poisoned: bool,
+    /// A motor velocity was set to a non-finite value since the last step (the step reports it).
+    check_motor_velocities: bool,
     time: f64,
     stats: SolverStats,
     scratch: Scratch,
@@ -76,7 +81,11 @@ struct Scratch {
     local: Vec<usize>,
     island: IslandScratch,
     pairs: Vec<(usize, usize)>,
+    /// Bounding boxes of the bounded geoms in last step's sweep order (nearly sorted again this step),
+    /// and the geom count they were built for.
     boxes: Vec<(Vec3, Vec3, usize)>,
+    boxes_for_geoms: usize,
+    unbounded: Vec<usize>,
     attached: Vec<bool>,
     islands: IslandLists,
     /// Next step's contact warm-start states, filled while this step's are read.
@@ -140,6 +149,9 @@ struct IslandScratch {
     lambda: Vec<[f64; 6]>,
     constraint_force: Vec<V6>,
     states: Vec<[RowState; 6]>,
+    /// Rotation matrix of each island body (island-local), computed once for the joint rows and the
+    /// world inertias.
+    rots: Vec<Mat3>,
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -171,12 +183,14 @@ impl World {
             joints: Vec::new(),
             connected: Vec::new(),
             contacts: Vec::new(),
+            contacts_by_geom: Grouped::default(),
             contact_keys: Vec::new(),
             contact_surfaces: Vec::new(),
             joint_states: Vec::new(),
             hinge_angles: Vec::new(),
             contact_states: Vec::new(),
             poisoned: false,
+            check_motor_velocities: false,
             time: 0.0,
             stats: SolverStats::default(),
             scratch: Scratch::default(),
@@ -325,6 +339,9 @@ impl World {
         };
         if let JointKind::Hinge(h) = &mut joint.kind {
             h.velocity = target_rad_per_s;
+            if !target_rad_per_s.is_finite() {
+                self.check_motor_velocities = true;
+            }
             if target_rad_per_s != 0.0 {
                 let (a, b) = (joint.body_a, joint.body_b);
                 for body in [Some(a), b].into_iter().flatten() {
@@ -423,8 +440,15 @@ impl World {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.pos = pose.translation.vector;
             body.rot = pose.rotation;
+            body.touched = true;
             wake(body);
             self.refresh_hinge_angles_of(b.index());
+            // Geom poses are kept current (the step updates those of the bodies it moved).
+            for gi in 0..self.geoms.len() {
+                if self.geoms[gi].desc.body == Some(b) {
+                    self.update_geom_pose(gi);
+                }
+            }
         }
     }
 
@@ -443,6 +467,7 @@ impl World {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.lin_vel = lin;
             body.ang_vel = ang;
+            body.touched = true;
             wake(body);
         }
     }
@@ -456,6 +481,7 @@ impl World {
     pub fn add_force(&mut self, b: BodyId, f: Vec3) {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.force += f;
+            body.touched = true;
         }
     }
 
@@ -463,6 +489,7 @@ impl World {
     pub fn add_torque(&mut self, b: BodyId, t: Vec3) {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.torque += t;
+            body.touched = true;
         }
     }
 
@@ -471,6 +498,7 @@ impl World {
         if let Some(body) = self.bodies.get_mut(b.index()) {
             body.force += f;
             body.torque += (point.coords - body.pos).cross(&f);
+            body.touched = true;
         }
     }
 
@@ -526,7 +554,13 @@ impl World {
 
     /// The contacts of the last step that involve geom `g`, with the force applied on `g`.
     pub fn geom_contacts(&self, g: GeomId) -> impl Iterator<Item = ContactFeedback> + '_ {
-        self.contacts.iter().filter_map(move |c| {
+        let own: &[usize] = if g.index() + 1 < self.contacts_by_geom.start.len() {
+            self.contacts_by_geom.group(g.index())
+        } else {
+            &[]
+        };
+        own.iter().filter_map(move |&ci| {
+            let c = &self.contacts[ci];
             if c.geom_a == g {
                 Some(ContactFeedback {
                     point: c.point,
@@ -556,30 +590,47 @@ impl World {
         PhysicsError::NonFinite(what)
     }
 
+    /// Check what changed since the last step: the bodies created or changed from outside (a step
+    /// leaves every body it moved checked, and a body it did not move unchanged) and, after a
+    /// non-finite motor command, the motor velocities.
     fn validate(&mut self) -> Result<(), PhysicsError> {
-        for (i, b) in self.bodies.iter().enumerate() {
-            if !(b.mass > 0.0 && b.mass.is_finite()) {
-                self.poisoned = true;
-                return Err(PhysicsError::InvalidBody(format!(
-                    "body {i} has mass {} (must be positive and finite)",
-                    b.mass
-                )));
+        // One pass: check each touched body and clear its flag (after an error the world is
+        // poisoned, so flags left set do not matter).
+        let mut bad = None;
+        for (i, b) in self.bodies.iter_mut().enumerate() {
+            if !b.touched {
+                continue;
             }
-            if !b.inertia_valid {
-                self.poisoned = true;
-                return Err(PhysicsError::InvalidBody(format!(
-                    "body {i} has an inertia that is not symmetric positive definite: {:?}",
-                    b.inertia
-                )));
-            }
-            let ok = if b.enabled {
+            let finite = if b.enabled {
                 b.is_finite()
             } else {
-                b.force.iter().chain(b.torque.iter()).all(|x| x.is_finite())
+                b.forces_finite()
             };
-            if !ok {
-                return Err(self.poison(format!("body {i} state before the step")));
+            if !(b.mass > 0.0 && b.mass.is_finite() && b.inertia_valid && finite) {
+                bad = Some(i);
+                break;
             }
+            b.touched = false;
+        }
+        if let Some(i) = bad {
+            let b = &self.bodies[i];
+            self.poisoned = true;
+            return Err(if !(b.mass > 0.0 && b.mass.is_finite()) {
+                PhysicsError::InvalidBody(format!(
+                    "body {i} has mass {} (must be positive and finite)",
+                    b.mass
+                ))
+            } else if !b.inertia_valid {
+                PhysicsError::InvalidBody(format!(
+                    "body {i} has an inertia that is not symmetric positive definite: {:?}",
+                    b.inertia
+                ))
+            } else {
+                PhysicsError::NonFinite(format!("body {i} state before the step"))
+            });
+        }
+        if !self.check_motor_velocities {
+            return Ok(());
         }
         for (i, j) in self.joints.iter().enumerate() {
             if let JointKind::Hinge(h) = &j.kind
@@ -588,6 +639,7 @@ impl World {
                 return Err(self.poison(format!("joint {i} motor velocity")));
             }
         }
+        self.check_motor_velocities = false;
         Ok(())
     }
 
@@ -605,23 +657,32 @@ impl World {
         self.auto_disable(h);
         self.stats = SolverStats::default();
         self.step_islands(h)?;
-        for b in self.bodies.iter_mut() {
+        // One pass: clear the force accumulators and find the first stepped body that came out
+        // non-finite (sleeping bodies were not stepped, and were checked before the step).
+        let mut bad = None;
+        for (i, b) in self.bodies.iter_mut().enumerate() {
             b.force = Vec3::zeros();
             b.torque = Vec3::zeros();
+            if bad.is_none() && b.enabled && !b.is_finite() {
+                bad = Some(i);
+            }
         }
+        // Only the stepped (awake) bodies moved; static geoms and sleeping bodies keep their poses.
         for gi in 0..self.geoms.len() {
-            self.update_geom_pose(gi);
+            let moved = self.geoms[gi]
+                .desc
+                .body
+                .is_some_and(|b| self.bodies[b.index()].enabled);
+            if moved {
+                self.update_geom_pose(gi);
+            }
         }
         self.refresh_moving_hinge_angles();
         self.time += h;
-        // Sleeping bodies were not stepped (and were checked before the step).
-        for (i, b) in self.bodies.iter().enumerate() {
-            if b.enabled && !b.is_finite() {
-                let what = format!("body {i} after the step");
-                return Err(self.poison(what));
-            }
+        match bad {
+            Some(i) => Err(self.poison(format!("body {i} after the step"))),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn may_collide(&self, ga: &Geom, gb: &Geom) -> bool {
@@ -657,17 +718,9 @@ impl World {
         true
     }
 
+    /// Contacts of the current poses. Geom poses are current already: the last step updated those
+    /// of the bodies it moved, and a teleport updates the moved body's.
     fn collide(&mut self) {
-        for gi in 0..self.geoms.len() {
-            let asleep = self.geoms[gi]
-                .desc
-                .body
-                .is_some_and(|b| !self.bodies[b.index()].enabled);
-            // A sleeping body does not move, so its geoms keep their poses.
-            if !asleep {
-                self.update_geom_pose(gi);
-            }
-        }
         self.contacts.clear();
         self.contact_keys.clear();
         self.contact_surfaces.clear();
@@ -704,6 +757,14 @@ impl World {
         }
         self.scratch.raw = raw;
         self.scratch.pairs = pairs;
+        let contacts = &self.contacts;
+        self.contacts_by_geom.build(
+            self.geoms.len(),
+            contacts
+                .iter()
+                .enumerate()
+                .flat_map(|(ci, c)| [(c.geom_a.index(), ci), (c.geom_b.index(), ci)]),
+        );
     }
 
     /// Geom pairs that pass the filters and whose bounding boxes overlap, sorted by (a, b) so the
@@ -713,13 +774,25 @@ impl World {
         let mut pairs = std::mem::take(&mut self.scratch.pairs);
         pairs.clear();
         let mut boxes = std::mem::take(&mut self.scratch.boxes);
-        boxes.clear();
-        let mut unbounded = Vec::new();
-        for (i, g) in self.geoms.iter().enumerate() {
-            match collision::aabb(&g.desc.shape, &g.pose) {
-                Some((lo, hi)) => boxes.push((lo, hi, i)),
-                None => unbounded.push(i),
+        let mut unbounded = std::mem::take(&mut self.scratch.unbounded);
+        if self.scratch.boxes_for_geoms == self.geoms.len() {
+            // Same geoms as last step: refresh the boxes in last step's order.
+            for (lo, hi, i) in boxes.iter_mut() {
+                let g = &self.geoms[*i];
+                if let Some((l, h)) = collision::aabb(&g.desc.shape, &g.pose) {
+                    (*lo, *hi) = (l, h);
+                }
             }
+        } else {
+            boxes.clear();
+            unbounded.clear();
+            for (i, g) in self.geoms.iter().enumerate() {
+                match collision::aabb(&g.desc.shape, &g.pose) {
+                    Some((lo, hi)) => boxes.push((lo, hi, i)),
+                    None => unbounded.push(i),
+                }
+            }
+            self.scratch.boxes_for_geoms = self.geoms.len();
         }
         // Sweep along the horizontal axis with the larger spread (robots standing in a row share x).
         let spread = |k: usize| {
@@ -732,7 +805,11 @@ impl World {
         };
         let axis = if spread(1) > spread(0) { 1 } else { 0 };
         let (o1, o2) = if axis == 0 { (1, 2) } else { (0, 2) };
-        boxes.sort_unstable_by(|a, b| a.0[axis].total_cmp(&b.0[axis]).then(a.2.cmp(&b.2)));
+        // Sorted by (low end, geom index), a total order, so the result does not depend on the order
+        // the boxes come in; they come in last step's order, so an insertion sort has little to do.
+        insertion_sort_by(&mut boxes, |a, b| {
+            a.0[axis].total_cmp(&b.0[axis]).then(a.2.cmp(&b.2))
+        });
         for (k, &(lo_a, hi_a, ia)) in boxes.iter().enumerate() {
             for &(lo_b, hi_b, ib) in &boxes[k + 1..] {
                 if lo_b[axis] > hi_a[axis] {
@@ -752,7 +829,11 @@ impl World {
             }
         }
         for &u in &unbounded {
-            for &(_, _, ib) in &boxes {
+            let plane = collision::WorldPlane::of(&self.geoms[u].desc.shape, &self.geoms[u].pose);
+            for &(lo, hi, ib) in &boxes {
+                if plane.is_some_and(|p| collision::plane_clear_of_box(&p, &lo, &hi)) {
+                    continue;
+                }
                 let (i, j) = if u < ib { (u, ib) } else { (ib, u) };
                 if self.may_collide(&self.geoms[i], &self.geoms[j]) {
                     pairs.push((i, j));
@@ -761,6 +842,7 @@ impl World {
         }
         pairs.sort_unstable();
         self.scratch.boxes = boxes;
+        self.scratch.unbounded = unbounded;
         pairs
     }
 
@@ -958,7 +1040,12 @@ impl World {
             lambda,
             constraint_force,
             states,
+            rots,
         } = scratch;
+        rots.clear();
+        for &bi in bodies {
+            rots.push(self.bodies[bi].rot.to_rotation_matrix().into_inner());
+        }
         // Nodes are reused in place (a node is 800 bytes; clearing and pushing would zero each anew).
         let mut used = 0;
         origins.clear();
@@ -978,7 +1065,9 @@ impl World {
             match &joint.kind {
                 JointKind::Hinge(hinge) => {
                     let angle = self.hinge_angles[ji];
-                    if let Some(t) = hinge.rows(a, b, angle, fps, erp, cfm, node) {
+                    let rot_a = &rots[local[joint.body_a]];
+                    let b = b.map(|b| (b, &rots[local[joint.body_b.unwrap_or(0)]]));
+                    if let Some(t) = hinge.rows(a, rot_a, b, angle, fps, erp, cfm, node) {
                         extra_torque[local[joint.body_a]] += t;
                         if let Some(bb) = joint.body_b {
                             extra_torque[local[bb]] -= t;
@@ -1009,47 +1098,35 @@ impl World {
         let gravity = self.params.gravity;
         let gyro = self.params.gyroscopic;
         island_bodies.clear();
-        island_bodies.extend(bodies.iter().enumerate().map(|(k, &bi)| {
-            let b = &self.bodies[bi];
-            let r = b.rot.to_rotation_matrix();
-            let inertia = r * b.inertia * r.transpose();
-            let inv_inertia = r * b.inv_inertia * r.transpose();
-            let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
-            let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque[k];
-            if gyro {
-                t -= b.ang_vel.cross(&(inertia * b.ang_vel));
-            }
-            IslandBody {
-                mass: b.mass,
-                inertia,
-                inv_inertia,
-                vel: V6::new(
-                    b.lin_vel.x,
-                    b.lin_vel.y,
-                    b.lin_vel.z,
-                    b.ang_vel.x,
-                    b.ang_vel.y,
-                    b.ang_vel.z,
-                ),
-                force: V6::new(f.x, f.y, f.z, t.x, t.y, t.z),
-            }
-        }));
+        for (k, &bi) in bodies.iter().enumerate() {
+            island_bodies.push(island_body(
+                &self.bodies[bi],
+                &rots[k],
+                &extra_torque[k],
+                gravity,
+                gyro,
+            ));
+        }
         let nodes = &nodes[..used];
-        lambda.clear();
+        // The solver sets every force of `lambda` and `constraint_accelerations` every entry of
+        // `constraint_force`; an island without constraints gets none.
         lambda.resize(nodes.len(), [0.0; 6]);
-        constraint_force.clear();
-        constraint_force.resize(bodies.len(), V6::zeros());
-        if !nodes.is_empty() {
+        if nodes.is_empty() {
+            constraint_force.clear();
+            constraint_force.resize(bodies.len(), V6::zeros());
+        } else {
             states.clear();
-            states.extend(origins.iter().map(|o| match *o {
-                NodeOrigin::Joint(ji) => self.joint_states[ji],
-                NodeOrigin::Contact(ci, _) => {
-                    let key = self.contact_keys[ci];
-                    self.contact_states
-                        .binary_search_by_key(&key, |x| x.0)
-                        .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
-                }
-            }));
+            for o in origins.iter() {
+                states.push(match *o {
+                    NodeOrigin::Joint(ji) => self.joint_states[ji],
+                    NodeOrigin::Contact(ci, _) => {
+                        let key = self.contact_keys[ci];
+                        self.contact_states
+                            .binary_search_by_key(&key, |x| x.0)
+                            .map_or([RowState::Free; 6], |p| self.contact_states[p].1)
+                    }
+                });
+            }
             let outcome = solve_island(
                 island_bodies,
                 nodes,
@@ -1067,8 +1144,17 @@ impl World {
             self.stats.rows += nodes.iter().map(|n| n.len).sum::<usize>();
             self.stats.factorizations += outcome.factorizations;
             self.stats.capped += usize::from(outcome.capped);
+            let all_bodies = &self.bodies;
+            let inv_mass_times = |k: usize, f: &V6| {
+                let b = &all_bodies[bodies[k]];
+                let r = &rots[k];
+                let lin = f.fixed_rows::<3>(0) / b.mass;
+                let ang = r * (b.inv_inertia * r.tr_mul(&f.fixed_rows::<3>(3)));
+                V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+            };
             constraint_accelerations(
                 island_bodies,
+                inv_mass_times,
                 nodes,
                 lambda,
                 &self.scratch.ws,
@@ -1096,7 +1182,7 @@ impl World {
         for (k, &bi) in bodies.iter().enumerate() {
             let ib = &island_bodies[k];
             // v += h M^-1 (f_ext + J^T lambda), the constraint part as the solver computed it.
-            let acc = ib.inv_mass_times(&ib.force) + constraint_force[k];
+            let acc = ib.free_acc + constraint_force[k];
             let b = &mut self.bodies[bi];
             b.lin_vel += Vec3::new(acc[0], acc[1], acc[2]) * h;
             b.ang_vel += Vec3::new(acc[3], acc[4], acc[5]) * h;
@@ -1176,9 +1262,68 @@ fn next_node<'a>(
 }
 
 fn wake(body: &mut Body) {
+    // A sleeping body was last checked with its forces only; check all of it before it moves.
+    if !body.enabled {
+        body.touched = true;
+    }
     body.enabled = true;
     body.idle_steps = 0;
     body.idle_time = 0.0;
+}
+
+/// What the solver needs of body `b`: its world inertia, velocity and `M^-1 f` of the external
+/// forces (user forces, gravity, drag, the explicit gyroscopic torque, motor-at-stop torques).
+#[inline(always)]
+fn island_body(b: &Body, r: &Mat3, extra_torque: &Vec3, gravity: Vec3, gyro: bool) -> IslandBody {
+    let inertia = world_inertia(r, &b.inertia);
+    let f = b.force + gravity * b.mass - b.lin_vel * b.linear_drag;
+    let mut t = b.torque - b.ang_vel * b.angular_drag + extra_torque;
+    if gyro {
+        t -= b.ang_vel.cross(&(inertia * b.ang_vel));
+    }
+    // M^-1 f through the body frame: cheaper than forming the world inverse inertia.
+    let lin_acc = f / b.mass;
+    let ang_acc = r * (b.inv_inertia * r.tr_mul(&t));
+    IslandBody {
+        mass: b.mass,
+        inertia,
+        free_acc: V6::new(
+            lin_acc.x, lin_acc.y, lin_acc.z, ang_acc.x, ang_acc.y, ang_acc.z,
+        ),
+        vel: V6::new(
+            b.lin_vel.x,
+            b.lin_vel.y,
+            b.lin_vel.z,
+            b.ang_vel.x,
+            b.ang_vel.y,
+            b.ang_vel.z,
+        ),
+    }
+}
+
+/// Sort `v` by `cmp` with an insertion sort: linear time on nearly sorted input (the broad phase's
+/// boxes in last step's order).
+fn insertion_sort_by<T: Copy>(v: &mut [T], mut cmp: impl FnMut(&T, &T) -> std::cmp::Ordering) {
+    for k in 1..v.len() {
+        let x = v[k];
+        let mut at = k;
+        while at > 0 && cmp(&v[at - 1], &x) == std::cmp::Ordering::Greater {
+            v[at] = v[at - 1];
+            at -= 1;
+        }
+        v[at] = x;
+    }
+}
+
+/// The world inertia `R I R^T`, each symmetric pair of entries computed once (so it is exactly
+/// symmetric).
+fn world_inertia(r: &Mat3, body_inertia: &Mat3) -> Mat3 {
+    let ri = r * body_inertia;
+    let e = |i: usize, j: usize| {
+        ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)]
+    };
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
 }
 
 /// Position and orientation update with the (new) velocities, like ODE's `dxStepBody` without finite

@@ -9,25 +9,17 @@
 use super::ConstraintNode;
 use super::ldl::{BuildScratch, Factor, M6, Structure, V6};
 use super::tree::TreeSolver;
-use crate::Mat3;
+use crate::{Mat3, Vec3};
 
-/// What the solver needs of a body: mass, world inertia, velocity and external force (linear, angular).
+/// What the solver needs of a body: mass, world inertia, velocity (linear, angular) and the
+/// acceleration its external force gives, `M^-1 f`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct IslandBody {
     pub mass: f64,
     pub inertia: Mat3,
-    pub inv_inertia: Mat3,
     pub vel: V6,
-    pub force: V6,
-}
-
-impl IslandBody {
-    /// M^-1 f for a 6-vector f.
-    pub fn inv_mass_times(&self, f: &V6) -> V6 {
-        let lin = f.fixed_rows::<3>(0) / self.mass;
-        let ang = self.inv_inertia * f.fixed_rows::<3>(3);
-        V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
-    }
+    /// `M^-1 f_ext`, computed once (the solver's right-hand side and the integration both use it).
+    pub free_acc: V6,
 }
 
 /// Whether a row is solved for or held at a bound.
@@ -102,9 +94,11 @@ pub(crate) struct Outcome {
 }
 
 /// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case), else
-/// recomputed from `lambda` (after hitting the iteration cap).
+/// recomputed from `lambda` (after hitting the iteration cap) with `inv_mass_times(k, f)`, body
+/// `k`'s `M^-1 f` (the island bodies carry no inverse inertia: only this rare case needs one).
 pub(crate) fn constraint_accelerations(
     bodies: &[IslandBody],
+    inv_mass_times: impl Fn(usize, &V6) -> V6,
     nodes: &[ConstraintNode],
     lambda: &[[f64; 6]],
     ws: &Workspace,
@@ -125,8 +119,8 @@ pub(crate) fn constraint_accelerations(
             force[b] += node.jb.tr_mul(&lam);
         }
     }
-    for (k, body) in bodies.iter().enumerate() {
-        out[k] = body.inv_mass_times(&force[k]);
+    for k in 0..bodies.len() {
+        out[k] = inv_mass_times(k, &force[k]);
     }
 }
 
@@ -138,6 +132,26 @@ fn row_times(j: &M6, r: usize, v: &V6) -> f64 {
         s += j[(r, c)] * v[c];
     }
     s
+}
+
+/// `J_a x_a + J_b x_b` for a joint node in the form the tree solver relies on (`solver/tree.rs`):
+/// `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` with skew `S v = s x v`, so two cross
+/// products and one 3x3 product instead of two dense 6x6 products.
+fn rigid_times(node: &ConstraintNode, xa: &V6, xb: Option<&V6>) -> V6 {
+    let skew = |m: &M6| Vec3::new(m[(2, 4)], m[(0, 5)], m[(1, 3)]);
+    let split = |x: &V6| (Vec3::new(x[0], x[1], x[2]), Vec3::new(x[3], x[4], x[5]));
+    let (al, aw) = split(xa);
+    let mut lin = al + skew(&node.ja).cross(&aw);
+    let mut ang = aw;
+    if let Some(xb) = xb {
+        let (bl, bw) = split(xb);
+        // The anchor rows of J_b hold -S_b.
+        lin -= bl - skew(&node.jb).cross(&bw);
+        ang -= bw;
+    }
+    let p = node.ja.fixed_view::<3, 3>(3, 3);
+    let pa = p * ang;
+    V6::new(lin.x, lin.y, lin.z, pa.x, pa.y, pa.z)
 }
 
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
@@ -171,35 +185,46 @@ pub(crate) fn solve_island(
     ws.edges.clear();
     // Unconstrained accelerations v/h + M^-1 f of every body.
     ws.rhs.clear();
-    ws.rhs.extend(
-        bodies
-            .iter()
-            .map(|b| b.vel * inv_h + b.inv_mass_times(&b.force)),
-    );
+    ws.rhs
+        .extend(bodies.iter().map(|b| b.vel * inv_h + b.free_acc));
     let mut bmax: f64 = 0.0;
     for (ci, node) in nodes.iter().enumerate() {
         // b = c/h - J (v/h + M^-1 f).
-        let mut b = V6::from_column_slice(&node.c) * inv_h - node.ja * ws.rhs[node.a];
-        if let Some(bi) = node.b {
-            b -= node.jb * ws.rhs[bi];
+        let mut b = V6::from_column_slice(&node.c) * inv_h;
+        if tree && node.rigid {
+            b -= rigid_times(node, &ws.rhs[node.a], node.b.map(|bi| &ws.rhs[bi]));
+        } else {
+            b -= node.ja * ws.rhs[node.a];
+            if let Some(bi) = node.b {
+                b -= node.jb * ws.rhs[bi];
+            }
         }
         let mut cfm = V6::from_element(1.0);
-        for r in 0..node.len {
-            // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.
-            cfm[r] = if tree && node.rigid && r >= 3 {
+        // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.
+        let hard_angular = tree && node.rigid;
+        let len = node.len.min(6);
+        let (st, lam) = (&mut states[ci], &mut lambda[ci]);
+        for r in 0..len {
+            cfm[r] = if hard_angular && r >= 3 {
                 0.0
             } else {
                 node.cfm[r] * inv_h
             };
             bmax = bmax.max(b[r].abs());
-            // A guessed bound that is infinite (or a row now unbounded there) starts free.
-            if !bound_of(node, r, states[ci][r]).is_finite() {
-                states[ci][r] = RowState::Free;
+            // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that
+            // is infinite (or a row now unbounded there) starts free.
+            let bound = bound_of(node, r, st[r]);
+            if bound.is_finite() {
+                lam[r] = bound;
+            } else {
+                st[r] = RowState::Free;
+                lam[r] = 0.0;
             }
         }
-        for r in node.len..6 {
+        for r in len..6 {
             b[r] = 0.0;
-            states[ci][r] = RowState::Free;
+            st[r] = RowState::Free;
+            lam[r] = 0.0;
         }
         ws.b.push(b);
         ws.cfm_h.push(cfm);
@@ -211,16 +236,6 @@ pub(crate) fn solve_island(
         }
     }
     let structure_index = if tree { 0 } else { ws.load_structure(n) };
-    // Feasible start: clamped rows at their bound, free rows at zero.
-    for (ci, node) in nodes.iter().enumerate() {
-        for r in 0..6 {
-            lambda[ci][r] = if r < node.len {
-                bound_of(node, r, states[ci][r])
-            } else {
-                0.0
-            };
-        }
-    }
     let tol_w = 1e-10 * (1.0 + bmax);
     let max_iter = 4 * 6 * nc + 20;
     let mut factorizations = 0;
@@ -254,16 +269,18 @@ pub(crate) fn solve_island(
         // Newton point of the free rows.
         let mut alpha = 1.0;
         let mut blocking: Option<(usize, usize, RowState)> = None;
-        for (ci, node) in nodes.iter().enumerate() {
-            for r in 0..node.len {
-                if states[ci][r] != RowState::Free {
-                    ws.trial[ci][r] = lambda[ci][r];
+        let rows = nodes.iter().zip(states.iter()).zip(lambda.iter());
+        let targets = ws.trial.iter_mut().zip(&ws.rhs[nb..]);
+        for (ci, (((node, st), lam), (trial, out))) in rows.zip(targets).enumerate() {
+            for r in 0..node.len.min(6) {
+                if st[r] != RowState::Free {
+                    trial[r] = lam[r];
                     continue;
                 }
-                let target = ws.rhs[nb + ci][r];
-                ws.trial[ci][r] = target;
+                let target = out[r];
+                trial[r] = target;
                 let (lo, hi) = (node.lo[r], node.hi[r]);
-                let cur = lambda[ci][r];
+                let cur = lam[r];
                 let slack = 1e-12 * (1.0 + cur.abs());
                 if target < lo - slack {
                     let a = (lo - cur) / (target - cur);
@@ -282,11 +299,12 @@ pub(crate) fn solve_island(
         }
         if let Some((bc, br, bstate)) = blocking {
             let alpha = alpha.clamp(0.0, 1.0);
-            for (ci, node) in nodes.iter().enumerate() {
-                for r in 0..node.len {
-                    if states[ci][r] == RowState::Free {
-                        let v = lambda[ci][r] + alpha * (ws.trial[ci][r] - lambda[ci][r]);
-                        lambda[ci][r] = v.clamp(node.lo[r], node.hi[r]);
+            let rows = nodes.iter().zip(states.iter());
+            for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
+                for r in 0..node.len.min(6) {
+                    if st[r] == RowState::Free {
+                        let v = lam[r] + alpha * (trial[r] - lam[r]);
+                        lam[r] = v.clamp(node.lo[r], node.hi[r]);
                     }
                 }
             }
@@ -297,10 +315,11 @@ pub(crate) fn solve_island(
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
         let mut any_clamped = false;
-        for (ci, node) in nodes.iter().enumerate() {
-            for r in 0..node.len {
-                if states[ci][r] == RowState::Free {
-                    lambda[ci][r] = ws.trial[ci][r].clamp(node.lo[r], node.hi[r]);
+        let rows = nodes.iter().zip(states.iter());
+        for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
+            for r in 0..node.len.min(6) {
+                if st[r] == RowState::Free {
+                    lam[r] = trial[r].clamp(node.lo[r], node.hi[r]);
                 } else {
                     any_clamped = true;
                 }
@@ -315,7 +334,8 @@ pub(crate) fn solve_island(
         let mut worst = tol_w;
         let mut release: Option<(usize, usize)> = None;
         for (ci, node) in nodes.iter().enumerate() {
-            if (0..node.len).all(|r| states[ci][r] == RowState::Free) {
+            // Rows beyond `len` are always free, so this is "no clamped row".
+            if states[ci] == [RowState::Free; 6] {
                 continue;
             }
             // w = J x + C/h lambda - b on this node's clamped rows.

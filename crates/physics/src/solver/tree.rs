@@ -52,16 +52,48 @@ impl Sym6 {
         self.c += kw * w.transpose();
     }
 
-    /// `D += X^T E X` with `X = -[[I, T], [0, I]]`.
+    /// `D += X^T E X` with `X = -[[I, T], [0, I]]` and `T = [t]x` (`T v = t x v`): the blocks
+    /// `A`, `A T + B` and `T^T A T + T^T B + B^T T + C`, each product with `T` a cross product
+    /// (`v^T T = (v x t)^T`, `T^T v = v x t`).
     #[inline(always)]
-    fn add_shifted(&mut self, e: &Sym6, t: &Mat3) {
-        let at = e.a * t + e.b;
-        let mut br = t.tr_mul(&at) + e.b.tr_mul(t) + e.c;
-        // Symmetric in exact arithmetic; make it symmetric in floating point too.
-        br = (br + br.transpose()) * 0.5;
+    fn add_shifted(&mut self, e: &Sym6, t: &Vec3) {
+        let row = |m: &Mat3, i: usize| Vec3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]);
+        let col = |m: &Mat3, j: usize| Vec3::new(m[(0, j)], m[(1, j)], m[(2, j)]);
+        // Rows of A T + B.
+        let at = [
+            row(&e.a, 0).cross(t) + row(&e.b, 0),
+            row(&e.a, 1).cross(t) + row(&e.b, 1),
+            row(&e.a, 2).cross(t) + row(&e.b, 2),
+        ];
+        // Columns of T^T (A T + B) and of T^T B.
+        let at_col = |j: usize| Vec3::new(at[0][j], at[1][j], at[2][j]);
+        let tat = [at_col(0).cross(t), at_col(1).cross(t), at_col(2).cross(t)];
+        let tb = [
+            col(&e.b, 0).cross(t),
+            col(&e.b, 1).cross(t),
+            col(&e.b, 2).cross(t),
+        ];
+        // C' = T^T (A T + B) + (T^T B)^T + C, symmetric in exact arithmetic; made symmetric in
+        // floating point too.
+        let entry = |i: usize, j: usize| tat[j][i] + tb[i][j] + e.c[(i, j)];
+        let (c01, c02, c12) = (
+            (entry(0, 1) + entry(1, 0)) * 0.5,
+            (entry(0, 2) + entry(2, 0)) * 0.5,
+            (entry(1, 2) + entry(2, 1)) * 0.5,
+        );
+        self.c += Mat3::new(
+            entry(0, 0),
+            c01,
+            c02,
+            c01,
+            entry(1, 1),
+            c12,
+            c02,
+            c12,
+            entry(2, 2),
+        );
+        self.b += Mat3::from_rows(&[at[0].transpose(), at[1].transpose(), at[2].transpose()]);
         self.a += e.a;
-        self.b += at;
-        self.c += br;
     }
 
     /// The full 6x6 array (column-major `m[col][row]`).
@@ -90,12 +122,10 @@ struct Edge {
     parent: Option<usize>,
     /// +1 if the child is the node's body a, -1 if it is body b.
     sigma: f64,
-    /// `S` of the child side.
-    s_child: Mat3,
-    /// `S_parent - S_child`.
-    t: Mat3,
-    /// The orthonormal angular block of the joint's rows 3..6 (body a's sign).
-    p: Mat3,
+    /// `S` of the child side, a cross product: `S_child v = s_child x v`.
+    s_child: Vec3,
+    /// `T = S_parent - S_child` likewise: `T v = t x v`.
+    t: Vec3,
 }
 
 /// What the elimination of one joint leaves for the back substitution.
@@ -152,7 +182,6 @@ pub(crate) struct TreeSolver {
     terms: Vec<EdgeTerms>,
     /// Per body: its constraint acceleration.
     x: Vec<(Vec3, Vec3)>,
-    key_scratch: Vec<(usize, usize, usize)>,
     /// The row states of the last solve, and whether that solve's per-body and per-edge terms are
     /// still valid for the current layout and right-hand sides (a re-solve within one active-set run).
     last_states: Vec<[RowState; 6]>,
@@ -161,8 +190,17 @@ pub(crate) struct TreeSolver {
     dirty: Vec<bool>,
 }
 
-fn lin(m: &nalgebra::Matrix6<f64>, r0: usize, c0: usize) -> Mat3 {
-    m.fixed_view::<3, 3>(r0, c0).into_owned()
+/// The vector `s` of the anchor rows' angular block `S = [s]x` (`S v = s x v`; rows 0..3, columns
+/// 3..6 of a joint Jacobian), or `None` if the block is not skew-symmetric.
+fn skew_vector(j: &nalgebra::Matrix6<f64>) -> Option<Vec3> {
+    let m = |r: usize, c: usize| j[(r, c + 3)];
+    let skew = m(0, 0) == 0.0
+        && m(1, 1) == 0.0
+        && m(2, 2) == 0.0
+        && m(0, 1) == -m(1, 0)
+        && m(0, 2) == -m(2, 0)
+        && m(1, 2) == -m(2, 1);
+    skew.then(|| Vec3::new(m(2, 1), m(0, 2), m(1, 0)))
 }
 
 fn split(v: &super::ldl::V6) -> (Vec3, Vec3) {
@@ -174,62 +212,93 @@ impl TreeSolver {
     /// Joint nodes are those with `rigid` set.
     pub fn prepare(&mut self, nb: usize, nodes: &[ConstraintNode]) -> bool {
         self.last_valid = false;
-        let mut key = std::mem::take(&mut self.key_scratch);
-        key.clear();
-        // The joint tree's shape: the contacts (leaves) change from step to step while the joints stay.
-        key.push((nb, usize::MAX, usize::MAX));
-        key.extend(
+        // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
+        for n in nodes.iter().filter(|n| n.rigid) {
+            let c = &n.cfm;
+            let soft = c[0] > 0.0
+                && c[1] > 0.0
+                && c[2] > 0.0
+                && c[0].is_finite()
+                && c[1].is_finite()
+                && c[2].is_finite();
+            let hard = c[0] == 0.0 && c[1] == 0.0 && c[2] == 0.0;
+            if n.len != 6 || !(soft || hard) {
+                return false;
+            }
+        }
+        // The joint tree's shape: the contacts (leaves) change from step to step while the joints
+        // stay. The same islands (a robot's, the ball's) come back every step: compare the layouts'
+        // keys with the nodes directly before building a key.
+        if Self::same_tree(&self.layout.key, nb, nodes) {
+            return self.refresh_layout(nodes);
+        }
+        if let Some(hit) = self
+            .stash
+            .iter()
+            .position(|l| Self::same_tree(&l.key, nb, nodes))
+        {
+            // The current layout goes where the hit was, kept for when its island comes back.
+            std::mem::swap(&mut self.layout, &mut self.stash[hit]);
+            return self.refresh_layout(nodes);
+        }
+        if !self.layout.key.is_empty() {
+            // Keep the current layout for when its island comes back.
+            let evicted = if self.stash.len() < STASHED_LAYOUTS {
+                self.stash.push(Layout::default());
+                self.stash.len() - 1
+            } else {
+                self.stash_next = (self.stash_next + 1) % STASHED_LAYOUTS;
+                self.stash_next
+            };
+            std::mem::swap(&mut self.layout, &mut self.stash[evicted]);
+        }
+        self.layout.key.clear();
+        if !self.build_layout(nb, nodes) {
+            return false;
+        }
+        self.layout.key.push((nb, usize::MAX, usize::MAX));
+        self.layout.key.extend(
             nodes
                 .iter()
                 .enumerate()
                 .filter(|(_, n)| n.rigid)
                 .map(|(ci, n)| (ci, n.a, n.b.unwrap_or(usize::MAX))),
         );
-        // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
-        let anchors_ok = nodes.iter().filter(|n| n.rigid).all(|n| {
-            let c = &n.cfm[..3];
-            n.len == 6
-                && (c.iter().all(|&x| x > 0.0 && x.is_finite()) || c.iter().all(|&x| x == 0.0))
-        });
-        if !anchors_ok {
-            self.key_scratch = key;
+        true
+    }
+
+    /// Whether `key` is the key of this island's joint tree: its body count, then per joint node its
+    /// index and bodies.
+    fn same_tree(key: &[(usize, usize, usize)], nb: usize, nodes: &[ConstraintNode]) -> bool {
+        if key.first() != Some(&(nb, usize::MAX, usize::MAX)) {
             return false;
         }
-        if key != self.layout.key {
-            if let Some(hit) = self.stash.iter().position(|l| l.key == key) {
-                std::mem::swap(&mut self.layout, &mut self.stash[hit]);
-            } else if !self.layout.key.is_empty() {
-                // Keep the current layout for when its island comes back.
-                let evicted = if self.stash.len() < STASHED_LAYOUTS {
-                    self.stash.push(Layout::default());
-                    self.stash.len() - 1
-                } else {
-                    self.stash_next = (self.stash_next + 1) % STASHED_LAYOUTS;
-                    self.stash_next
-                };
-                std::mem::swap(&mut self.layout, &mut self.stash[evicted]);
+        let mut k = 1;
+        for (ci, n) in nodes.iter().enumerate() {
+            if !n.rigid {
+                continue;
             }
-        }
-        if key == self.layout.key {
-            self.key_scratch = key;
-            // Same joint tree as a layout built before: only the joints' geometry and the contacts
-            // changed.
-            if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
-                self.layout.leaves.clear();
+            if key.get(k) != Some(&(ci, n.a, n.b.unwrap_or(usize::MAX))) {
                 return false;
             }
-            for edge in self.layout.edges.iter_mut() {
-                *edge = Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent);
+            k += 1;
+        }
+        k == key.len()
+    }
+
+    /// Same joint tree as the current layout: only the joints' geometry and the contacts changed.
+    fn refresh_layout(&mut self, nodes: &[ConstraintNode]) -> bool {
+        if !Self::collect_leaves(nodes, &mut self.layout.leaves) {
+            self.layout.leaves.clear();
+            return false;
+        }
+        for edge in self.layout.edges.iter_mut() {
+            match Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent) {
+                Some(e) => *edge = e,
+                None => return false,
             }
-            return true;
         }
-        self.layout.key.clear();
-        let ok = self.build_layout(nb, nodes);
-        if ok {
-            self.layout.key.extend_from_slice(&key);
-        }
-        self.key_scratch = key;
-        ok
+        true
     }
 
     /// `prepare` for a new island shape: check the tree form and lay out the elimination.
@@ -287,7 +356,10 @@ impl TreeSolver {
             Some(ci) => {
                 let node = &nodes[ci];
                 self.layout.parent_edge[node.a] = self.layout.edges.len();
-                self.layout.edges.push(Self::edge(node, ci, node.a, None));
+                let Some(edge) = Self::edge(node, ci, node.a, None) else {
+                    return false;
+                };
+                self.layout.edges.push(edge);
                 node.a
             }
             None => 0,
@@ -313,7 +385,11 @@ impl TreeSolver {
                 }
                 visited[other] = 1;
                 self.layout.parent_edge[other] = self.layout.edges.len();
-                self.layout.edges.push(Self::edge(node, ci, other, Some(k)));
+                let Some(edge) = Self::edge(node, ci, other, Some(k)) else {
+                    self.fill = visited;
+                    return false;
+                };
+                self.layout.edges.push(edge);
                 self.layout.order.push(other);
             }
         }
@@ -335,24 +411,24 @@ impl TreeSolver {
         true
     }
 
-    fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Edge {
-        let s_a = lin(&node.ja, 0, 3);
-        let s_b = -lin(&node.jb, 0, 3);
-        let p = lin(&node.ja, 3, 3);
+    /// The edge of joint node `ci`, or `None` if its anchor rows' angular blocks are not cross
+    /// products (`S v = s x v`, a skew-symmetric `S`; every hinge and fixed joint has them).
+    fn edge(node: &ConstraintNode, ci: usize, child: usize, parent: Option<usize>) -> Option<Edge> {
+        let s_a = skew_vector(&node.ja)?;
+        let s_b = -skew_vector(&node.jb)?;
         let (sigma, s_child, s_parent) = if child == node.a {
             (1.0, s_a, s_b)
         } else {
             (-1.0, s_b, s_a)
         };
-        Edge {
+        Some(Edge {
             node: ci,
             child,
             parent,
             sigma,
             s_child,
             t: s_parent - s_child,
-            p,
-        }
+        })
     }
 
     /// Solve the equality system of the current free rows (the layout of `Factor::solve`'s result):
@@ -514,9 +590,12 @@ impl TreeSolver {
             }
         }
         // Clamped rows' known forces J^T lambda on the bodies.
-        for (ci, node) in nodes.iter().enumerate() {
-            let st = &states[ci];
-            for r in 0..node.len {
+        for (node, st) in nodes.iter().zip(states) {
+            // Most nodes have no clamped row: one comparison of the six states skips them.
+            if *st == [RowState::Free; 6] {
+                continue;
+            }
+            for r in 0..node.len.min(6) {
                 let lam = match st[r] {
                     RowState::Free => continue,
                     RowState::Lo => node.lo[r],
@@ -550,9 +629,7 @@ impl TreeSolver {
             }
         }
         // Children before parents: fold each child and its joint into the parent.
-        if !incremental {
-            terms.clear();
-        }
+        // A full solve writes every edge's terms (every child is dirty), so they need no clearing.
         terms.resize(
             edges.len(),
             EdgeTerms {
@@ -586,7 +663,7 @@ impl TreeSolver {
                     pivot[p].add_shifted(&art, &edge.t);
                     let r = &mut rhs[p];
                     r.0 -= e_l;
-                    r.1 -= edge.t.tr_mul(&e_l) + e_a;
+                    r.1 -= e_l.cross(&edge.t) + e_a;
                 }
                 continue;
             }
@@ -598,8 +675,9 @@ impl TreeSolver {
             }
             let (bl, ba) = split(&bj);
             // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
-            let pb = edge.p.tr_mul(&ba);
-            let u = ((bl - edge.s_child * pb) * edge.sigma, pb * edge.sigma);
+            // P: the orthonormal angular block of the joint's rows 3..6 (body a's sign).
+            let pb = node.ja.fixed_view::<3, 3>(3, 3).tr_mul(&ba);
+            let u = ((bl - edge.s_child.cross(&pb)) * edge.sigma, pb * edge.sigma);
             // The anchor rows keep their CFM: the child as the joint sees it, (D^-1 + K)^-1 with
             // K = J_c^-1 C J_c^-T = diag(c_0, c_1, c_2, 0, 0, 0) (a translation of the child moves the
             // anchor rows only), by Woodbury with a 3x3 inverse; the back substitution undoes it.
@@ -621,7 +699,7 @@ impl TreeSolver {
             if clamped {
                 // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
                 let ax = Vec3::new(node.ja[(5, 3)], node.ja[(5, 4)], node.ja[(5, 5)]);
-                let s = (-(edge.s_child * ax), ax);
+                let s = (-(edge.s_child.cross(&ax)), ax);
                 let g = d_c.mul(&s.0, &s.1);
                 let d = s.0.dot(&g.0) + s.1.dot(&g.1);
                 if !(d > 0.0 && d.is_finite()) {
@@ -645,12 +723,12 @@ impl TreeSolver {
                 // r_p += X^T e = -(e_l, T^T e_l + e_a).
                 let r = &mut rhs[p];
                 r.0 -= e_l;
-                r.1 -= edge.t.tr_mul(&e_l) + e_a;
+                r.1 -= e_l.cross(&edge.t) + e_a;
             }
         }
-        out.clear();
+        // Every entry of `out` and `x` is written below before it is read (each body is the root
+        // or the child of one edge, each node an edge or a leaf), so old contents need no clearing.
         out.resize(nb + nodes.len(), super::ldl::V6::zeros());
-        x.clear();
         x.resize(nb, (Vec3::zeros(), Vec3::zeros()));
         // Root solve.
         if !*world_root {
@@ -672,7 +750,7 @@ impl TreeSolver {
             let (xl, xa) = match edge.parent {
                 Some(p) => {
                     let (pl, pa) = x[p];
-                    (-(pl + edge.t * pa), -pa)
+                    (-(pl + edge.t.cross(&pa)), -pa)
                 }
                 None => (Vec3::zeros(), Vec3::zeros()),
             };
@@ -696,7 +774,8 @@ impl TreeSolver {
                 cfm_h[edge.node][2],
             );
             x[child] = (cl - c_anchor.component_mul(&yl), ca);
-            let la = edge.p * (ya - edge.s_child.tr_mul(&yl)) * edge.sigma;
+            let p = nodes[edge.node].ja.fixed_view::<3, 3>(3, 3);
+            let la = p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = super::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
             if terms.free_axis.is_some() {
@@ -738,52 +817,55 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
         return false;
     }
     let l00 = g00.sqrt();
-    let l10 = a[(1, 0)] / l00;
-    let l20 = a[(2, 0)] / l00;
+    let i00 = 1.0 / l00;
+    let l10 = a[(1, 0)] * i00;
+    let l20 = a[(2, 0)] * i00;
     let p11 = g11 - l10 * l10;
     if !(p11 > 0.0 && p11.is_finite()) {
         return false;
     }
     let l11 = p11.sqrt();
-    let l21 = (a[(2, 1)] - l20 * l10) / l11;
+    let i11 = 1.0 / l11;
+    let l21 = (a[(2, 1)] - l20 * l10) * i11;
     let p22 = g22 - l20 * l20 - l21 * l21;
     if !(p22 > 0.0 && p22.is_finite()) {
         return false;
     }
     let l22 = p22.sqrt();
-    // Forward substitution L w = v.
-    let fwd = |v0: f64, v1: f64, v2: f64| -> Vec3 {
-        let w0 = v0 / l00;
-        let w1 = (v1 - l10 * w0) / l11;
-        let w2 = (v2 - l20 * w0 - l21 * w1) / l22;
-        Vec3::new(w0, w1, w2)
+    // Forward substitution L w = v with the pivots' reciprocals (three divisions, not one per entry).
+    let i22 = 1.0 / l22;
+    let fwd = |v0: f64, v1: f64, v2: f64| -> [f64; 3] {
+        let w0 = v0 * i00;
+        let w1 = (v1 - l10 * w0) * i11;
+        let w2 = (v2 - l20 * w0 - l21 * w1) * i22;
+        [w0, w1, w2]
     };
+    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
     // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
-    let wa = [
+    let b = &d.b;
+    let w = [
         fwd(a[(0, 0)], a[(0, 1)], a[(0, 2)]),
         fwd(a[(1, 0)], a[(1, 1)], a[(1, 2)]),
         fwd(a[(2, 0)], a[(2, 1)], a[(2, 2)]),
-    ];
-    let b = &d.b;
-    let wb = [
         fwd(b[(0, 0)], b[(1, 0)], b[(2, 0)]),
         fwd(b[(0, 1)], b[(1, 1)], b[(2, 1)]),
         fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
     ];
     let y = fwd(r.0.x, r.0.y, r.0.z);
     for i in 0..3 {
-        r.0[i] -= wa[i].dot(&y);
-        r.1[i] -= wb[i].dot(&y);
+        r.0[i] -= dot(&w[i], &y);
+        r.1[i] -= dot(&w[3 + i], &y);
     }
+    // D -= W W^T, each symmetric pair once.
     for i in 0..3 {
         for j in 0..3 {
-            d.b[(i, j)] -= wa[i].dot(&wb[j]);
+            d.b[(i, j)] -= dot(&w[i], &w[3 + j]);
         }
         for j in i..3 {
-            let va = d.a[(i, j)] - wa[i].dot(&wa[j]);
+            let va = d.a[(i, j)] - dot(&w[i], &w[j]);
             d.a[(i, j)] = va;
             d.a[(j, i)] = va;
-            let vc = d.c[(i, j)] - wb[i].dot(&wb[j]);
+            let vc = d.c[(i, j)] - dot(&w[3 + i], &w[3 + j]);
             d.c[(i, j)] = vc;
             d.c[(j, i)] = vc;
         }
@@ -806,9 +888,11 @@ fn add_row(v: &mut (Vec3, Vec3), j: &nalgebra::Matrix6<f64>, r: usize, lam: f64)
     v.1 += g * lam;
 }
 
-/// Solve `D x = r` for a symmetric positive definite 6x6 `D` (Cholesky).
+/// Solve `D x = r` for a symmetric positive definite 6x6 `D` (Cholesky; each column divides once,
+/// by its pivot's reciprocal).
 fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
     let mut m = d.to_cols();
+    let mut inv = [0.0; 6];
     // Lower Cholesky, column by column (m[col][row]).
     for j in 0..6 {
         let mut dj = m[j][j];
@@ -819,13 +903,15 @@ fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
             return None;
         }
         let l = dj.sqrt();
+        let il = 1.0 / l;
         m[j][j] = l;
+        inv[j] = il;
         for i in j + 1..6 {
             let mut v = m[j][i];
             for k in 0..j {
                 v -= m[k][i] * m[k][j];
             }
-            m[j][i] = v / l;
+            m[j][i] = v * il;
         }
     }
     let mut y = [r.0.x, r.0.y, r.0.z, r.1.x, r.1.y, r.1.z];
@@ -834,14 +920,14 @@ fn solve_spd(d: &Sym6, r: &(Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
         for k in 0..i {
             v -= m[k][i] * y[k];
         }
-        y[i] = v / m[i][i];
+        y[i] = v * inv[i];
     }
     for i in (0..6).rev() {
         let mut v = y[i];
         for k in i + 1..6 {
             v -= m[i][k] * y[k];
         }
-        y[i] = v / m[i][i];
+        y[i] = v * inv[i];
     }
     Some((Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5])))
 }
