@@ -46,8 +46,9 @@ pub fn bench_scene(i: usize) -> String {
     }
 }
 
-/// Steps `agents` NAOs (type 0, see [`bench_scene`]; beamed apart) in-process for `cycles` cycles; returns cycles/s.
-pub fn in_process(agents: usize, cycles: u64, seed: u64) -> f64 {
+/// Steps `agents` NAOs (type 0, see [`bench_scene`]; beamed apart) in-process for `cycles` cycles
+/// after `warm_up` of untimed cycles; returns cycles/s.
+pub fn in_process(agents: usize, cycles: u64, seed: u64, warm_up: Duration) -> f64 {
     let mut sim = Simulation::new(SimConfig {
         seed,
         ..SimConfig::default()
@@ -63,14 +64,67 @@ pub fn in_process(agents: usize, cycles: u64, seed: u64) -> f64 {
             sim.push_agent_message(*id, bench_reply(i, k).as_bytes());
         }
     }
-    let start = Instant::now();
-    for _ in 0..cycles {
+    let mut step = || {
         for id in &ids {
             sim.push_agent_message(*id, b"(syn)");
         }
         sim.step();
+    };
+    let warming = Instant::now();
+    while warming.elapsed() < warm_up {
+        step();
+    }
+    let start = Instant::now();
+    for _ in 0..cycles {
+        step();
     }
     cycles as f64 / start.elapsed().as_secs_f64()
+}
+
+/// The measured window of a TCP run, as the timed agent sees it: it opens at the first message
+/// after the warm-up (at least [`Window::MIN_WARM_UP_CYCLES`] cycles and the warm-up time: this
+/// machine's CPUs run slower for a second or so after being idle, and a server just started has
+/// cold caches) and closes `cycles` messages later. At each end it notes the time and the
+/// server's CPU seconds.
+struct Window {
+    pid: u32,
+    cycles: u64,
+    warm_up: Duration,
+    started: Instant,
+    opened_at: Option<u64>,
+    marks: Vec<(Instant, f64)>,
+}
+
+impl Window {
+    const MIN_WARM_UP_CYCLES: u64 = 50;
+
+    fn new(pid: u32, cycles: u64, warm_up: Duration) -> Self {
+        Window {
+            pid,
+            cycles,
+            warm_up,
+            started: Instant::now(),
+            opened_at: None,
+            marks: Vec::new(),
+        }
+    }
+
+    /// Called with the number of each message; false once the window has closed.
+    fn on_message(&mut self, k: u64) -> bool {
+        let mark = |pid| (Instant::now(), process_cpu_seconds(pid).unwrap_or(f64::NAN));
+        match self.opened_at {
+            None if k >= Self::MIN_WARM_UP_CYCLES && self.started.elapsed() >= self.warm_up => {
+                self.opened_at = Some(k);
+                self.marks.push(mark(self.pid));
+                true
+            }
+            Some(open) if k >= open + self.cycles => {
+                self.marks.push(mark(self.pid));
+                false
+            }
+            _ => true,
+        }
+    }
 }
 
 /// The loopback limit: round trips per second of a 2 KB message answered with 5 bytes between two
@@ -130,7 +184,7 @@ pub enum Driver {
 
 /// Runs `spark-server --sync` (the binary at `server_exe`) on free ports, connects `agents`
 /// load agents that answer every message with `(syn)` at once, and measures `cycles` cycles after
-/// a 50-cycle warm-up.
+/// a warm-up of at least 50 cycles and `warm_up` (see [`Window`]).
 ///
 /// `server_args` are passed on to the server (e.g. `--busy-poll-us 100`).
 pub fn tcp(
@@ -139,6 +193,7 @@ pub fn tcp(
     agents: usize,
     cycles: u64,
     driver: Driver,
+    warm_up: Duration,
 ) -> anyhow::Result<TcpBench> {
     let mut child = Command::new(server_exe)
         .args(["--sync", "--agent-port", "0", "--server-port", "0"])
@@ -149,8 +204,8 @@ pub fn tcp(
         .spawn()
         .with_context(|| format!("starting {}", server_exe.display()))?;
     let result = match driver {
-        Driver::Threads => drive(&mut child, agents, cycles),
-        Driver::OneThread => drive_one_thread(&mut child, agents, cycles),
+        Driver::Threads => drive(&mut child, agents, cycles, warm_up),
+        Driver::OneThread => drive_one_thread(&mut child, agents, cycles, warm_up),
     };
     let _ = child.kill();
     let _ = child.wait();
@@ -175,8 +230,12 @@ pub fn parse_listening_line(line: &str) -> Option<(SocketAddr, SocketAddr)> {
     Some((field("agents=")?, field("monitors=")?))
 }
 
-fn drive(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBench> {
-    const WARM_UP: u64 = 50;
+fn drive(
+    child: &mut Child,
+    agents: usize,
+    cycles: u64,
+    warm_up: Duration,
+) -> anyhow::Result<TcpBench> {
     let (agent_addr, _) = read_listening_line(child)?;
     let pid = child.id();
     let stop = Arc::new(AtomicBool::new(false));
@@ -184,16 +243,12 @@ fn drive(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBen
     for i in 1..agents {
         let stop = stop.clone();
         load.push(std::thread::spawn(move || {
-            load_agent(agent_addr, i, u64::MAX, &stop, |_, _| {})
+            load_agent(agent_addr, i, &stop, |_, _| true)
         }));
     }
     // Agent 0 keeps time: it sees every cycle, as every agent does in sync mode.
-    let mut marks = Vec::new();
-    let timed = load_agent(agent_addr, 0, WARM_UP + cycles, &stop, |k, _| {
-        if k == WARM_UP || k == WARM_UP + cycles {
-            marks.push((Instant::now(), process_cpu_seconds(pid).unwrap_or(f64::NAN)));
-        }
-    });
+    let mut window = Window::new(pid, cycles, warm_up);
+    let timed = load_agent(agent_addr, 0, &stop, |k, _| window.on_message(k));
     stop.store(true, Ordering::Relaxed);
     let (rss, peak) = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
     timed?;
@@ -201,7 +256,7 @@ fn drive(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBen
     for handle in load {
         let _ = handle.join();
     }
-    measured(&marks, cycles, rss, peak)
+    measured(&window.marks, cycles, rss, peak)
 }
 
 /// The figures of a run from the timed agent's two marks (time, server CPU seconds).
@@ -224,42 +279,41 @@ fn measured(
 }
 
 /// [`Driver::OneThread`]: every load agent a task of one single-threaded tokio runtime.
-fn drive_one_thread(child: &mut Child, agents: usize, cycles: u64) -> anyhow::Result<TcpBench> {
-    const WARM_UP: u64 = 50;
+fn drive_one_thread(
+    child: &mut Child,
+    agents: usize,
+    cycles: u64,
+    warm_up: Duration,
+) -> anyhow::Result<TcpBench> {
     let (agent_addr, _) = read_listening_line(child)?;
     let pid = child.id();
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .context("starting the load driver's runtime")?;
-    let mut marks = Vec::new();
+    let mut window = Window::new(pid, cycles, warm_up);
     runtime.block_on(async {
         for i in 1..agents {
             tokio::spawn(async move {
-                if let Err(e) = async_load_agent(agent_addr, i, u64::MAX, |_| {}).await {
+                if let Err(e) = async_load_agent(agent_addr, i, |_| true).await {
                     tracing::debug!("load agent {i}: {e:#}");
                 }
             });
         }
-        async_load_agent(agent_addr, 0, WARM_UP + cycles, |k| {
-            if k == WARM_UP || k == WARM_UP + cycles {
-                marks.push((Instant::now(), process_cpu_seconds(pid).unwrap_or(f64::NAN)));
-            }
-        })
-        .await
+        async_load_agent(agent_addr, 0, |k| window.on_message(k)).await
     })?;
     let (rss, peak) = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
     // Dropping the runtime drops the other agents' connections.
     drop(runtime);
-    measured(&marks, cycles, rss, peak)
+    measured(&window.marks, cycles, rss, peak)
 }
 
-/// One load agent as a task: scene, init, beam, then `(syn)` in reply to every message at once.
+/// One load agent as a task: scene, init, beam, then `(syn)` in reply to every message at once,
+/// until `on_message` (given each message's number) says stop or the server closes.
 async fn async_load_agent(
     addr: SocketAddr,
     i: usize,
-    messages: u64,
-    mut on_message: impl FnMut(u64),
+    mut on_message: impl FnMut(u64) -> bool,
 ) -> anyhow::Result<()> {
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
     use tokio_util::codec::Decoder;
@@ -278,18 +332,20 @@ async fn async_load_agent(
         syn
     };
     let mut k = 0;
-    while k < messages {
+    loop {
         let Some(_message) = codec.decode(&mut buf)? else {
             let read = tokio::time::timeout(Duration::from_secs(10), stream.read_buf(&mut buf))
                 .await
                 .context("no message for 10 s")??;
             if read == 0 {
-                break;
+                bail!("load agent {i}: the server closed after {k} messages");
             }
             continue;
         };
         k += 1;
-        on_message(k);
+        if !on_message(k) {
+            return Ok(());
+        }
         if k <= 2 {
             out.clear();
             sexp::framing::encode_frame(bench_reply(i, k).as_bytes(), &mut out)?;
@@ -298,19 +354,16 @@ async fn async_load_agent(
             stream.write_all(&syn).await?;
         }
     }
-    if k < messages && messages != u64::MAX {
-        bail!("load agent {i} got only {k} of {messages} messages");
-    }
-    Ok(())
 }
 
-/// One load agent: scene, init, beam, then `(syn)` in reply to every message at once.
+/// One load agent: scene, init, beam, then `(syn)` in reply to every message at once, until
+/// `on_message` (given each message's number) says stop or `stop` is set; the server closing
+/// first is an error.
 fn load_agent(
     addr: SocketAddr,
     i: usize,
-    messages: u64,
     stop: &AtomicBool,
-    mut on_message: impl FnMut(u64, &[u8]),
+    mut on_message: impl FnMut(u64, &[u8]) -> bool,
 ) -> anyhow::Result<()> {
     let stream = TcpStream::connect(addr).with_context(|| format!("connecting to {addr}"))?;
     stream.set_nodelay(true)?;
@@ -319,21 +372,20 @@ fn load_agent(
     let mut reader = FrameReader::new(stream);
     writer.write_frame(bench_scene(i).as_bytes())?;
     let mut k = 0;
-    while k < messages && !stop.load(Ordering::Relaxed) {
+    while !stop.load(Ordering::Relaxed) {
         let Ok(Some(message)) = reader.read_frame() else {
-            break;
+            bail!("load agent {i}: no more messages after {k}");
         };
         k += 1;
-        on_message(k, message);
+        if !on_message(k, message) {
+            return Ok(());
+        }
         let reply = if k <= 2 {
             bench_reply(i, k)
         } else {
             String::new()
         };
         writer.write_frame(if k <= 2 { reply.as_bytes() } else { b"(syn)" })?;
-    }
-    if k < messages && messages != u64::MAX {
-        bail!("load agent {i} got only {k} of {messages} messages");
     }
     Ok(())
 }
@@ -380,6 +432,19 @@ mod tests {
             .filter(|i| bench_scene(*i).contains("hetero"))
             .count();
         assert_eq!(hetero, 8);
+    }
+
+    #[test]
+    fn the_window_opens_after_the_warm_up_and_spans_the_cycles() {
+        let pid = std::process::id();
+        let mut window = Window::new(pid, 100, Duration::ZERO);
+        let last = (1..).find(|&k| !window.on_message(k)).unwrap();
+        assert_eq!(last, Window::MIN_WARM_UP_CYCLES + 100);
+        assert_eq!(window.marks.len(), 2);
+        // A warm-up time not yet over keeps the window shut, however many cycles pass.
+        let mut waiting = Window::new(pid, 10, Duration::from_secs(3600));
+        assert!((1..10_000).all(|k| waiting.on_message(k)));
+        assert!(waiting.marks.is_empty());
     }
 
     #[test]

@@ -86,7 +86,20 @@ enum Command {
         /// compare with in the same run.
         #[arg(long, value_name = "PATH")]
         server_exe: Option<PathBuf>,
+        /// Untimed cycles first, for this long (on a virtual machine the CPU runs slower for a
+        /// second or so after being idle; a server just started has cold caches).
+        #[arg(long, default_value_t = 1.0, value_name = "SECONDS", value_parser = parse_warm_up)]
+        warm_up_seconds: f64,
     },
+}
+
+fn parse_warm_up(text: &str) -> Result<f64, String> {
+    let seconds: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if seconds.is_finite() && (0.0..=600.0).contains(&seconds) {
+        Ok(seconds)
+    } else {
+        Err("must be 0 to 600 seconds".into())
+    }
 }
 
 fn parse_seconds(text: &str) -> Result<f64, String> {
@@ -145,10 +158,12 @@ pub fn main() -> anyhow::Result<()> {
             agents,
             cycles,
             tcp: false,
+            warm_up_seconds,
             ..
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
-            let rate = bench::in_process(agents, cycles, cli.serve.seed.unwrap_or(0));
+            let warm_up = Duration::from_secs_f64(warm_up_seconds);
+            let rate = bench::in_process(agents, cycles, cli.serve.seed.unwrap_or(0), warm_up);
             println!("bench agents={agents} cycles={cycles} cycles_per_s={rate:.1}");
             Ok(())
         }
@@ -158,6 +173,7 @@ pub fn main() -> anyhow::Result<()> {
             tcp: true,
             driver,
             server_exe,
+            warm_up_seconds,
         }) => {
             anyhow::ensure!((1..=22).contains(&agents), "--agents must be 1..22");
             let exe: PathBuf = match server_exe {
@@ -173,7 +189,8 @@ pub fn main() -> anyhow::Result<()> {
             } else {
                 Vec::new()
             };
-            let r = bench::tcp(&exe, &server_args, agents, cycles, driver)?;
+            let warm_up = Duration::from_secs_f64(warm_up_seconds);
+            let r = bench::tcp(&exe, &server_args, agents, cycles, driver, warm_up)?;
             let driver = match driver {
                 bench::Driver::OneThread => "one-thread",
                 bench::Driver::Threads => "threads",
