@@ -5,6 +5,7 @@
 use crate::commands::Commands;
 use crate::connection::Connection;
 use crate::error::ClientError;
+use crate::localise::CameraPose;
 use crate::percept::{Percept, Polar};
 use crate::trainer::Trainer;
 use crate::world::WorldModel;
@@ -44,6 +45,29 @@ pub struct DemoOptions {
 /// The kick scenario's ball placement (before reply 52 in `A4_kick3_seed42`), for a robot of the
 /// left team; a right-team kicker gets the mirror image (its right foot is on the other side).
 pub const BALL_START: [f32; 3] = [0.0, -0.05, 0.042];
+
+/// Where the scenario's ball lies relative to the beam spot, in the robot's frame (metres ahead,
+/// to the left): `BALL_START` seen from `KICKER_BEAM`, just ahead of the right foot.
+pub const BALL_FROM_ROBOT: [f32; 2] = [0.2, -0.05];
+
+/// The ball placement for a kicker whose camera is at `camera` (from its own vision): the
+/// scenario's offset from the robot turned with the robot's actual heading. Beam noise (up to
+/// 5 cm and 10 degrees, `BeamNoiseXY` and `BeamNoiseAngle`) would otherwise move the robot
+/// enough against a ball placed at a fixed spot to make the same kick miss or graze it.
+pub fn ball_in_front(camera: &CameraPose) -> [f32; 3] {
+    let flat = |column: usize| {
+        let axis = camera.rotation.column(column);
+        let norm = axis.x.hypot(axis.y).max(1e-6);
+        [axis.x / norm, axis.y / norm]
+    };
+    let (ahead, left) = (flat(0), flat(1));
+    let [forward, lateral] = BALL_FROM_ROBOT;
+    [
+        camera.position.x + forward * ahead[0] + lateral * left[0],
+        camera.position.y + forward * ahead[1] + lateral * left[1],
+        BALL_START[2],
+    ]
+}
 
 /// A watcher gives up after this many messages if nobody starts the game.
 const WATCHER_PATIENCE: u64 = 200_000;
@@ -99,6 +123,9 @@ pub struct DemoReport {
     pub fell: bool,
     /// Trainer commands sent.
     pub trainer_commands: u32,
+    /// The kicker: where it had the trainer put the ball, and whether that followed its own
+    /// localisation (else the scenario's fixed spot).
+    pub ball_placed: Option<([f32; 3], bool)>,
 }
 
 impl DemoReport {
@@ -136,7 +163,14 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
             } else {
                 1.0
             };
-            let ball = [BALL_START[0], mirror * BALL_START[1], BALL_START[2]];
+            // Where the robot really stands, when it can see enough landmarks to tell.
+            let ball = world.camera.as_ref().map_or(
+                [BALL_START[0], mirror * BALL_START[1], BALL_START[2]],
+                |(_, camera)| ball_in_front(camera),
+            );
+            if k == 51 {
+                report.ball_placed = Some((ball, world.camera.is_some()));
+            }
             let sent = match k {
                 49 => trainer.play_mode("PlayOn").map(|()| true)?,
                 51 => trainer.ball(ball, Some([0.0; 3])).map(|()| true)?,
@@ -190,6 +224,35 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ball_goes_ahead_of_the_right_foot_whichever_way_the_robot_faces() {
+        use nalgebra::{Matrix3, Vector3};
+        let pose = |yaw_deg: f32, x: f32, y: f32| {
+            let (s, c) = yaw_deg.to_radians().sin_cos();
+            CameraPose {
+                rotation: Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                position: Vector3::new(x, y, 0.5),
+                residual: 0.0,
+            }
+        };
+        // Facing +x from the beam spot: the scenario's own placement.
+        let ball = ball_in_front(&pose(0.0, KICKER_BEAM[0], KICKER_BEAM[1]));
+        for (got, want) in ball.iter().zip(BALL_START) {
+            assert!((got - want).abs() < 1e-6, "{ball:?}");
+        }
+        // A right-team kicker faces -x: ahead is -x, its right foot is on the +y side.
+        let ball = ball_in_front(&pose(180.0, 0.2, 0.0));
+        assert!(
+            (ball[0] - 0.0).abs() < 1e-6 && (ball[1] - 0.05).abs() < 1e-6,
+            "{ball:?}"
+        );
+        // Turned 10 degrees by beam noise: the ball turns with the robot.
+        let ball = ball_in_front(&pose(10.0, -0.2, 0.0));
+        let (s, c) = 10f32.to_radians().sin_cos();
+        let want = [-0.2 + 0.2 * c + 0.05 * s, 0.2 * s - 0.05 * c];
+        assert!((ball[0] - want[0]).abs() < 1e-6 && (ball[1] - want[1]).abs() < 1e-6);
+    }
 
     #[test]
     fn the_kick_schedule_of_a4() {

@@ -121,6 +121,17 @@ fn print_report(options: &DemoOptions, report: &demo::DemoReport) {
         report.messages, report.time, report.play_mode, report.trainer_commands
     );
     let xy = |p: [f32; 3]| format!("({:.2}, {:.2})", p[0], p[1]);
+    if let Some((ball, localised)) = report.ball_placed {
+        println!(
+            "{who}: had the ball put at {} ({})",
+            xy(ball),
+            if localised {
+                "ahead of its right foot, from its own localisation"
+            } else {
+                "the scenario's spot: it could not localise"
+            }
+        );
+    }
     match (
         report.ball_before,
         report.ball_after,
