@@ -1146,11 +1146,8 @@ impl World {
             self.stats.capped += usize::from(outcome.capped);
             let all_bodies = &self.bodies;
             let inv_mass_times = |k: usize, f: &V6| {
-                let b = &all_bodies[bodies[k]];
-                let r = &rots[k];
-                let lin = f.fixed_rows::<3>(0) / b.mass;
-                let ang = r * (b.inv_inertia * r.tr_mul(&f.fixed_rows::<3>(3)));
-                V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+                let (lin, ang) = (f.fixed_rows::<3>(0).into(), f.fixed_rows::<3>(3).into());
+                inv_mass_times(&all_bodies[bodies[k]], &rots[k], &lin, &ang)
             };
             constraint_accelerations(
                 island_bodies,
@@ -1281,15 +1278,10 @@ fn island_body(b: &Body, r: &Mat3, extra_torque: &Vec3, gravity: Vec3, gyro: boo
     if gyro {
         t -= b.ang_vel.cross(&(inertia * b.ang_vel));
     }
-    // M^-1 f through the body frame: cheaper than forming the world inverse inertia.
-    let lin_acc = f / b.mass;
-    let ang_acc = r * (b.inv_inertia * r.tr_mul(&t));
     IslandBody {
         mass: b.mass,
         inertia,
-        free_acc: V6::new(
-            lin_acc.x, lin_acc.y, lin_acc.z, ang_acc.x, ang_acc.y, ang_acc.z,
-        ),
+        free_acc: inv_mass_times(b, r, &f, &t),
         vel: V6::new(
             b.lin_vel.x,
             b.lin_vel.y,
@@ -1299,6 +1291,15 @@ fn island_body(b: &Body, r: &Mat3, extra_torque: &Vec3, gravity: Vec3, gyro: boo
             b.ang_vel.z,
         ),
     }
+}
+
+/// `M^-1 (f, t)` for body `b` with rotation matrix `r`, through the body frame: cheaper than
+/// forming the world inverse inertia.
+#[inline(always)]
+fn inv_mass_times(b: &Body, r: &Mat3, f: &Vec3, t: &Vec3) -> V6 {
+    let lin = f / b.mass;
+    let ang = r * (b.inv_inertia * r.tr_mul(t));
+    V6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
 }
 
 /// Sort `v` by `cmp` with an insertion sort: linear time on nearly sorted input (the broad phase's
