@@ -29,24 +29,13 @@ pub fn write_fixed2(out: &mut Vec<u8>, value: f32) {
         write_short_fixed2(out, cents, negative);
         return;
     }
-    // Written in place into room of a fixed size that is then cut to length: a copy of the
-    // exact length would be a `memcpy` call per number, and a number built in a local buffer
-    // and copied whole stalls on reading back the bytes just stored.
-    let start = out.len();
-    out.extend_from_slice(&[0u8; 24]);
-    let text = &mut out[start..start + 24];
-    text[0] = b'-';
-    let mut len = usize::from(negative);
-    let (mut int, frac) = (cents / 100, (cents % 100) as u8);
-    let digits = decimal_digits(int);
-    for i in (len..len + digits).rev() {
-        text[i] = b'0' + (int % 10) as u8;
-        int /= 10;
+    // Rare (1000 and above): the plain integer writer.
+    if negative {
+        out.push(b'-');
     }
-    len += digits;
-    text[len..len + 3].copy_from_slice(&[b'.', b'0' + frac / 10, b'0' + frac % 10]);
-    len += 3;
-    out.truncate(start + len);
+    write_u64(out, cents / 100);
+    let frac = (cents % 100) as u8;
+    out.extend_from_slice(&[b'.', b'0' + frac / 10, b'0' + frac % 10]);
 }
 
 /// `-ddd.dd` for `cents` below 100 000 (what percepts print almost always), with no branch on
@@ -69,17 +58,6 @@ fn write_short_fixed2(out: &mut Vec<u8>, cents: u64, negative: bool) {
     let start = out.len();
     out.extend_from_slice(&word.to_le_bytes());
     out.truncate(start + len);
-}
-
-/// The number of decimal digits of `n` (1 for 0); `n` is below 10^16 here.
-fn decimal_digits(n: u64) -> usize {
-    let mut digits = 1;
-    let mut bound = 10;
-    while digits < 20 && n >= bound {
-        digits += 1;
-        bound = bound.saturating_mul(10);
-    }
-    digits
 }
 
 /// `x.round_ties_even()` for `0 <= x`, without the library call it compiles to on baseline x86-64:
