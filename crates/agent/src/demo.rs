@@ -69,6 +69,22 @@ pub fn ball_in_front(camera: &CameraPose) -> [f32; 3] {
     ]
 }
 
+/// Where the kicker has the trainer put the ball: ahead of its right foot where it really stands,
+/// when it can see enough landmarks to tell; else the scenario's spot (mirrored in y on the right).
+fn ball_placement(world: &WorldModel) -> [f32; 3] {
+    match &world.camera {
+        Some((_, camera)) => ball_in_front(camera),
+        None => {
+            let mirror = if world.side.as_deref() == Some("right") {
+                -1.0
+            } else {
+                1.0
+            };
+            [BALL_START[0], mirror * BALL_START[1], BALL_START[2]]
+        }
+    }
+}
+
 /// A watcher gives up after this many messages if nobody starts the game.
 const WATCHER_PATIENCE: u64 = 200_000;
 /// The kick scenario's beam (type 4 robot at (-0.2, 0) facing the opponent goal).
@@ -158,22 +174,13 @@ pub fn run(options: &DemoOptions) -> Result<DemoReport, ClientError> {
         }
         if let Some(trainer) = trainer.as_mut() {
             // Sent before the agent's reply, as in the recording.
-            let mirror = if world.side.as_deref() == Some("right") {
-                -1.0
-            } else {
-                1.0
-            };
-            // Where the robot really stands, when it can see enough landmarks to tell.
-            let ball = world.camera.as_ref().map_or(
-                [BALL_START[0], mirror * BALL_START[1], BALL_START[2]],
-                |(_, camera)| ball_in_front(camera),
-            );
-            if k == 51 {
-                report.ball_placed = Some((ball, world.camera.is_some()));
-            }
             let sent = match k {
                 49 => trainer.play_mode("PlayOn").map(|()| true)?,
-                51 => trainer.ball(ball, Some([0.0; 3])).map(|()| true)?,
+                51 => {
+                    let ball = ball_placement(&world);
+                    report.ball_placed = Some((ball, world.camera.is_some()));
+                    trainer.ball(ball, Some([0.0; 3])).map(|()| true)?
+                }
                 _ => false,
             };
             report.trainer_commands += u32::from(sent);
