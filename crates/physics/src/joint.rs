@@ -81,6 +81,15 @@ struct LimotRow {
     hi: f64,
 }
 
+/// The rate of the relative rotation of `a` against `b` (or the world) about the world `axis`.
+fn rate_about(axis: &Vec3, a: &Body, b: Option<&Body>) -> f64 {
+    let mut w = a.ang_vel;
+    if let Some(b) = b {
+        w -= b.ang_vel;
+    }
+    axis.dot(&w)
+}
+
 /// A fixed joint: keeps body a at its creation pose relative to body b (or the world).
 #[derive(Debug, Clone)]
 pub(crate) struct Fixed {
@@ -181,12 +190,7 @@ impl Hinge {
 
     /// The hinge rate like `dJointGetHingeAngleRate`.
     pub fn rate(&self, a: &Body, b: Option<&Body>) -> f64 {
-        let axis = self.world_axis(a);
-        let mut w = a.ang_vel;
-        if let Some(b) = b {
-            w -= b.ang_vel;
-        }
-        axis.dot(&w)
+        rate_about(&self.world_axis(a), a, b)
     }
 
     /// Fill the constraint rows for one step (ODE's hinge `getInfo2` plus `addLimot`) given the current
@@ -364,12 +368,7 @@ impl Hinge {
                     row.hi = 0.0;
                 }
                 if d.stop_bounce > 0.0 {
-                    // The hinge rate about this step's axis.
-                    let mut w = a.ang_vel;
-                    if let Some(b) = b {
-                        w -= b.ang_vel;
-                    }
-                    let vel = ax1.dot(&w);
+                    let vel = rate_about(ax1, a, b);
                     if limit == 1 && vel < 0.0 {
                         row.c = row.c.max(-d.stop_bounce * vel);
                     } else if limit == 2 && vel > 0.0 {
