@@ -20,6 +20,7 @@
 
 pub mod agent;
 pub mod config;
+pub mod direct;
 pub mod effectors;
 pub mod field;
 pub mod game;

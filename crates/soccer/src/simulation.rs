@@ -94,7 +94,8 @@ pub struct SimState {
     pass_requests: Vec<AgentId>,
     /// Which agent (by index) owns each geom, rebuilt every step.
     geom_owner: Vec<Option<u32>>,
-    rng: ChaCha8Rng,
+    /// Every random draw of the game (beam and vision noise); reseeded by `Simulation::reseed`.
+    pub(crate) rng: ChaCha8Rng,
     next_agent: u32,
     next_monitor: u32,
     next_group: u32,
