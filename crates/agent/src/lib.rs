@@ -8,6 +8,8 @@
 //!   via [`localise`]).
 //! - [`Trainer`]: trainer commands on the monitor port (play mode, ball, robots, quit).
 //! - [`demo`]: the demo agent of `spark-agent demo`.
+//! - [`kick`]: the kick student (KickEnv, PPO training and evaluation, the learned kick).
+//! - [`vocab`]: typed play modes, sides, and the joint names of each robot type.
 //!
 //! The in-process door to `soccer::Simulation` (module `in_process`, cargo feature `in-process`) hands
 //! the agent the same message bytes without a socket; a client that only talks TCP builds without
@@ -19,9 +21,11 @@ pub mod demo;
 pub mod error;
 #[cfg(feature = "in-process")]
 pub mod in_process;
+pub mod kick;
 pub mod localise;
 pub mod percept;
 pub mod trainer;
+pub mod vocab;
 pub mod world;
 
 pub use commands::Commands;

@@ -50,6 +50,280 @@ enum Command {
         #[arg(long, default_value_t = 400)]
         messages: u64,
     },
+    /// Train the kick student with PPO (preset ppo2): parallel kick episodes, one learner.
+    ///
+    /// Writes DIR/kick.ckpt (with the observation normaliser), DIR/train.csv (one line per
+    /// iteration), DIR/settings.toml and DIR/ppo.toml. The last line printed is
+    /// `DONE train-kick episodes=E env_steps=S steps_per_s=X mean_reward_last_1000=R`.
+    TrainKick(TrainKickArgs),
+    /// Evaluate a trained kick: K repetitions of every cell of a grid, deterministic policy.
+    ///
+    /// Writes the per-cell CSV and a heatmap PNG next to --out; the last line is
+    /// `quality=Q cells=C reps=K` (Q: the unweighted mean over cells of the mean reward).
+    EvalKick(EvalKickArgs),
+    /// Play one learned kick against a running server (sync mode), to watch in a monitor.
+    ///
+    /// The robot (type 4) joins, stands at the spot of the settings' `beam`, the trainer places
+    /// the ball in front of its right foot, and the policy kicks; prints where the ball will rest.
+    Kick(KickArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct KickArgs {
+    /// The checkpoint (kick.ckpt of a train-kick run; the committed one by default).
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/kick.ckpt"))]
+    checkpoint: std::path::PathBuf,
+    /// Desired distance (m).
+    #[arg(long, default_value_t = 4.0)]
+    distance: f64,
+    /// Desired direction (degrees, positive to the robot's left).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    direction: f64,
+    /// Episode settings (TOML); default: the settings.toml beside the checkpoint, if any.
+    #[arg(long)]
+    settings: Option<std::path::PathBuf>,
+    /// Server host.
+    #[arg(long, default_value = "127.0.0.1")]
+    host: String,
+    /// Agent port of the server.
+    #[arg(long, default_value_t = 3100)]
+    port: u16,
+    /// Monitor port of the server (trainer commands).
+    #[arg(long, default_value_t = 3200)]
+    monitor_port: u16,
+}
+
+/// Where the kick tasks come from and what an episode is (shared by train-kick and eval-kick).
+#[derive(clap::Args, Debug)]
+struct KickCommon {
+    /// Task grid: `distance-direction`, `relative-position`, or a TOML file.
+    #[arg(long, default_value = "distance-direction")]
+    grid: String,
+    /// Episode and game settings (TOML, see docs/kick.md); defaults: the paper's episode.
+    #[arg(long)]
+    settings: Option<std::path::PathBuf>,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// The run's seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+struct TrainKickArgs {
+    #[command(flatten)]
+    common: KickCommon,
+    /// Episodes to train (in total, counting those before --resume).
+    #[arg(long, default_value_t = 100_000)]
+    episodes: u64,
+    /// Parallel environments (0: 4 per thread).
+    #[arg(long, default_value_t = 0)]
+    envs: usize,
+    /// Output directory.
+    #[arg(long, default_value = "runs/kick")]
+    out: std::path::PathBuf,
+    /// Train against running servers (sync mode) instead of in-process, one robot per server:
+    /// host:agentport:monitorport[,host:agentport:monitorport...]; --envs is then their number.
+    #[arg(long)]
+    server: Option<String>,
+    /// Ask a remote trainer for tasks (host:port) instead of drawing them uniformly.
+    #[arg(long)]
+    trainer: Option<String>,
+    /// Continue from DIR/kick.ckpt.
+    #[arg(long)]
+    resume: bool,
+    /// PPO overrides on top of the kick's configuration (a TOML file of PpoConfig fields).
+    #[arg(long)]
+    ppo: Option<std::path::PathBuf>,
+    /// Iterations between checkpoints.
+    #[arg(long, default_value_t = 10)]
+    checkpoint_every: u64,
+}
+
+#[derive(clap::Args, Debug)]
+struct EvalKickArgs {
+    #[command(flatten)]
+    common: KickCommon,
+    /// The checkpoint (kick.ckpt of a train-kick run).
+    #[arg(long)]
+    checkpoint: std::path::PathBuf,
+    /// Repetitions per cell.
+    #[arg(long, default_value_t = 100)]
+    reps: u32,
+    /// Output prefix: PREFIX.csv and PREFIX.png.
+    #[arg(long, default_value = "eval-kick")]
+    out: std::path::PathBuf,
+}
+
+fn threads(n: usize) -> usize {
+    if n > 0 {
+        n
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    }
+}
+
+fn kick_grid(name: &str) -> anyhow::Result<trainer::TaskGrid> {
+    match trainer::TaskGrid::builtin(name) {
+        Ok(grid) => Ok(grid),
+        Err(_) => {
+            let text = std::fs::read_to_string(name).with_context(|| {
+                format!("--grid {name}: not a built-in grid nor a readable file")
+            })?;
+            Ok(trainer::TaskGrid::from_toml_str(&text)?)
+        }
+    }
+}
+
+fn kick_settings(path: Option<&std::path::Path>) -> anyhow::Result<agent::kick::KickSettings> {
+    match path {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            Ok(agent::kick::KickSettings::from_toml_str(&text)?)
+        }
+        None => Ok(agent::kick::KickSettings::default()),
+    }
+}
+
+fn train_kick(args: TrainKickArgs) -> anyhow::Result<()> {
+    use agent::kick::train::{Door, TrainOptions, train_kick};
+    let threads = threads(args.common.threads);
+    let door = match &args.server {
+        Some(text) => Door::parse_servers(text)?,
+        None => Door::InProcess,
+    };
+    let envs = match door.capacity() {
+        Some(n) => n,
+        None if args.envs > 0 => args.envs,
+        None => 4 * threads,
+    };
+    let ppo_toml = match &args.ppo {
+        Some(path) => Some(
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let options = TrainOptions {
+        grid: kick_grid(&args.common.grid)?,
+        episodes: args.episodes,
+        threads,
+        envs,
+        seed: args.common.seed,
+        out: args.out,
+        door,
+        trainer: args.trainer,
+        resume: args.resume,
+        settings: kick_settings(args.common.settings.as_deref())?,
+        ppo_toml,
+        checkpoint_every: args.checkpoint_every,
+        progress: !args.common.quiet,
+    };
+    let summary = train_kick(&options)?;
+    println!(
+        "train-kick: {} decisions, acting {:.1} s, learning {:.1} s of {:.1} s; falls {:.1}% of the last 1000",
+        summary.decisions,
+        summary.acting_seconds,
+        summary.learning_seconds,
+        summary.wall_seconds,
+        100.0 * summary.fall_rate_last_1000
+    );
+    println!("{}", summary.done_line());
+    Ok(())
+}
+
+/// The settings of a run: `path` if given, else the settings.toml beside the checkpoint, else
+/// the defaults.
+fn run_settings(
+    path: Option<&std::path::Path>,
+    checkpoint: &std::path::Path,
+) -> anyhow::Result<agent::kick::KickSettings> {
+    if path.is_some() {
+        return kick_settings(path);
+    }
+    let beside = checkpoint.with_file_name("settings.toml");
+    match std::fs::read_to_string(&beside) {
+        Ok(text) => agent::kick::KickSettings::from_toml_str(&text)
+            .with_context(|| format!("reading {}", beside.display())),
+        Err(_) => Ok(agent::kick::KickSettings::default()),
+    }
+}
+
+fn play_kick(args: KickArgs) -> anyhow::Result<()> {
+    let mut policy = agent::kick::policy::KickPolicy::load(&args.checkpoint)
+        .with_context(|| format!("reading {}", args.checkpoint.display()))?;
+    let settings = run_settings(args.settings.as_deref(), &args.checkpoint)?;
+    let task = trainer::Task {
+        cell: 0,
+        distance: args.distance,
+        direction_deg: args.direction,
+        rel_x: trainer::grid::DEFAULT_REL.0,
+        rel_y: trainer::grid::DEFAULT_REL.1,
+    };
+    anyhow::ensure!(
+        task.distance.is_finite() && task.distance > 0.0 && task.direction_deg.is_finite(),
+        "--distance must be positive and --direction finite"
+    );
+    let options = agent::kick::tcp::TcpOptions {
+        host: args.host,
+        agent_port: args.port,
+        monitor_port: args.monitor_port,
+        team: "KickStudent".into(),
+    };
+    let o = agent::kick::play::play_kick(&mut policy, task, &options, &settings)?;
+    println!(
+        "kick: wanted {:.1} m at {:.0} deg; the ball will rest {:.2} m ahead, {:.2} m left (miss {:.2} m); robot {} ({} of {} cycles); reward {:.1}",
+        task.distance,
+        task.direction_deg,
+        o.rest[0],
+        o.rest[1],
+        o.miss,
+        if o.fell { "fell" } else { "stood" },
+        o.survived,
+        settings.episode_cycles,
+        o.reward
+    );
+    Ok(())
+}
+
+fn eval_kick(args: EvalKickArgs) -> anyhow::Result<()> {
+    use agent::kick::eval::{EvalOptions, eval_kick, write_heatmap};
+    let state = ppo::checkpoint::load(&args.checkpoint)
+        .with_context(|| format!("reading {}", args.checkpoint.display()))?;
+    // The run's own settings, unless others are given.
+    let settings = run_settings(args.common.settings.as_deref(), &args.checkpoint)?;
+    let grid = kick_grid(&args.common.grid)?;
+    let options = EvalOptions {
+        grid: grid.clone(),
+        reps: args.reps,
+        threads: threads(args.common.threads),
+        seed: args.common.seed,
+        settings,
+        progress: !args.common.quiet,
+    };
+    let report = eval_kick(&state, &options)?;
+    let csv = args.out.with_extension("csv");
+    let png = args.out.with_extension("png");
+    if let Some(dir) = csv.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(&csv, report.csv()).with_context(|| format!("writing {}", csv.display()))?;
+    write_heatmap(&report, &grid, &png).with_context(|| format!("writing {}", png.display()))?;
+    println!(
+        "eval-kick: {} episodes, {} cycles in {:.1} s ({:.0} cycles/s); wrote {} and {}",
+        report.cells.len() as u64 * u64::from(report.reps),
+        report.cycles,
+        report.wall_seconds,
+        report.cycles as f64 / report.wall_seconds.max(1e-9),
+        csv.display(),
+        png.display()
+    );
+    println!("{}", report.quality_line());
+    Ok(())
 }
 
 fn main() -> anyhow::Result<()> {
@@ -97,6 +371,9 @@ fn main() -> anyhow::Result<()> {
             })?;
             print_report(&options, &report);
         }
+        Command::TrainKick(args) => train_kick(args)?,
+        Command::EvalKick(args) => eval_kick(args)?,
+        Command::Kick(args) => play_kick(args)?,
     }
     Ok(())
 }

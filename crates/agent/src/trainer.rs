@@ -52,6 +52,16 @@ pub struct Trainer {
 impl Trainer {
     /// Connects to the monitor port at `host:port`.
     pub fn connect(host: &str, port: u16) -> Result<Trainer, ClientError> {
+        Trainer::connect_observing(host, port, |_| {})
+    }
+
+    /// Connects like [`Trainer::connect`], and hands every monitor message to `observe` (on the
+    /// reader thread) before keeping it as the latest.
+    pub fn connect_observing(
+        host: &str,
+        port: u16,
+        mut observe: impl FnMut(&[u8]) + Send + 'static,
+    ) -> Result<Trainer, ClientError> {
         let addr = format!("{host}:{port}");
         let stream = TcpStream::connect(&addr).map_err(|source| ClientError::Connect {
             addr: addr.clone(),
@@ -65,6 +75,7 @@ impl Trainer {
             .name("monitor-reader".into())
             .spawn(move || {
                 while let Ok(Some(message)) = reader.read_frame() {
+                    observe(message);
                     if let Ok(mut latest) = sink.latest.lock() {
                         latest.clear();
                         latest.extend_from_slice(message);

@@ -1,0 +1,326 @@
+//! [`KickEnv`]: the kick episode as a `ppo::Env`, over any [`KickTransport`].
+//!
+//! An episode: the task source names the task; the robot stands, the ball is placed; the policy
+//! drives the 14 leg joints, one action a cycle, for `kick_cycles` cycles; then the fixed stand
+//! controller holds the robot (the policy no longer acts) until it falls or `episode_cycles`
+//! cycles after the kick began. The reward (the only non-zero one, at the last decision) is the
+//! paper's, from where the ball will come to rest. A fall during the kick ends the episode at
+//! once.
+
+use std::sync::Arc;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use ppo::{Action, ActionSpace, Env, EnvRng, StepOutcome};
+use rand::Rng;
+use trainer::{Task, TaskSource};
+
+use super::observation::{OBS_SIZE, Observer, stand_velocities};
+use super::percept::{KickPercept, LEG_JOINTS};
+use super::reward::{kick_reward, miss};
+use super::scripted::scripted_kick;
+use super::settings::KickSettings;
+use super::transport::{KickTransport, TransportError};
+
+/// The largest joint speed of the NAO's legs (rad/s); the effectors clamp at it.
+pub const MAX_JOINT_SPEED: f64 = 6.1395;
+
+/// How one episode ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KickOutcome {
+    /// The task.
+    pub task: Task,
+    /// Where the ball comes to rest relative to its start (robot frame, m).
+    pub rest: [f64; 2],
+    /// d: its distance from the desired position (m).
+    pub miss: f64,
+    /// s: cycles the robot stayed up since the kick began (out of `episode_cycles`).
+    pub survived: u32,
+    /// The robot fell.
+    pub fell: bool,
+    /// The reward.
+    pub reward: f64,
+}
+
+/// Counters shared by every environment of a run.
+#[derive(Debug, Default)]
+pub struct KickCounters {
+    /// Simulated cycles (policy and stand controller).
+    pub cycles: AtomicU64,
+    /// Policy decisions.
+    pub decisions: AtomicU64,
+    /// A transport failed (the run should stop).
+    pub failed: AtomicBool,
+    /// Episodes finished since the last [`KickCounters::take_episodes`].
+    pub episodes: Mutex<Vec<KickOutcome>>,
+}
+
+impl KickCounters {
+    /// The episodes finished since the last call (in no particular order across environments).
+    pub fn take_episodes(&self) -> Vec<KickOutcome> {
+        self.episodes
+            .lock()
+            .map(|mut e| std::mem::take(&mut *e))
+            .unwrap_or_default()
+    }
+}
+
+/// The kick problem as a reinforcement-learning environment.
+pub struct KickEnv {
+    settings: KickSettings,
+    transport: Box<dyn KickTransport>,
+    source: Box<dyn TaskSource>,
+    task: Task,
+    percept: KickPercept,
+    observer: Observer,
+    /// Cycles since the kick began.
+    cycle: u32,
+    counters: Arc<KickCounters>,
+    last: Option<KickOutcome>,
+    errors_logged: u32,
+}
+
+impl std::fmt::Debug for KickEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("KickEnv")
+            .field("task", &self.task)
+            .field("cycle", &self.cycle)
+            .finish_non_exhaustive()
+    }
+}
+
+impl KickEnv {
+    /// An environment over `transport`, asking `source` for each episode's task.
+    pub fn new(
+        settings: KickSettings,
+        transport: Box<dyn KickTransport>,
+        source: Box<dyn TaskSource>,
+        counters: Arc<KickCounters>,
+    ) -> KickEnv {
+        KickEnv {
+            settings,
+            transport,
+            source,
+            task: Task {
+                cell: 0,
+                distance: 1.0,
+                direction_deg: 0.0,
+                rel_x: trainer::grid::DEFAULT_REL.0,
+                rel_y: trainer::grid::DEFAULT_REL.1,
+            },
+            percept: KickPercept::default(),
+            observer: Observer::default(),
+            cycle: 0,
+            counters,
+            last: None,
+            errors_logged: 0,
+        }
+    }
+
+    /// The current episode's task.
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// How the last finished episode ended.
+    pub fn last_outcome(&self) -> Option<&KickOutcome> {
+        self.last.as_ref()
+    }
+
+    /// What the agent knows now.
+    pub fn observer(&self) -> &Observer {
+        &self.observer
+    }
+
+    /// The transport (for tests and tools).
+    pub fn transport(&self) -> &dyn KickTransport {
+        self.transport.as_ref()
+    }
+
+    /// Starts an episode of `task` with the game's noise seeded by `seed`; writes the first
+    /// observation.
+    pub fn begin(&mut self, task: Task, seed: u64, obs: &mut [f32]) -> Result<(), TransportError> {
+        self.task = task;
+        self.cycle = 0;
+        let ball = [-task.rel_x, -task.rel_y];
+        let message = self.transport.begin(ball, seed)?;
+        self.percept.parse(message);
+        self.observer.start(&self.percept, ball);
+        self.observer
+            .write(&self.task, 0, self.settings.kick_cycles, obs);
+        Ok(())
+    }
+
+    /// One kick-phase cycle with `action` (policy units, clipped to -1..1); `Some(outcome)` when
+    /// the episode ended (after the stand phase).
+    pub fn kick_cycle(
+        &mut self,
+        action: &[f32],
+        obs: &mut [f32],
+    ) -> Result<Option<KickOutcome>, TransportError> {
+        let mut legs = [0.0f32; LEG_JOINTS];
+        let base = if self.settings.residual_kick {
+            scripted_kick(self.cycle, self.settings.kick_cycles)
+        } else {
+            [0.0; LEG_JOINTS]
+        };
+        for ((v, a), b) in legs.iter_mut().zip(action).zip(base) {
+            let a = if a.is_finite() {
+                a.clamp(-1.0, 1.0)
+            } else {
+                0.0
+            };
+            *v = (f64::from(b) + f64::from(a) * self.settings.action_scale)
+                .clamp(-MAX_JOINT_SPEED, MAX_JOINT_SPEED) as f32;
+        }
+        self.run_cycle(&legs)?;
+        self.counters.decisions.fetch_add(1, Ordering::Relaxed);
+        let fallen = self.observer.fallen(self.settings.fall_up_z);
+        let outcome = if fallen || self.cycle >= self.settings.kick_cycles {
+            Some(self.finish(fallen)?)
+        } else {
+            None
+        };
+        self.observer
+            .write(&self.task, self.cycle, self.settings.kick_cycles, obs);
+        Ok(outcome)
+    }
+
+    fn run_cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<(), TransportError> {
+        let message = self.transport.cycle(legs)?;
+        self.percept.parse(message);
+        self.observer.update(&self.percept);
+        self.cycle += 1;
+        self.counters.cycles.fetch_add(1, Ordering::Relaxed);
+        Ok(())
+    }
+
+    /// The stand phase, then the reward.
+    fn finish(&mut self, fallen_in_kick: bool) -> Result<KickOutcome, TransportError> {
+        let mut fell = fallen_in_kick;
+        while !fell && self.cycle < self.settings.episode_cycles {
+            let v = stand_velocities(
+                self.observer.leg_angles(),
+                self.observer.stand_pose(),
+                self.settings.stand_gain,
+                MAX_JOINT_SPEED,
+            );
+            self.run_cycle(&v)?;
+            fell = self.observer.fallen(self.settings.fall_up_z);
+        }
+        let survived = if fell {
+            self.cycle.saturating_sub(1)
+        } else {
+            self.settings.episode_cycles
+        };
+        let rest = self.transport.ball_rest()?;
+        let d = miss(rest, self.task.distance, self.task.direction_deg);
+        let reward = kick_reward(
+            self.task.distance,
+            d,
+            survived,
+            self.settings.episode_cycles,
+        );
+        let outcome = KickOutcome {
+            task: self.task,
+            rest,
+            miss: d,
+            survived,
+            fell,
+            reward,
+        };
+        if let Err(error) = self.source.report(&self.task, reward) {
+            self.log_error(&format!("task source: {error}"));
+        }
+        self.last = Some(outcome);
+        if let Ok(mut episodes) = self.counters.episodes.lock() {
+            episodes.push(outcome);
+        }
+        Ok(outcome)
+    }
+
+    /// Runs one whole episode of `task` with `policy` (observation to action).
+    pub fn run_episode(
+        &mut self,
+        task: Task,
+        seed: u64,
+        mut policy: impl FnMut(&[f32]) -> Vec<f32>,
+    ) -> Result<KickOutcome, TransportError> {
+        let mut obs = vec![0.0f32; OBS_SIZE];
+        self.begin(task, seed, &mut obs)?;
+        loop {
+            let action = policy(&obs);
+            if let Some(outcome) = self.kick_cycle(&action, &mut obs)? {
+                return Ok(outcome);
+            }
+        }
+    }
+
+    fn log_error(&mut self, message: &str) {
+        // Rate-limited: the first few, then every 1000th.
+        self.errors_logged += 1;
+        if self.errors_logged <= 5 || self.errors_logged.is_multiple_of(1000) {
+            tracing::error!(count = self.errors_logged, "kick episode: {message}");
+        }
+    }
+
+    fn fail(&mut self, error: &TransportError) {
+        self.counters.failed.store(true, Ordering::Relaxed);
+        self.log_error(&error.to_string());
+    }
+}
+
+impl Env for KickEnv {
+    fn observation_size(&self) -> usize {
+        OBS_SIZE
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::Box {
+            low: vec![-1.0; LEG_JOINTS],
+            high: vec![1.0; LEG_JOINTS],
+        }
+    }
+
+    fn reset(&mut self, rng: &mut EnvRng, obs: &mut [f32]) {
+        let task = match self.source.next_task() {
+            Ok(task) => task,
+            Err(error) => {
+                self.log_error(&format!("task source: {error}; the last task again"));
+                self.task
+            }
+        };
+        let seed = rng.random::<u64>();
+        if let Err(error) = self.begin(task, seed, obs) {
+            self.fail(&error);
+            obs.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+
+    fn step(&mut self, action: Action<'_>, _rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome {
+        let action = match action {
+            Action::Continuous(a) => a,
+            Action::Discrete(_) => &[],
+        };
+        match self.kick_cycle(action, obs) {
+            Ok(Some(outcome)) => StepOutcome {
+                reward: outcome.reward,
+                terminated: true,
+                truncated: false,
+            },
+            Ok(None) => StepOutcome {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+            },
+            Err(error) => {
+                self.fail(&error);
+                StepOutcome {
+                    reward: 0.0,
+                    terminated: true,
+                    truncated: false,
+                }
+            }
+        }
+    }
+}
