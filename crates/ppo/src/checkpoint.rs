@@ -50,6 +50,10 @@ struct Header {
     obs_norm: Option<ObsNormalizer>,
     reward_scaler: Option<RewardScaler>,
     config: PpoConfig,
+    /// An ask/tell learner's rollout in progress (absent in older files and for learners over
+    /// environments).
+    #[serde(default)]
+    pending: Option<crate::learner::PendingRollout>,
 }
 
 /// Writes `state` to `path` atomically: readers see either the old file or the complete new one.
@@ -71,6 +75,7 @@ pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
         obs_norm: state.obs_norm.clone(),
         reward_scaler: state.reward_scaler.clone(),
         config: state.config.clone(),
+        pending: state.pending.clone(),
     };
     let text =
         toml::to_string(&header).map_err(|e| format_err(format!("cannot encode header: {e}")))?;
@@ -156,6 +161,7 @@ fn decode(bytes: &[u8]) -> Result<LearnerState, String> {
             beta2: header.adam_beta2,
             eps: header.adam_eps,
         },
+        pending: header.pending,
     })
 }
 

@@ -40,6 +40,22 @@ impl FromStr for Preset {
     }
 }
 
+/// How the policy's Gaussian over actions maps to what a box-action environment receives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionScaling {
+    /// The policy acts in the environment's units; samples (and the deterministic mean) are clipped to
+    /// the bounds. A joint at full power then depends on the mean passing the clip.
+    #[default]
+    None,
+    /// The policy acts in `[-1, 1]` per dimension (clipped there), mapped affinely onto `[low, high]`, so
+    /// one `init_log_std` means the same relative exploration for every dimension.
+    Unit,
+    /// As `Unit`, with the Gaussian's mean `tanh` of the network output: the deterministic policy reaches
+    /// a bound exactly and never leaves the box, and samples around it are clipped to `[-1, 1]`.
+    Tanh,
+}
+
 /// Every knob of the learner. Field names follow stable-baselines/CleanRL where they exist.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -95,6 +111,13 @@ pub struct PpoConfig {
     pub hidden_sizes: Vec<usize>,
     /// Initial value of the state-independent log standard deviation (continuous actions).
     pub init_log_std: f64,
+    /// How Gaussian samples become box actions (absent in older files: `none`).
+    #[serde(default)]
+    pub action_scaling: ActionScaling,
+    /// Bounds `[min, max]` the log standard deviation is held in after every update (absent: unbounded),
+    /// so exploration neither collapses nor explodes.
+    #[serde(default)]
+    pub log_std_range: Option<[f64; 2]>,
 }
 
 impl PpoConfig {
@@ -126,6 +149,8 @@ impl PpoConfig {
             clip_reward: 10.0,
             hidden_sizes: vec![64, 64],
             init_log_std: 0.0,
+            action_scaling: ActionScaling::None,
+            log_std_range: None,
         };
         match preset {
             Preset::Ppo2 => ppo2,
@@ -227,6 +252,11 @@ impl PpoConfig {
         if finite.iter().any(|x| !x.is_finite()) {
             return fail("numeric fields must be finite");
         }
+        if let Some([lo, hi]) = self.log_std_range
+            && !(lo.is_finite() && hi.is_finite() && lo <= hi)
+        {
+            return fail("log_std_range must be two finite numbers [min, max] with min <= max");
+        }
         if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
             return fail("gamma and gae_lambda must lie in [0, 1]");
         }
@@ -279,5 +309,24 @@ mod tests {
         assert!(PpoConfig::from_toml("n_steps = 0", Preset::Ppo2).is_err());
         assert!(PpoConfig::from_toml("preset = \"sb3\"", Preset::Ppo2).is_err());
         assert!(PpoConfig::from_toml("[[[", Preset::Ppo2).is_err());
+        assert!(PpoConfig::from_toml("log_std_range = [0.0, -1.0]", Preset::Ppo2).is_err());
+        assert!(PpoConfig::from_toml("action_scaling = \"squash\"", Preset::Ppo2).is_err());
+    }
+
+    #[test]
+    fn action_scaling_and_log_std_range_are_read_and_default_off() {
+        let c = PpoConfig::from_toml(
+            "action_scaling = \"tanh\"\nlog_std_range = [-2.0, 0.5]\n",
+            Preset::Ppo2,
+        )
+        .unwrap();
+        assert_eq!(c.action_scaling, ActionScaling::Tanh);
+        assert_eq!(c.log_std_range, Some([-2.0, 0.5]));
+        assert_eq!(PpoConfig::from_toml(&c.to_toml(), Preset::Ppo2).unwrap(), c);
+        let d = PpoConfig::preset(Preset::Ppo2);
+        assert_eq!(
+            (d.action_scaling, d.log_std_range),
+            (ActionScaling::None, None)
+        );
     }
 }

@@ -79,6 +79,12 @@ pub trait Env: Send {
     fn reset(&mut self, rng: &mut EnvRng, obs: &mut [f32]);
     /// Applies `action`, writes the next observation into `obs` and reports reward and episode end.
     fn step(&mut self, action: Action<'_>, rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome;
+    /// A label of the episode that just ended (for example the task-grid cell it trained), read by
+    /// [`crate::vec_env::VecEnv`] after the last step and before the automatic reset, and carried in its
+    /// [`crate::vec_env::EpisodeSummary`]. `None` for environments without tasks.
+    fn episode_tag(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// Cuts episodes of the wrapped environment after a fixed number of steps, reporting them as truncated
@@ -132,5 +138,9 @@ impl<E: Env> Env for TimeLimit<E> {
             outcome.truncated = true;
         }
         outcome
+    }
+
+    fn episode_tag(&self) -> Option<u64> {
+        self.inner.episode_tag()
     }
 }

@@ -1,7 +1,7 @@
 //! The PPO learner: collect a rollout from the vectorised environments, then run clipped-surrogate
 //! minibatch updates on it. Every algorithmic detail is in this file, in the order it happens.
 
-use crate::config::PpoConfig;
+use crate::config::{ActionScaling, PpoConfig};
 use crate::distribution::{
     categorical_entropy, categorical_log_prob, gaussian_entropy, gaussian_log_prob,
     sample_categorical, sample_gaussian,
@@ -39,6 +39,10 @@ pub enum PpoError {
     /// The thread pool for the update could not be started.
     #[error("cannot start the update thread pool: {0}")]
     ThreadPool(String),
+    /// A call that the learner's mode does not allow (e.g. `iterate` on an ask/tell learner, `tell`
+    /// without an `ask`, or a slice of the wrong length).
+    #[error("{0}")]
+    Usage(String),
     /// The number of environments given differs from the configuration's `n_envs`.
     #[error("the configuration asks for {expected} environments, {got} were given")]
     EnvCount {
@@ -154,10 +158,21 @@ pub struct LearnerState {
     pub params: Vec<f32>,
     /// Optimiser state.
     pub adam: Adam,
+    /// An ask/tell learner's rollout in progress (None for a learner over environments, whose checkpoints
+    /// fall between iterations).
+    pub pending: Option<PendingRollout>,
+}
+
+/// The part-collected rollout of an ask/tell learner, saved so that a resumed run continues exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PendingRollout {
+    rollout: Rollout,
+    awaiting_tell: bool,
+    episodes: Vec<(f64, u32)>,
 }
 
 /// One rollout's storage, step-major (`index = t * n_envs + env`).
-#[derive(Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 struct Rollout {
     obs: Vec<f32>,
     actions: Vec<f32>,
@@ -178,12 +193,59 @@ struct MinibatchStats {
     max_ratio_deviation: f64,
 }
 
-/// A PPO learner driving its vectorised environments.
+/// How a learner gets its transitions.
+enum Stepper {
+    /// It steps its own vectorised environments ([`Ppo::iterate`]).
+    Envs(VecEnv),
+    /// The caller steps the environments and drives the learner one decision at a time ([`Ppo::ask`],
+    /// [`Ppo::tell`]).
+    External(External),
+}
+
+/// The bookkeeping of an ask/tell learner.
+#[derive(Default)]
+struct External {
+    rollout: Rollout,
+    /// An `ask` has handed out actions whose outcome has not been told yet.
+    awaiting_tell: bool,
+    /// The running (return, length) of each environment's current episode.
+    episodes: Vec<(f64, u32)>,
+    /// When the current rollout's first `ask` came (for the acting time of its iteration).
+    since: Option<Instant>,
+}
+
+/// What [`Ppo::ask`] returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Asked {
+    /// One action per environment, `n_envs x action_len`, ready for the environments (clipped and scaled
+    /// as configured; a discrete choice as its index).
+    pub actions: Vec<f32>,
+    /// The update this call ran first because the rollout was complete, if it did.
+    pub update: Option<IterationStats>,
+}
+
+/// The outcome of one environment's step, told to an ask/tell learner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feedback<'a> {
+    /// The reward of the transition.
+    pub reward: f64,
+    /// The episode reached a terminal state (no bootstrapping past it).
+    pub terminated: bool,
+    /// The episode was cut short from outside; the learner bootstraps from `final_obs`.
+    pub truncated: bool,
+    /// The raw last observation of a truncated episode (the next `ask` brings the new episode's first).
+    pub final_obs: Option<&'a [f32]>,
+}
+
+/// A PPO learner: over its own vectorised environments ([`Ppo::new`], [`Ppo::iterate`]) or driven one
+/// decision at a time by a caller that steps the environments itself ([`Ppo::external`], [`Ppo::ask`],
+/// [`Ppo::tell`]). Both run the same sampling, bookkeeping and update.
 pub struct Ppo {
     config: PpoConfig,
     net: ActorCritic,
     adam: Adam,
-    envs: VecEnv,
+    stepper: Stepper,
+    obs_size: usize,
     action_space: ActionSpace,
     obs_norm: Option<ObsNormalizer>,
     reward_scaler: Option<RewardScaler>,
@@ -213,6 +275,36 @@ impl Ppo {
         }
         let obs_dim = envs[0].observation_size();
         let action_space = envs[0].action_space();
+        let (envs, raw_obs) = VecEnv::new(envs, config.env_threads, env_seed(config.seed, 0))?;
+        let mut ppo = Self::build(config, obs_dim, action_space, Stepper::Envs(envs))?;
+        ppo.obs = ppo.observe(raw_obs);
+        Ok(ppo)
+    }
+
+    /// A fresh ask/tell learner for `config.n_envs` environments that the caller steps: observations of
+    /// `obs_size` values, actions from `action_space`.
+    pub fn external(
+        config: PpoConfig,
+        obs_size: usize,
+        action_space: ActionSpace,
+    ) -> Result<Self, PpoError> {
+        config.validate()?;
+        if obs_size == 0 || action_space.action_len() == 0 {
+            return Err(VecEnvError::EmptySpace.into());
+        }
+        let external = External {
+            episodes: vec![(0.0, 0); config.n_envs],
+            ..External::default()
+        };
+        Self::build(config, obs_size, action_space, Stepper::External(external))
+    }
+
+    fn build(
+        config: PpoConfig,
+        obs_dim: usize,
+        action_space: ActionSpace,
+        stepper: Stepper,
+    ) -> Result<Self, PpoError> {
         let head = match action_space {
             ActionSpace::Box { .. } => Head::Gaussian,
             ActionSpace::Discrete(_) => Head::Categorical,
@@ -224,7 +316,10 @@ impl Ppo {
             head,
         };
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        let net = ActorCritic::new(spec, config.init_log_std as f32, &mut rng)?;
+        let mut net = ActorCritic::new(spec, config.init_log_std as f32, &mut rng)?;
+        if let Some([lo, hi]) = config.log_std_range {
+            net.clamp_log_std(lo as f32, hi as f32)?;
+        }
         let adam = Adam::new(net.params().len(), config.adam_eps);
         let obs_norm = config
             .norm_obs
@@ -243,12 +338,12 @@ impl Ppo {
             .thread_name(|i| format!("ppo-compute-{i}"))
             .build()
             .map_err(|e| PpoError::ThreadPool(e.to_string()))?;
-        let (envs, raw_obs) = VecEnv::new(envs, config.env_threads, env_seed(config.seed, 0))?;
-        let mut ppo = Self {
+        Ok(Self {
             config,
             net,
             adam,
-            envs,
+            stepper,
+            obs_size: obs_dim,
             action_space,
             obs_norm,
             reward_scaler,
@@ -257,9 +352,7 @@ impl Ppo {
             obs: Vec::new(),
             recent: VecDeque::new(),
             pool: Arc::new(pool),
-        };
-        ppo.obs = ppo.observe(raw_obs);
-        Ok(ppo)
+        })
     }
 
     /// Rebuilds a learner from a saved state over fresh `envs`. The environments start new episodes from a
@@ -269,6 +362,55 @@ impl Ppo {
         envs: Vec<E>,
     ) -> Result<Self, PpoError> {
         let mut ppo = Self::new(state.config.clone(), envs)?;
+        if state.pending.is_some() {
+            return Err(PpoError::Usage(
+                "this checkpoint holds an ask/tell learner's rollout: load it with Ppo::external_from_state"
+                    .into(),
+            ));
+        }
+        ppo.restore_common(state)?;
+        let Stepper::Envs(envs) = &mut ppo.stepper else {
+            unreachable!("Ppo::new builds a learner over environments")
+        };
+        let mut obs = envs.reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
+        if let Some(scaler) = &mut ppo.reward_scaler {
+            scaler.returns.iter_mut().for_each(|r| *r = 0.0);
+        }
+        // Normalise with the restored statistics without adding these first observations to them, so that a
+        // checkpoint loaded and saved again carries the same statistics.
+        if let Some(norm) = &ppo.obs_norm {
+            norm.normalize(&mut obs);
+        }
+        ppo.obs = obs;
+        Ok(ppo)
+    }
+
+    /// Rebuilds an ask/tell learner from a saved state, with its rollout in progress: the calls that
+    /// follow continue exactly as they would have without the save.
+    pub fn external_from_state(
+        state: LearnerState,
+        obs_size: usize,
+        action_space: ActionSpace,
+    ) -> Result<Self, PpoError> {
+        let mut ppo = Self::external(state.config.clone(), obs_size, action_space)?;
+        let pending = state.pending.clone();
+        ppo.restore_common(state)?;
+        if let (Some(p), Stepper::External(ext)) = (pending, &mut ppo.stepper) {
+            if p.episodes.len() != ppo.config.n_envs {
+                return Err(PpoError::Usage(
+                    "the saved rollout is for a different number of environments".into(),
+                ));
+            }
+            ext.rollout = p.rollout;
+            ext.awaiting_tell = p.awaiting_tell;
+            ext.episodes = p.episodes;
+        }
+        Ok(ppo)
+    }
+
+    /// Restores weights, optimiser, random stream, counters and statistics from `state`.
+    fn restore_common(&mut self, state: LearnerState) -> Result<(), PpoError> {
+        let ppo = self;
         if state.params.len() != ppo.net.params().len()
             || state.adam.m.len() != state.params.len()
             || state.adam.v.len() != state.params.len()
@@ -291,19 +433,7 @@ impl Ppo {
             .into_iter()
             .zip(state.recent_lengths)
             .collect();
-        let mut obs = ppo
-            .envs
-            .reset(env_seed(ppo.config.seed, ppo.counters.iteration))?;
-        if let Some(scaler) = &mut ppo.reward_scaler {
-            scaler.returns.iter_mut().for_each(|r| *r = 0.0);
-        }
-        // Normalise with the restored statistics without adding these first observations to them, so that a
-        // checkpoint loaded and saved again carries the same statistics.
-        if let Some(norm) = &ppo.obs_norm {
-            norm.normalize(&mut obs);
-        }
-        ppo.obs = obs;
-        Ok(ppo)
+        Ok(())
     }
 
     /// A snapshot of everything a checkpoint needs.
@@ -318,6 +448,14 @@ impl Ppo {
             recent_lengths: self.recent.iter().map(|r| r.1).collect(),
             params: self.net.params().to_vec(),
             adam: self.adam.clone(),
+            pending: match &self.stepper {
+                Stepper::Envs(_) => None,
+                Stepper::External(ext) => Some(PendingRollout {
+                    rollout: ext.rollout.clone(),
+                    awaiting_tell: ext.awaiting_tell,
+                    episodes: ext.episodes.clone(),
+                }),
+            },
         }
     }
 
@@ -365,13 +503,11 @@ impl Ppo {
             norm.normalize(&mut obs);
         }
         let mut out = Vec::new();
-        self.net.actor_forward_host(&obs, &mut out);
+        self.policy_output_host(&obs, &mut out);
         match &self.action_space {
             ActionSpace::Box { low, high } => {
                 for row in out.chunks_exact_mut(low.len()) {
-                    for ((a, lo), hi) in row.iter_mut().zip(low).zip(high) {
-                        *a = a.clamp(*lo, *hi);
-                    }
+                    to_env_action(self.config.action_scaling, low, high, row);
                 }
                 out
             }
@@ -409,11 +545,146 @@ impl Ppo {
         self.config.learning_rate * frac.max(0.0)
     }
 
-    /// Collects one rollout and updates the networks on it.
+    /// The policy network's output for (normalised) observations: Gaussian means (after `tanh` when so
+    /// configured) or logits.
+    fn policy_output_host(&self, obs: &[f32], out: &mut Vec<f32>) {
+        self.net.actor_forward_host(obs, out);
+        if self.squashes_mean() {
+            out.iter_mut().for_each(|m| *m = m.tanh());
+        }
+    }
+
+    fn squashes_mean(&self) -> bool {
+        self.config.action_scaling == ActionScaling::Tanh
+            && matches!(self.action_space, ActionSpace::Box { .. })
+    }
+
+    /// Collects one rollout from the learner's environments and updates the networks on it.
     pub fn iterate(&mut self) -> Result<IterationStats, PpoError> {
         let started = Instant::now();
         let rollout = self.collect_rollout()?;
-        let acting_seconds = started.elapsed().as_secs_f64();
+        self.run_update(rollout, started.elapsed().as_secs_f64())
+    }
+
+    /// The actions for the environments' current raw observations (`n_envs x obs_size`), sampled from the
+    /// policy. When the rollout is complete (`n_steps` told transitions), it first runs the update, using
+    /// these observations to bootstrap, and returns its statistics too. Every `ask` must be followed by a
+    /// [`Ppo::tell`] before the next.
+    pub fn ask(&mut self, raw_obs: &[f32]) -> Result<Asked, PpoError> {
+        let expected = self.config.n_envs * self.obs_size;
+        let Stepper::External(ext) = &mut self.stepper else {
+            return Err(PpoError::Usage(
+                "ask/tell needs a learner built with Ppo::external".into(),
+            ));
+        };
+        if ext.awaiting_tell {
+            return Err(PpoError::Usage(
+                "ask called twice: tell the outcome of the last actions first".into(),
+            ));
+        }
+        if raw_obs.len() != expected {
+            return Err(PpoError::Usage(format!(
+                "ask expects {expected} observation values, got {}",
+                raw_obs.len()
+            )));
+        }
+        let full = ext.rollout.rewards.len() >= self.config.batch_size();
+        let since = *ext.since.get_or_insert_with(Instant::now);
+        self.obs = self.observe(raw_obs.to_vec());
+        let update = if full {
+            let Stepper::External(ext) = &mut self.stepper else {
+                unreachable!()
+            };
+            let rollout = std::mem::take(&mut ext.rollout);
+            ext.since = Some(Instant::now());
+            Some(self.run_update(rollout, since.elapsed().as_secs_f64())?)
+        } else {
+            None
+        };
+        let mut actions = vec![0.0f32; self.config.n_envs * self.action_space.action_len()];
+        let Stepper::External(ext) = &mut self.stepper else {
+            unreachable!()
+        };
+        let mut rollout = std::mem::take(&mut ext.rollout);
+        self.sample_actions(&mut rollout, &mut actions);
+        let Stepper::External(ext) = &mut self.stepper else {
+            unreachable!()
+        };
+        ext.rollout = rollout;
+        ext.awaiting_tell = true;
+        Ok(Asked { actions, update })
+    }
+
+    /// The outcome of the last [`Ppo::ask`]'s actions, one [`Feedback`] per environment. An environment
+    /// whose episode ended starts its next one at the next `ask`.
+    pub fn tell(&mut self, feedback: &[Feedback<'_>]) -> Result<(), PpoError> {
+        let n_envs = self.config.n_envs;
+        let obs_size = self.obs_size;
+        let Stepper::External(ext) = &mut self.stepper else {
+            return Err(PpoError::Usage(
+                "ask/tell needs a learner built with Ppo::external".into(),
+            ));
+        };
+        if !ext.awaiting_tell {
+            return Err(PpoError::Usage("tell called without an ask".into()));
+        }
+        if feedback.len() != n_envs {
+            return Err(PpoError::Usage(format!(
+                "tell expects {n_envs} outcomes, got {}",
+                feedback.len()
+            )));
+        }
+        if feedback
+            .iter()
+            .any(|f| f.final_obs.is_some_and(|o| o.len() != obs_size))
+        {
+            return Err(PpoError::Usage(format!(
+                "a final observation must have {obs_size} values"
+            )));
+        }
+        let mut episodes = Vec::new();
+        for (env, (f, acc)) in feedback.iter().zip(&mut ext.episodes).enumerate() {
+            acc.0 += f.reward;
+            acc.1 += 1;
+            if f.terminated || f.truncated {
+                episodes.push(EpisodeSummary {
+                    env,
+                    total_reward: acc.0,
+                    length: acc.1,
+                    tag: None,
+                });
+                *acc = (0.0, 0);
+            }
+        }
+        let mut rollout = std::mem::take(&mut ext.rollout);
+        ext.awaiting_tell = false;
+        let rewards = feedback.iter().map(|f| f.reward).collect();
+        let terminated: Vec<bool> = feedback.iter().map(|f| f.terminated).collect();
+        let truncated: Vec<bool> = feedback.iter().map(|f| f.truncated).collect();
+        // A terminated episode never bootstraps, so only a truncated one's last observation matters.
+        let final_obs = feedback
+            .iter()
+            .map(|f| {
+                (f.terminated || f.truncated).then(|| {
+                    f.final_obs
+                        .map_or_else(|| vec![0.0; obs_size], <[f32]>::to_vec)
+                })
+            })
+            .collect();
+        self.record_transition(&mut rollout, rewards, &terminated, &truncated, final_obs);
+        self.record_episodes(&episodes);
+        if let Stepper::External(ext) = &mut self.stepper {
+            ext.rollout = rollout;
+        }
+        Ok(())
+    }
+
+    /// Updates the networks on a complete rollout and counts the iteration.
+    fn run_update(
+        &mut self,
+        rollout: Rollout,
+        acting_seconds: f64,
+    ) -> Result<IterationStats, PpoError> {
         let learn_start = Instant::now();
         // candle's gemm splits work with rayon over the current pool; inside this pool it uses exactly
         // `compute_threads` threads (with 1, it runs in place).
@@ -431,9 +702,8 @@ impl Ppo {
 
     fn collect_rollout(&mut self) -> Result<Rollout, PpoError> {
         let n_envs = self.config.n_envs;
-        let obs_dim = self.envs.obs_size();
+        let obs_dim = self.obs_size;
         let action_len = self.action_space.action_len();
-        let outputs = self.action_space.policy_outputs();
         let batch = self.config.batch_size();
         let mut r = Rollout {
             obs: Vec::with_capacity(batch * obs_dim),
@@ -443,59 +713,85 @@ impl Ppo {
             done: Vec::with_capacity(batch),
             final_obs: Vec::new(),
         };
-        let mut policy_out = Vec::with_capacity(n_envs * outputs);
         let mut env_actions = vec![0.0f32; n_envs * action_len];
-        let log_std = self.net.log_std().to_vec();
         for _ in 0..self.config.n_steps {
-            // One batched forward over all environments.
-            self.net.actor_forward_host(&self.obs, &mut policy_out);
-            r.obs.extend_from_slice(&self.obs);
-            for (e, row) in policy_out.chunks_exact(outputs).enumerate() {
-                let out = &mut env_actions[e * action_len..(e + 1) * action_len];
-                match &self.action_space {
-                    ActionSpace::Box { low, high } => {
-                        sample_gaussian(row, &log_std, &mut self.rng, out);
-                        // The unclipped sample is what the policy produced and what its log-prob refers to;
-                        // the environment gets it clipped to the bounds.
-                        r.actions.extend_from_slice(out);
-                        for ((a, lo), hi) in out.iter_mut().zip(low).zip(high) {
-                            *a = a.clamp(*lo, *hi);
-                        }
-                    }
-                    ActionSpace::Discrete(_) => {
-                        out[0] = sample_categorical(row, &mut self.rng) as f32;
-                        r.actions.push(out[0]);
-                    }
-                }
-            }
-            let step = self.envs.step(&env_actions)?;
-            let done: Vec<bool> = step
-                .terminated
-                .iter()
-                .zip(&step.truncated)
-                .map(|(a, b)| *a || *b)
-                .collect();
-            let mut rewards = step.rewards;
-            if let Some(scaler) = &mut self.reward_scaler {
-                scaler.scale(&mut rewards, &done);
-            }
-            let base = r.rewards.len();
-            for (e, final_obs) in step.final_obs.into_iter().enumerate() {
-                if let Some(mut f) = final_obs {
-                    if let Some(norm) = &self.obs_norm {
-                        norm.normalize(&mut f);
-                    }
-                    r.final_obs.push((base + e, f));
-                }
-            }
-            r.rewards.extend(rewards.iter().map(|&x| x as f32));
-            r.terminated.extend_from_slice(&step.terminated);
-            r.done.extend_from_slice(&done);
+            self.sample_actions(&mut r, &mut env_actions);
+            let Stepper::Envs(envs) = &mut self.stepper else {
+                return Err(PpoError::Usage(
+                    "iterate needs a learner over environments (this one is ask/tell)".into(),
+                ));
+            };
+            let step = envs.step(&env_actions)?;
+            self.record_transition(
+                &mut r,
+                step.rewards,
+                &step.terminated,
+                &step.truncated,
+                step.final_obs,
+            );
             self.record_episodes(&step.episodes);
             self.obs = self.observe(step.obs);
-            self.counters.global_step += n_envs as u64;
         }
         Ok(r)
+    }
+
+    /// Samples one action per environment for the current observations: the policy's own sample (what its
+    /// log-probability refers to) goes into the rollout, the environments' version into `env_actions`.
+    fn sample_actions(&mut self, r: &mut Rollout, env_actions: &mut [f32]) {
+        let action_len = self.action_space.action_len();
+        let outputs = self.action_space.policy_outputs();
+        // One batched forward over all environments.
+        let mut policy_out = Vec::with_capacity(self.config.n_envs * outputs);
+        self.policy_output_host(&self.obs, &mut policy_out);
+        r.obs.extend_from_slice(&self.obs);
+        let log_std = self.net.log_std();
+        for (e, row) in policy_out.chunks_exact(outputs).enumerate() {
+            let out = &mut env_actions[e * action_len..(e + 1) * action_len];
+            match &self.action_space {
+                ActionSpace::Box { low, high } => {
+                    sample_gaussian(row, log_std, &mut self.rng, out);
+                    r.actions.extend_from_slice(out);
+                    to_env_action(self.config.action_scaling, low, high, out);
+                }
+                ActionSpace::Discrete(_) => {
+                    out[0] = sample_categorical(row, &mut self.rng) as f32;
+                    r.actions.push(out[0]);
+                }
+            }
+        }
+    }
+
+    /// Stores one step of every environment in the rollout (rewards scaled if configured, final
+    /// observations normalised) and counts the steps.
+    fn record_transition(
+        &mut self,
+        r: &mut Rollout,
+        mut rewards: Vec<f64>,
+        terminated: &[bool],
+        truncated: &[bool],
+        final_obs: Vec<Option<Vec<f32>>>,
+    ) {
+        let done: Vec<bool> = terminated
+            .iter()
+            .zip(truncated)
+            .map(|(a, b)| *a || *b)
+            .collect();
+        if let Some(scaler) = &mut self.reward_scaler {
+            scaler.scale(&mut rewards, &done);
+        }
+        let base = r.rewards.len();
+        for (e, final_obs) in final_obs.into_iter().enumerate() {
+            if let Some(mut f) = final_obs {
+                if let Some(norm) = &self.obs_norm {
+                    norm.normalize(&mut f);
+                }
+                r.final_obs.push((base + e, f));
+            }
+        }
+        r.rewards.extend(rewards.iter().map(|&x| x as f32));
+        r.terminated.extend_from_slice(terminated);
+        r.done.extend_from_slice(&done);
+        self.counters.global_step += self.config.n_envs as u64;
     }
 
     fn record_episodes(&mut self, episodes: &[EpisodeSummary]) {
@@ -515,7 +811,10 @@ impl Ppo {
         obs: &Tensor,
         actions: &[f32],
     ) -> candle_core::Result<(Tensor, Tensor)> {
-        let out = self.net.actor_forward(obs)?;
+        let mut out = self.net.actor_forward(obs)?;
+        if self.squashes_mean() {
+            out = out.tanh()?;
+        }
         let rows = out.dim(0)?;
         match self.net.log_std_var() {
             Some(log_std) => {
@@ -543,7 +842,7 @@ impl Ppo {
     fn update(&mut self, r: &Rollout) -> Result<IterationStats, PpoError> {
         let cfg = self.config.clone();
         let n_envs = cfg.n_envs;
-        let obs_dim = self.envs.obs_size();
+        let obs_dim = self.obs_size;
         let action_len = self.action_space.action_len();
         let batch = r.rewards.len();
         let dev = Device::Cpu;
@@ -714,6 +1013,9 @@ impl Ppo {
         stats.grad_norm += clip_grad_norm(grads, cfg.max_grad_norm);
         stats.max_clipped_grad_norm = stats.max_clipped_grad_norm.max(l2_norm(grads));
         self.adam.update(self.net.params_mut(), grads, lr);
+        if let Some([lo, hi]) = cfg.log_std_range {
+            self.net.clamp_log_std(lo as f32, hi as f32)?;
+        }
         self.net.sync_vars()?;
 
         let ratio_host = ratio.to_vec1::<f32>()?;
@@ -759,4 +1061,16 @@ pub fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
         .zip(values)
         .map(|(&r, &v)| f64::from(r) - f64::from(v)));
     1.0 - var_res / var_ret
+}
+
+/// Turns a policy sample (or mean) into what a box-action environment receives, in place.
+fn to_env_action(scaling: ActionScaling, low: &[f32], high: &[f32], action: &mut [f32]) {
+    for ((a, lo), hi) in action.iter_mut().zip(low).zip(high) {
+        *a = match scaling {
+            ActionScaling::None => a.clamp(*lo, *hi),
+            ActionScaling::Unit | ActionScaling::Tanh => {
+                lo + (a.clamp(-1.0, 1.0) + 1.0) * 0.5 * (hi - lo)
+            }
+        };
+    }
 }

@@ -27,6 +27,6 @@ pub mod run;
 pub mod threads;
 pub mod vec_env;
 
-pub use config::{ConfigError, PpoConfig, Preset};
+pub use config::{ActionScaling, ConfigError, PpoConfig, Preset};
 pub use env::{Action, ActionSpace, Env, EnvRng, StepOutcome, TimeLimit};
-pub use learner::{Counters, IterationStats, Ppo, PpoError};
+pub use learner::{Asked, Counters, Feedback, IterationStats, PendingRollout, Ppo, PpoError};

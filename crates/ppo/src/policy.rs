@@ -270,12 +270,25 @@ impl ActorCritic {
     /// The current log-std values of a Gaussian head (empty for a categorical head).
     pub fn log_std(&self) -> &[f32] {
         match self.log_std {
+            // `log_std` indexes `blocks` (one per candle variable), not `entries`.
             Some(i) => {
-                let e = &self.entries[i];
-                &self.params[e.offset..e.offset + e.len()]
+                let b = &self.blocks[i];
+                &self.params[b.offset..b.offset + b.len()]
             }
             None => &[],
         }
+    }
+
+    /// Holds every log-std value in `[lo, hi]` (host copy; call [`ActorCritic::sync_vars`] after, or use
+    /// the returned result of the sync it runs).
+    pub fn clamp_log_std(&mut self, lo: f32, hi: f32) -> Result<()> {
+        if let Some(i) = self.log_std {
+            let b = &self.blocks[i];
+            for x in &mut self.params[b.offset..b.offset + b.len()] {
+                *x = x.clamp(lo, hi);
+            }
+        }
+        self.sync_vars()
     }
 
     /// Candle forward of the policy network: means or logits, `[batch, outputs]`.

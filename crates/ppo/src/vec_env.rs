@@ -49,6 +49,8 @@ pub struct EpisodeSummary {
     pub total_reward: f64,
     /// Number of steps.
     pub length: u32,
+    /// The environment's label for the episode ([`Env::episode_tag`]), e.g. its task cell.
+    pub tag: Option<u64>,
 }
 
 /// The result of stepping every environment once.
@@ -162,6 +164,7 @@ fn run_worker<E: Env>(
                             env: slot.index,
                             total_reward: slot.episode_reward,
                             length: slot.episode_length,
+                            tag: slot.env.episode_tag(),
                         });
                         slot.episode_reward = 0.0;
                         slot.episode_length = 0;
