@@ -297,6 +297,11 @@ impl Env for KickEnv {
         }
     }
 
+    /// The task's grid cell, so the learner's episode summaries say which task each return was.
+    fn episode_tag(&self) -> Option<u64> {
+        Some(self.task.cell as u64)
+    }
+
     fn step(&mut self, action: Action<'_>, _rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome {
         let action = match action {
             Action::Continuous(a) => a,

@@ -1,5 +1,6 @@
 //! The learned kick as a deterministic policy, read from a ppo checkpoint: the observation
-//! normaliser's saved statistics, then the policy network's mean action, clipped to -1..1.
+//! normaliser's saved statistics, then the policy network's mean action (through `tanh` when the
+//! run squashed its actions), clipped to -1..1.
 
 use std::path::Path;
 
@@ -26,6 +27,7 @@ pub enum PolicyError {
 pub struct KickPolicy {
     net: ActorCritic,
     norm: Option<ObsNormalizer>,
+    squash: bool,
     buffer: Vec<f32>,
     out: Vec<f32>,
 }
@@ -68,6 +70,7 @@ impl KickPolicy {
         Ok(KickPolicy {
             net,
             norm: state.obs_norm.clone(),
+            squash: state.config.action_scaling == ppo::ActionScaling::Tanh,
             buffer: Vec::with_capacity(OBS_SIZE),
             out: Vec::with_capacity(LEG_JOINTS),
         })
@@ -81,6 +84,10 @@ impl KickPolicy {
             norm.normalize(&mut self.buffer);
         }
         self.net.actor_forward_host(&self.buffer, &mut self.out);
-        self.out.iter().map(|a| a.clamp(-1.0, 1.0)).collect()
+        let squash = self.squash;
+        self.out
+            .iter()
+            .map(|&a| if squash { a.tanh() } else { a }.clamp(-1.0, 1.0))
+            .collect()
     }
 }
