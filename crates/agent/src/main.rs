@@ -232,6 +232,14 @@ fn train_kick(args: TrainKickArgs) -> anyhow::Result<()> {
         summary.wall_seconds,
         100.0 * summary.fall_rate_last_1000
     );
+    if let Some(cpu) = summary.cpu_seconds {
+        println!(
+            "train-kick: {:.1} CPU s: {:.0} cycles and {:.0} decisions per CPU second",
+            cpu,
+            summary.env_steps as f64 / cpu.max(1e-9),
+            summary.decisions as f64 / cpu.max(1e-9)
+        );
+    }
     println!("{}", summary.done_line());
     Ok(())
 }

@@ -11,6 +11,7 @@ use physics::{Iso3, Vec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::ids::AgentId;
 use crate::play_mode::PlayMode;
 use crate::simulation::{SimState, Simulation};
 
@@ -56,5 +57,26 @@ impl Simulation {
             state.world.body_linvel(state.ball.body),
             state.world.body_angvel(state.ball.body),
         )
+    }
+
+    /// The joint effectors `(NAME V)` of one agent's message as a call, without writing or
+    /// parsing text: `(joint index in the robot model, rad/s)` pairs, realised as the message
+    /// would be (clamped to the joint's speed, ignored at a stop). `false` if the agent has no
+    /// robot.
+    pub fn set_joint_velocities(&mut self, agent: AgentId, velocities: &[(usize, f64)]) -> bool {
+        let state = self.state_mut();
+        let Some(body) = state
+            .agents
+            .iter_mut()
+            .find(|a| a.id == agent)
+            .and_then(|a| a.body.as_mut())
+        else {
+            return false;
+        };
+        for &(index, velocity) in velocities {
+            body.robot
+                .command_joint_velocity(&mut state.world, index, velocity);
+        }
+        true
     }
 }

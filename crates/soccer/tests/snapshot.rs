@@ -80,3 +80,33 @@ fn place_ball_and_play_mode_act_like_the_trainer_commands() {
     assert_eq!(typed.game().play_mode, text.game().play_mode);
     assert_eq!(typed.game().play_mode, PlayMode::KickInLeft);
 }
+
+#[test]
+fn typed_joint_velocities_act_like_the_effector_messages() {
+    let (mut a, agent) = robot_on_field();
+    let mut b = Simulation::new(SimConfig::default());
+    b.restore(&a.snapshot());
+    let model = a.robot(agent).unwrap().model();
+    let joints: Vec<usize> = ["rle3", "rle4", "lle2"]
+        .iter()
+        .map(|e| model.joint_by_effector(e).unwrap())
+        .collect();
+    for k in 0..60 {
+        let v = ((k as f64) * 0.3).sin() * 3.0;
+        let (v0, v1, v2) = (v as f32, -v as f32, (v / 2.0) as f32);
+        a.push_agent_message(
+            agent,
+            format!("(rle3 {v0})(rle4 {v1})(lle2 {v2})").as_bytes(),
+        );
+        let typed = [
+            (joints[0], f64::from(v0)),
+            (joints[1], f64::from(v1)),
+            (joints[2], f64::from(v2)),
+        ];
+        assert!(b.set_joint_velocities(agent, &typed));
+        a.step();
+        b.step();
+        assert_eq!(a.percept(agent), b.percept(agent), "cycle {k}");
+    }
+    assert!(!b.set_joint_velocities(soccer::AgentId(999), &[]));
+}

@@ -3,8 +3,10 @@
 //! Built once: the robot is imported, placed, and left to settle; the moving state is then kept
 //! as a snapshot. Every episode restores the snapshot (no world rebuild, no waiting), reseeds
 //! the game's random stream from the environment's, and places the ball with a typed trainer
-//! call. The agent's commands still go in as message bytes and its percepts come out as the
-//! bytes a socket would carry.
+//! call. The agent's leg commands go in as a typed call (`Simulation::set_joint_velocities`,
+//! what the `(lle1 V)...` frame would do, without writing and parsing text: a tenth of a cycle's
+//! cost); its percepts come out as the bytes a socket would carry, and the student reads only
+//! those.
 
 use physics::Vec3;
 use soccer::{AgentId, SimState, Simulation};
@@ -21,8 +23,9 @@ pub struct InProcessTransport {
     sim: Simulation,
     agent: AgentId,
     standing: SimState,
-    commands: Commands,
-    effectors: Vec<&'static str>,
+    /// The leg joints' indices in the robot model, in [`RobotType::leg_joints`] order.
+    joints: Vec<usize>,
+    velocities: Vec<(usize, f64)>,
     /// The robot's position on the ground and its forward direction (unit), at the snapshot.
     origin: [f64; 2],
     forward: [f64; 2],
@@ -77,13 +80,26 @@ impl InProcessTransport {
             return Err(TransportError::Setup("the robot gets no percepts".into()));
         }
         let (origin, forward) = robot_frame(&sim, agent)?;
+        let model = sim
+            .robot(agent)
+            .ok_or_else(|| TransportError::Setup("the robot was not built".into()))?
+            .model();
+        let joints = robot
+            .leg_joints()
+            .iter()
+            .map(|j| {
+                model.joint_by_effector(j.effector).ok_or_else(|| {
+                    TransportError::Setup(format!("the robot has no effector {}", j.effector))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let standing = sim.snapshot();
         Ok(InProcessTransport {
             sim,
             agent,
             standing,
-            commands,
-            effectors: robot.leg_joints().iter().map(|j| j.effector).collect(),
+            velocities: Vec::with_capacity(joints.len()),
+            joints,
             origin,
             forward,
             ball_start: Vec3::zeros(),
@@ -168,12 +184,14 @@ impl KickTransport for InProcessTransport {
     }
 
     fn cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<&[u8], TransportError> {
-        self.commands.clear();
-        for (name, v) in self.effectors.iter().zip(legs) {
-            self.commands.joint(name, *v);
-        }
-        self.sim
-            .push_agent_message(self.agent, self.commands.as_bytes());
+        self.velocities.clear();
+        self.velocities.extend(
+            self.joints
+                .iter()
+                .zip(legs)
+                .map(|(&j, &v)| (j, f64::from(v))),
+        );
+        self.sim.set_joint_velocities(self.agent, &self.velocities);
         self.sim.step();
         if self.sim.game().play_mode == soccer::PlayMode::PlayOn {
             self.last_in_play = self.ball_state();

@@ -119,6 +119,8 @@ pub struct TrainSummary {
     pub acting_seconds: f64,
     /// Time in the learner's updates (s).
     pub learning_seconds: f64,
+    /// CPU time of the process during this run, all threads (s; Linux only).
+    pub cpu_seconds: Option<f64>,
     /// Mean reward of the last [`RECENT`] episodes.
     pub mean_reward_last_1000: f64,
     /// Share of falls among them.
@@ -136,6 +138,19 @@ impl TrainSummary {
             self.mean_reward_last_1000
         )
     }
+}
+
+/// The process's CPU time so far, user plus system, all threads (s), from `/proc/self/stat`
+/// (clock ticks of 1/100 s, the Linux default). On a shared machine the wall-clock rate says
+/// little; cycles per CPU second say what the code costs.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split(' ').collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 /// The PPO configuration of a kick run: the paper's `ppo2` preset, with observation and reward
@@ -312,6 +327,7 @@ pub fn train_kick(options: &TrainOptions) -> anyhow::Result<TrainSummary> {
         .zip(progress.recent_falls.iter().copied())
         .collect();
     let started = Instant::now();
+    let cpu_start = process_cpu_seconds();
     let (mut acting, mut learning) = (0.0, 0.0);
     let mean = |recent: &VecDeque<(f64, bool)>| {
         let n = recent.len().max(1) as f64;
@@ -374,6 +390,7 @@ pub fn train_kick(options: &TrainOptions) -> anyhow::Result<TrainSummary> {
         env_steps: counters.cycles.load(Ordering::Relaxed),
         decisions: counters.decisions.load(Ordering::Relaxed),
         wall_seconds: started.elapsed().as_secs_f64(),
+        cpu_seconds: process_cpu_seconds().zip(cpu_start).map(|(b, a)| b - a),
         acting_seconds: acting,
         learning_seconds: learning,
         mean_reward_last_1000: mean_reward,
