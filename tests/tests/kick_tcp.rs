@@ -90,7 +90,11 @@ fn both_doors_give_the_same_observation_and_the_tcp_door_runs_episodes() {
     let (mut a, mut b) = (vec![0.0f32; OBS_SIZE], vec![0.0f32; OBS_SIZE]);
     tcp_env.begin(task, 1, &mut a).expect("TCP begin");
     local_env.begin(task, 1, &mut b).expect("in-process begin");
-    let largest = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    let largest = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
     println!("largest difference between the doors' first observations: {largest}");
     let mut at = 0;
     for block in LAYOUT {
@@ -106,6 +110,24 @@ fn both_doors_give_the_same_observation_and_the_tcp_door_runs_episodes() {
         }
         at += block.len;
     }
+
+    // The same scripted kick through both doors sends the ball ahead, about as far.
+    let scripted = |env: &mut KickEnv| {
+        let mut k = 0;
+        env.run_episode(task, 5, |_| {
+            let v = agent::kick::scripted::scripted_kick(k, 18);
+            k += 1;
+            v.iter().map(|x| x / 6.1395).collect()
+        })
+        .expect("a scripted kick")
+    };
+    let (over_tcp, local) = (scripted(&mut tcp_env), scripted(&mut local_env));
+    println!("scripted kick: TCP {over_tcp:?}\nin-process {local:?}");
+    for o in [&over_tcp, &local] {
+        assert!(o.rest[0] > 0.5 && o.rest[1].abs() < o.rest[0], "{o:?}");
+    }
+    let apart = (over_tcp.rest[0] - local.rest[0]).hypot(over_tcp.rest[1] - local.rest[1]);
+    assert!(apart < 0.2, "TCP {over_tcp:?} in-process {local:?}");
 
     // A whole still episode over TCP: it stands, the ball stays.
     let still = tcp_env

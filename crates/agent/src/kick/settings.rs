@@ -3,7 +3,7 @@
 //! A kick episode is not a match: the robot is alone on the field, the game stays in PlayOn, and
 //! rules that would interfere with a kick are off. [`GameSettings`] lists them; in-process they
 //! are applied to the simulation's configuration, over TCP the server must be started with the
-//! same values (for spark-server: `--config` with the TOML that `kick_server_config` prints).
+//! same values (for spark-server: `--config crates/agent/configs/kick-server.toml`).
 
 use serde::{Deserialize, Serialize};
 
@@ -156,6 +156,19 @@ impl GameSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(feature = "in-process")]
+    #[test]
+    fn the_server_config_file_holds_the_default_game_settings() {
+        let text = include_str!("../../configs/kick-server.toml");
+        let file: toml::Table = text.parse().unwrap();
+        let config = GameSettings::default().sim_config(0);
+        let want: toml::Table = toml::to_string(&config).unwrap().parse().unwrap();
+        for (key, value) in &file {
+            assert_eq!(want.get(key), Some(value), "{key}");
+        }
+        assert_eq!(file.len(), 11);
+    }
 
     #[test]
     fn settings_round_trip_through_toml_and_bad_values_are_errors() {

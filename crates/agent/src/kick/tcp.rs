@@ -244,7 +244,8 @@ impl TcpTransport {
             self.team,
             self.unum,
             [x as f32, y as f32, STAND_TORSO_Z as f32],
-            self.yaw_deg as f32,
+            // `move`'s yaw is the torso's: yaw 0 faces field +y, a beam's rotation 0 faces +x.
+            (self.yaw_deg - 90.0) as f32,
         )?;
         let park = self.to_world([-1.5, 0.0]);
         self.trainer

@@ -177,7 +177,11 @@ pub fn kick_ppo_config(options: &TrainOptions) -> anyhow::Result<PpoConfig> {
 }
 
 /// The task source of environment `index`: a remote trainer if one is named, else uniform
-/// random tasks over the grid from the run's seed. (The hook for the trainer's TCP client.)
+/// random tasks over the grid from the run's seed.
+///
+/// The hook for the trainer's TCP client: once `trainer::RemoteSource` is on main, the `Some`
+/// arm becomes `Ok(Box::new(trainer::RemoteSource::connect(address, &format!("kick-{index}"))?))`
+/// (one connection per environment, each a runner of the trainer).
 pub fn task_source(
     grid: &TaskGrid,
     trainer: Option<&str>,
