@@ -24,6 +24,18 @@ fn main() -> anyhow::Result<()> {
     let settings = KickSettings::default();
     let grid = TaskGrid::distance_direction();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    // The in-process reset: snapshot restore, reseed, ball placement, first percept.
+    let mut transport = InProcessTransport::new(&settings, 1)?;
+    let resets = 20_000;
+    let started = Instant::now();
+    for k in 0..resets {
+        use agent::kick::KickTransport;
+        std::hint::black_box(transport.begin([0.18, -0.05], k)?.len());
+    }
+    println!(
+        "reset (restore, reseed, place the ball): {:.2} us each over {resets}",
+        1e6 * started.elapsed().as_secs_f64() / f64::from(resets as u32)
+    );
     for name in ["stand still", "random", "scripted kick"] {
         let counters = Arc::new(KickCounters::default());
         let mut env = KickEnv::new(

@@ -268,15 +268,17 @@ impl TcpTransport {
         norm > 1.0 && a[2] / norm > 0.95
     }
 
-    /// Waits until the monitor stream has shown a step after the last command (up to 1 s).
-    fn monitor_caught_up(&self) -> BallTrack {
-        let deadline = Instant::now() + Duration::from_secs(1);
+    /// The ball track, after waiting a little for the monitor message of the last step. A sync
+    /// server sends it with the percept, but only every second step: when none comes within
+    /// `patience` the previous one serves (the ball one cycle earlier rolls to the same rest).
+    fn monitor_caught_up(&self, patience: Duration) -> BallTrack {
+        let deadline = Instant::now() + patience;
         loop {
             let t = self.track.lock().map(|t| *t).unwrap_or_default();
             if t.messages > self.sent_at || Instant::now() > deadline {
                 return t;
             }
-            std::thread::sleep(Duration::from_micros(200));
+            std::thread::sleep(Duration::from_micros(100));
         }
     }
 }
@@ -298,7 +300,7 @@ impl KickTransport for TcpTransport {
         for _ in 0..25 {
             let v = self.hold();
             self.send_legs(&v)?;
-            let t = self.monitor_caught_up();
+            let t = self.monitor_caught_up(Duration::from_millis(2));
             if t.last.is_some_and(|p| (p[0] - x).hypot(p[1] - y) < 0.01) {
                 break;
             }
@@ -323,7 +325,7 @@ impl KickTransport for TcpTransport {
     fn ball_rest(&mut self) -> Result<[f64; 2], TransportError> {
         let t = match self.frozen {
             Some(t) => t,
-            None => self.monitor_caught_up(),
+            None => self.monitor_caught_up(Duration::from_millis(5)),
         };
         let last = t
             .last
