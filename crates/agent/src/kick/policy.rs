@@ -65,6 +65,14 @@ impl KickPolicy {
                 net.params().len()
             )));
         }
+        if let Some(norm) = &state.obs_norm
+            && norm.stats.mean.len() != OBS_SIZE
+        {
+            return Err(PolicyError::Shape(format!(
+                "its observation normaliser has {} dimensions, the kick observation {OBS_SIZE}",
+                norm.stats.mean.len()
+            )));
+        }
         net.set_params(&state.params)
             .map_err(|e| PolicyError::Shape(e.to_string()))?;
         Ok(KickPolicy {
