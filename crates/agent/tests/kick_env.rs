@@ -166,3 +166,26 @@ fn the_rest_prediction_matches_the_simulation_rolling_the_ball_out() {
         "predicted {predicted:?}, rolled out {rolled:?}"
     );
 }
+
+#[test]
+fn the_committed_checkpoint_kicks_4_m_ahead() {
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let settings = KickSettings::from_toml_str(
+        &std::fs::read_to_string(assets.join("settings.toml")).unwrap(),
+    )
+    .unwrap();
+    let mut policy = agent::kick::policy::KickPolicy::load(&assets.join("kick.ckpt")).unwrap();
+    let (mut env, _) = env(&settings, 6);
+    let task = Task {
+        direction_deg: 5.0,
+        ..task(4.0)
+    };
+    let mut total = 0.0;
+    for seed in 0..5 {
+        let o = env.run_episode(task, seed, |obs| policy.act(obs)).unwrap();
+        println!("{o:?}");
+        total += o.reward;
+    }
+    // eval-kick --reps 100 measured 84 for this cell; the baselines score at most 1.
+    assert!(total / 5.0 > 40.0, "mean reward {}", total / 5.0);
+}
