@@ -150,6 +150,9 @@ pub struct BodyModel {
     /// Indices (into [`RobotModel::joints`]) of the joints frozen when this part is in a self-collision
     /// (`addSCFreezeJointEffName`: an arm box freezes that arm, a leg box that leg).
     pub self_collision_freezes: Vec<usize>,
+    /// Indices (into [`RobotModel::bodies`]) of the parts the referee's self-collision test never pairs
+    /// with this one (`addNotCollideWithColliderName`: a thigh with the torso, a shank with its thigh, ...).
+    pub self_collision_exempt: Vec<usize>,
 }
 
 /// One hinge joint between two parts.
@@ -353,6 +356,8 @@ struct BodyFile {
     seen_as: Option<String>,
     #[serde(default)]
     self_collision_freezes: Vec<String>,
+    #[serde(default)]
+    not_collide_with: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -522,6 +527,11 @@ impl ModelFile {
                         })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
+            let self_collision_exempt = b
+                .not_collide_with
+                .iter()
+                .map(|other| lookup(other, &format!("body `{}`'s not_collide_with", b.name)))
+                .collect::<Result<Vec<_>, _>>()?;
             bodies.push(BodyModel {
                 name: b.name,
                 shape: b.shape,
@@ -530,6 +540,7 @@ impl ModelFile {
                 collider: b.collider,
                 seen_as: b.seen_as,
                 self_collision_freezes,
+                self_collision_exempt,
             });
         }
         Ok(RobotModel {

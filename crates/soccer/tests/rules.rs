@@ -257,10 +257,16 @@ fn a_self_collision_is_a_foul_that_freezes_the_parts_joints_then_thaws_them() {
     let model = robot.model();
     let thigh = |name: &str| robot.bodies()[model.body_index(name).unwrap()];
     let world = &mut sim.state_mut().world;
-    let right = world.body_pose(thigh("rthigh")).translation.vector;
+    let right_pose = world.body_pose(thigh("rthigh"));
+    let right = right_pose.translation.vector;
+    // Turned, so that no axis of one thigh is parallel to the other's: the original's measure
+    // never sees boxes with parallel axes collide.
     world.set_body_pose(
         thigh("lthigh"),
-        physics::Iso3::translation(right.x, right.y + 0.01, right.z),
+        physics::Iso3::from_parts(
+            physics::Vec3::new(right.x, right.y + 0.01, right.z).into(),
+            right_pose.rotation * physics::Quat::from_euler_angles(0.8, 0.33, 0.8),
+        ),
     );
     sim.step();
     let fouls = &sim.game().fouls;
