@@ -14,6 +14,7 @@
 //! - [`connection`]: the reader and writer tasks of one TCP connection.
 //! - [`outbox`]: direct non-blocking sends with a bounded backlog.
 //! - [`listener`]: the accept loops and friendly bind errors.
+//! - [`monitor_log`]: `--monitor-log`, the monitor stream recorded as rcssserver3d's monitor log.
 //!
 //! The binary adds the benchmarks (`spark-server bench`).
 
@@ -21,6 +22,7 @@ pub mod connection;
 pub mod engine;
 pub mod event;
 pub mod listener;
+pub mod monitor_log;
 pub mod outbox;
 pub mod server;
 pub mod sim_loop;

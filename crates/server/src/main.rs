@@ -62,6 +62,10 @@ struct ServeArgs {
     /// a cycle; 0 sleeps at once).
     #[arg(long, default_value_t = server::server::DEFAULT_BUSY_POLL.as_micros() as u64, value_name = "MICROSECONDS")]
     busy_poll_us: u64,
+    /// Record the monitor stream to FILE, one message per line as rcssserver3d's monitor log
+    /// (`spark-viewer --log FILE` plays it).
+    #[arg(long, value_name = "FILE")]
+    monitor_log: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -230,6 +234,9 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
             server.monitor_addr(),
             if config.sync { "sync" } else { "real-time" }
         );
+        if let Some(path) = &args.monitor_log {
+            server::monitor_log::start(server.monitor_addr(), path, config.max_frame)?;
+        }
         tracing::info!(
             agents = %server.agent_addr(),
             monitors = %server.monitor_addr(),

@@ -1,0 +1,163 @@
+//! The live source: one monitor connection to a SimSpark-compatible server (spark-server or
+//! rcssserver3d), reconnecting whenever the server goes away.
+//!
+//! A single thread reads the frames and keeps the [`Scene`]; after each message it replaces the
+//! frame in the slot, so the browser tabs never slow the reading down. A message that cannot be
+//! applied is logged (at most once every few seconds) and answered with `(reqfullstate)`, since
+//! the updates after it are diffs the viewer can no longer trust.
+
+use std::net::{TcpStream, ToSocketAddrs};
+use std::time::{Duration, Instant};
+
+use sexp::{FrameReader, FrameWriter};
+
+use crate::feed::{FrameSlot, Status, publish};
+use crate::scene::{MessageKind, Scene};
+
+/// How the live source connects.
+#[derive(Clone, Debug)]
+pub struct LiveOptions {
+    /// The monitor port's address, `host:port`.
+    pub server: String,
+    /// Largest accepted monitor message in bytes.
+    pub max_frame: usize,
+    /// Pause between connection attempts.
+    pub retry: Duration,
+}
+
+/// A log line at most every few seconds, with the count of those left out.
+pub struct RateLimited {
+    every: Duration,
+    last: Option<Instant>,
+    suppressed: u64,
+}
+
+impl RateLimited {
+    /// At most one line every `every`.
+    pub fn new(every: Duration) -> RateLimited {
+        RateLimited {
+            every,
+            last: None,
+            suppressed: 0,
+        }
+    }
+
+    /// Calls `log` with the number of suppressed lines before this one, if a line is due.
+    pub fn log(&mut self, log: impl FnOnce(u64)) {
+        let now = Instant::now();
+        if self
+            .last
+            .is_none_or(|t| now.duration_since(t) >= self.every)
+        {
+            log(self.suppressed);
+            self.suppressed = 0;
+            self.last = Some(now);
+        } else {
+            self.suppressed += 1;
+        }
+    }
+}
+
+/// Runs the live source forever: connect, read, publish; on loss, say so and reconnect.
+pub fn run(options: &LiveOptions, slot: &FrameSlot) {
+    let mut status = Status::new("live", options.server.clone());
+    let mut scene = Scene::new();
+    let mut connect_log = RateLimited::new(Duration::from_secs(30));
+    loop {
+        match connect(&options.server) {
+            Ok(stream) => {
+                tracing::info!(server = %options.server, "connected to the monitor port");
+                status.connected = true;
+                status.message.clear();
+                scene = Scene::new();
+                publish(slot, &status, &scene);
+                let reason = read_stream(stream, options, slot, &mut status, &mut scene);
+                tracing::warn!(server = %options.server, "monitor connection lost: {reason}");
+                status.connected = false;
+                status.message = format!(
+                    "the server at {} went away ({reason}); reconnecting",
+                    options.server
+                );
+            }
+            Err(e) => {
+                connect_log.log(|_| {
+                    tracing::warn!(server = %options.server, "cannot reach the server: {e}; retrying")
+                });
+                status.connected = false;
+                status.message = format!(
+                    "cannot reach the server at {} ({e}); retrying every {:.1} s",
+                    options.server,
+                    options.retry.as_secs_f64()
+                );
+            }
+        }
+        // The last scene stays on the page, marked as not live.
+        publish(slot, &status, &scene);
+        std::thread::sleep(options.retry);
+    }
+}
+
+fn connect(server: &str) -> std::io::Result<TcpStream> {
+    let mut last = std::io::Error::new(std::io::ErrorKind::NotFound, "no address");
+    for addr in server.to_socket_addrs()? {
+        match TcpStream::connect_timeout(&addr, Duration::from_secs(2)) {
+            Ok(stream) => {
+                stream.set_nodelay(true).ok();
+                return Ok(stream);
+            }
+            Err(e) => last = e,
+        }
+    }
+    Err(last)
+}
+
+/// Reads monitor messages until the connection ends; returns why it ended.
+fn read_stream(
+    stream: TcpStream,
+    options: &LiveOptions,
+    slot: &FrameSlot,
+    status: &mut Status,
+    scene: &mut Scene,
+) -> String {
+    let mut requests = match stream.try_clone() {
+        Ok(s) => Some(FrameWriter::new(s)),
+        Err(e) => {
+            tracing::warn!("cannot write to the monitor port ({e}): no full state requests");
+            None
+        }
+    };
+    let mut reader = FrameReader::with_max_frame(stream, options.max_frame);
+    let mut bad_message_log = RateLimited::new(Duration::from_secs(5));
+    loop {
+        let frame = match reader.read_frame() {
+            Ok(Some(frame)) => frame,
+            Ok(None) => return "the server closed the connection".to_string(),
+            Err(e) => return e.to_string(),
+        };
+        match scene.apply(frame) {
+            Ok(kind) => {
+                status.messages += 1;
+                // A full state after a rejected message puts the scene right again.
+                if kind == MessageKind::FullState {
+                    status.message.clear();
+                }
+            }
+            Err(e) => {
+                status.rejected += 1;
+                status.message = format!("a monitor message was rejected: {e}");
+                bad_message_log.log(|suppressed| {
+                    tracing::warn!(
+                        suppressed,
+                        "monitor message rejected: {e}; asking for a full state"
+                    )
+                });
+                if let Some(writer) = requests.as_mut()
+                    && writer.write_frame(b"(reqfullstate)").is_err()
+                {
+                    requests = None;
+                }
+            }
+        }
+        publish(slot, status, scene);
+    }
+}

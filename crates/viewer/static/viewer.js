@@ -1,0 +1,434 @@
+// spark-viewer's page: draws the latest frame the viewer sends over /ws with three.js.
+// The server's world is z-up, x along the field (left goal at -x), y across it; the page keeps
+// those axes (the camera's up is +z) so positions from the stream are used as they are.
+
+import * as THREE from 'three';
+import { OrbitControls } from '/vendor/three/OrbitControls.js';
+
+const TEAM_COLOUR = { left: 0x3b6cff, right: 0xe8392e, none: 0x9a9a9a };
+const FIXED_COLOUR = { yellow: 0xf2d21b, red: 0xd01010, grey: 0x4a4a4a };
+
+// ---------------------------------------------------------------- renderer, camera, lights
+const container = document.getElementById('view');
+const renderer = new THREE.WebGLRenderer({ antialias: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+container.appendChild(renderer.domElement);
+
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x1b1f24);
+const camera = new THREE.PerspectiveCamera(45, 1, 0.05, 300);
+camera.up.set(0, 0, 1);
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.enableDamping = true;
+controls.maxPolarAngle = Math.PI * 0.495;
+
+scene.add(new THREE.HemisphereLight(0xffffff, 0x335533, 1.6));
+const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+sun.position.set(-8, -12, 20);
+scene.add(sun);
+
+function resize() {
+  const w = container.clientWidth || window.innerWidth;
+  const h = container.clientHeight || window.innerHeight;
+  renderer.setSize(w, h, false);
+  renderer.domElement.style.width = '100%';
+  renderer.domElement.style.height = '100%';
+  camera.aspect = w / Math.max(h, 1);
+  camera.updateProjectionMatrix();
+}
+window.addEventListener('resize', resize);
+resize();
+
+// ---------------------------------------------------------------- the field
+let field = { length: 30, width: 20, goal_width: 2.1, goal_depth: 0.6, goal_height: 0.8, ball_radius: 0.042 };
+let fieldGroup = null;
+let fieldKey = '';
+
+const lineMaterial = new THREE.MeshBasicMaterial({ color: 0xffffff });
+
+function lineStrip(group, x1, y1, x2, y2) {
+  const dx = x2 - x1, dy = y2 - y1;
+  const length = Math.hypot(dx, dy);
+  const strip = new THREE.Mesh(new THREE.PlaneGeometry(length + 0.05, 0.05), lineMaterial);
+  strip.position.set((x1 + x2) / 2, (y1 + y2) / 2, 0.003);
+  strip.rotation.z = Math.atan2(dy, dx);
+  group.add(strip);
+}
+
+function buildField(f) {
+  const key = JSON.stringify(f);
+  if (key === fieldKey) return;
+  fieldKey = key;
+  field = f;
+  if (fieldGroup) scene.remove(fieldGroup);
+  const g = new THREE.Group();
+  const L = f.length, W = f.width, hl = L / 2, hw = W / 2;
+  const grass = new THREE.Mesh(new THREE.PlaneGeometry(L + 4, W + 4),
+    new THREE.MeshLambertMaterial({ color: 0x2f7a32 }));
+  g.add(grass);
+  // Outline, halfway line, centre circle and spot, penalty areas (1.8 m by 3.9 m as in the
+  // rules of the 3D league's 30 x 20 field).
+  lineStrip(g, -hl, -hw, hl, -hw); lineStrip(g, -hl, hw, hl, hw);
+  lineStrip(g, -hl, -hw, -hl, hw); lineStrip(g, hl, -hw, hl, hw);
+  lineStrip(g, 0, -hw, 0, hw);
+  const circle = new THREE.Mesh(new THREE.RingGeometry(1.975, 2.025, 96), lineMaterial);
+  circle.position.z = 0.003;
+  g.add(circle);
+  const spot = new THREE.Mesh(new THREE.CircleGeometry(0.06, 24), lineMaterial);
+  spot.position.z = 0.003;
+  g.add(spot);
+  const pa = 1.8, pw = 3.9 / 2;
+  for (const s of [-1, 1]) {
+    const x = s * hl, xi = s * (hl - pa);
+    lineStrip(g, xi, -pw, xi, pw);
+    lineStrip(g, x, -pw, xi, -pw);
+    lineStrip(g, x, pw, xi, pw);
+  }
+  // Goals: posts and crossbar in the team's colour (left team defends -x), a see-through net.
+  const r = 0.05;
+  const postGeometry = new THREE.CylinderGeometry(r, r, f.goal_height, 16);
+  postGeometry.rotateX(Math.PI / 2);
+  const barGeometry = new THREE.CylinderGeometry(r, r, f.goal_width + 2 * r, 16);
+  const netMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide });
+  for (const [s, team] of [[-1, 'left'], [1, 'right']]) {
+    const goalMaterial = new THREE.MeshLambertMaterial({ color: TEAM_COLOUR[team] });
+    const x = s * (hl + r);
+    for (const y of [-f.goal_width / 2 - r, f.goal_width / 2 + r]) {
+      const post = new THREE.Mesh(postGeometry, goalMaterial);
+      post.position.set(x, y, f.goal_height / 2);
+      g.add(post);
+    }
+    const bar = new THREE.Mesh(barGeometry, goalMaterial);
+    bar.position.set(x, 0, f.goal_height);
+    g.add(bar);
+    const net = new THREE.Mesh(new THREE.BoxGeometry(f.goal_depth, f.goal_width, f.goal_height), netMaterial);
+    net.position.set(s * (hl + f.goal_depth / 2), 0, f.goal_height / 2);
+    g.add(net);
+  }
+  // Corner flags.
+  const flagPole = new THREE.CylinderGeometry(0.02, 0.02, 0.6, 8);
+  flagPole.rotateX(Math.PI / 2);
+  const flagCloth = new THREE.BoxGeometry(0.02, 0.2, 0.12);
+  for (const [sx, team] of [[-1, 'left'], [1, 'right']]) {
+    const cloth = new THREE.MeshLambertMaterial({ color: TEAM_COLOUR[team] });
+    for (const sy of [-1, 1]) {
+      const pole = new THREE.Mesh(flagPole, new THREE.MeshLambertMaterial({ color: 0xdddddd }));
+      pole.position.set(sx * hl, sy * hw, 0.3);
+      g.add(pole);
+      const flag = new THREE.Mesh(flagCloth, cloth);
+      flag.position.set(sx * hl, sy * (hw - 0.1), 0.54);
+      g.add(flag);
+    }
+  }
+  scene.add(g);
+  fieldGroup = g;
+}
+buildField(field);
+
+// ---------------------------------------------------------------- ball and robots
+const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 24, 16),
+  new THREE.MeshLambertMaterial({ color: 0xfafafa, emissive: 0x222222 }));
+ball.visible = false;
+scene.add(ball);
+
+const unitBox = new THREE.BoxGeometry(1, 1, 1);
+const unitSphere = new THREE.SphereGeometry(1, 16, 12);
+const capsules = new Map();
+function capsuleGeometry(radius, length) {
+  const key = `${radius}:${length}`;
+  let geometry = capsules.get(key);
+  if (!geometry) {
+    geometry = new THREE.CapsuleGeometry(radius, length, 4, 12);
+    geometry.rotateX(Math.PI / 2); // three's capsule runs along y, the server's along z
+    capsules.set(key, geometry);
+  }
+  return geometry;
+}
+const materials = new Map();
+function material(part, team) {
+  const colour = part.colour ? FIXED_COLOUR[part.colour] ?? 0x888888 : TEAM_COLOUR[team] ?? TEAM_COLOUR.none;
+  let m = materials.get(colour);
+  if (!m) {
+    m = new THREE.MeshLambertMaterial({ color: colour });
+    materials.set(colour, m);
+  }
+  return m;
+}
+const labels = new Map();
+function labelMaterial(team, unum) {
+  const key = `${team}${unum}`;
+  let m = labels.get(key);
+  if (!m) {
+    const canvas = document.createElement('canvas');
+    canvas.width = canvas.height = 64;
+    const c = canvas.getContext('2d');
+    c.fillStyle = '#' + (TEAM_COLOUR[team] ?? TEAM_COLOUR.none).toString(16).padStart(6, '0');
+    c.beginPath(); c.arc(32, 32, 30, 0, 2 * Math.PI); c.fill();
+    c.fillStyle = '#fff';
+    c.font = 'bold 36px sans-serif';
+    c.textAlign = 'center'; c.textBaseline = 'middle';
+    c.fillText(unum == null ? '?' : String(unum), 32, 34);
+    m = new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false });
+    labels.set(key, m);
+  }
+  return m;
+}
+
+// One entry per robot slot: its group, part meshes (reused from frame to frame) and label.
+const robotSlots = [];
+const robotLayer = new THREE.Group();
+scene.add(robotLayer);
+
+function robotSlot(i) {
+  while (robotSlots.length <= i) {
+    const group = new THREE.Group();
+    const label = new THREE.Sprite(labelMaterial('none', null));
+    label.scale.set(0.25, 0.25, 1);
+    label.renderOrder = 1;
+    group.add(label);
+    robotLayer.add(group);
+    robotSlots.push({ group, label, meshes: [], labelKey: '' });
+  }
+  return robotSlots[i];
+}
+
+function drawRobots(robots) {
+  robots.forEach((robot, i) => {
+    const slot = robotSlot(i);
+    slot.group.visible = true;
+    robot.parts.forEach((part, j) => {
+      let mesh = slot.meshes[j];
+      if (!mesh) {
+        mesh = new THREE.Mesh(unitBox, material(part, robot.team));
+        slot.group.add(mesh);
+        slot.meshes.push(mesh);
+      }
+      mesh.visible = true;
+      if (part.shape === 'box') {
+        mesh.geometry = unitBox;
+        mesh.scale.set(part.size[0], part.size[1], part.size[2]);
+      } else if (part.shape === 'sphere') {
+        mesh.geometry = unitSphere;
+        mesh.scale.setScalar(part.size[0]);
+      } else {
+        mesh.geometry = capsuleGeometry(part.size[0], part.size[1]);
+        mesh.scale.setScalar(1);
+      }
+      mesh.material = material(part, robot.team);
+      mesh.position.set(part.pos[0], part.pos[1], part.pos[2]);
+      mesh.quaternion.set(part.quat[0], part.quat[1], part.quat[2], part.quat[3]);
+    });
+    for (let j = robot.parts.length; j < slot.meshes.length; j++) slot.meshes[j].visible = false;
+    const key = `${robot.team}${robot.unum}`;
+    if (key !== slot.labelKey) {
+      slot.label.material = labelMaterial(robot.team, robot.unum);
+      slot.labelKey = key;
+    }
+    slot.label.position.set(robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
+  });
+  for (let i = robots.length; i < robotSlots.length; i++) robotSlots[i].group.visible = false;
+}
+
+// ---------------------------------------------------------------- cameras
+let follow = null; // null, 'ball', or a robot key such as 'left7'
+const robotPick = document.getElementById('robot-pick');
+
+function setCamera(name) {
+  const hl = field.length / 2, hw = field.width / 2;
+  follow = null;
+  robotPick.value = '';
+  if (name === 'overview') {
+    camera.position.set(0, -hw * 1.9, field.length * 0.62);
+    controls.target.set(0, 0, 0);
+  } else if (name === 'left-goal') {
+    camera.position.set(-hl - 6, 0, 4);
+    controls.target.set(-hl + 6, 0, 0);
+  } else if (name === 'right-goal') {
+    camera.position.set(hl + 6, 0, 4);
+    controls.target.set(hl - 6, 0, 0);
+  } else {
+    follow = name;
+    const at = followTarget();
+    const from = at ?? new THREE.Vector3();
+    controls.target.copy(from);
+    camera.position.set(from.x - 3, from.y - 3, from.z + 2.5);
+  }
+  controls.update();
+}
+
+for (const button of document.querySelectorAll('[data-camera]')) {
+  button.addEventListener('click', () => setCamera(button.dataset.camera));
+}
+robotPick.addEventListener('change', () => {
+  if (robotPick.value) {
+    const pick = robotPick.value;
+    setCamera(pick);
+    robotPick.value = pick;
+  }
+});
+
+function followTarget() {
+  if (!latest?.scene || !follow) return null;
+  if (follow === 'ball') {
+    const b = latest.scene.ball;
+    return b ? new THREE.Vector3(...b.pos) : null;
+  }
+  const robot = latest.scene.robots.find((r) => `${r.team}${r.unum}` === follow);
+  return robot ? new THREE.Vector3(...robot.torso) : null;
+}
+
+let robotListKey = '';
+function updateRobotList(robots) {
+  const keys = robots.map((r) => `${r.team}${r.unum}`);
+  const key = keys.join(',');
+  if (key === robotListKey) return;
+  robotListKey = key;
+  const chosen = robotPick.value;
+  robotPick.length = 1;
+  robots.forEach((r) => {
+    const option = document.createElement('option');
+    option.value = `${r.team}${r.unum}`;
+    option.textContent = `${r.team === 'left' ? 'Left' : r.team === 'right' ? 'Right' : '?'} ${r.unum ?? '?'}`;
+    robotPick.appendChild(option);
+  });
+  robotPick.value = keys.includes(chosen) ? chosen : '';
+}
+
+setCamera('overview');
+
+// ---------------------------------------------------------------- game state and playback
+const el = (id) => document.getElementById(id);
+const playback = el('playback');
+const seek = el('seek');
+let seeking = false;
+
+function clock(t) {
+  const m = Math.floor(t / 60), s = t - 60 * m;
+  return `${m}:${s.toFixed(1).padStart(4, '0')}`;
+}
+
+function showStatus(text) {
+  if (el('status').textContent !== text) el('status').textContent = text;
+}
+
+function drawGame(frame) {
+  const status = frame.status ?? {};
+  const s = frame.scene;
+  let note = status.message ?? '';
+  if (status.mode === 'live' && status.connected && !s) note = note || 'connected; waiting for the first full state';
+  showStatus(note);
+  if (s) {
+    const g = s.game;
+    el('team-left').textContent = g.teams[0] || 'Left';
+    el('team-right').textContent = g.teams[1] || 'Right';
+    el('score').textContent = `${g.score[0]} : ${g.score[1]}`;
+    el('clock').textContent = clock(g.time);
+    el('half').textContent = g.half ? `half ${g.half}` : '';
+    el('play-mode').textContent = s.play_mode;
+  }
+  const log = status.log;
+  playback.hidden = !log;
+  if (log) {
+    el('play').textContent = log.playing ? 'Pause' : 'Play';
+    seek.max = String(log.duration);
+    if (!seeking) seek.value = String(log.position);
+    el('position').textContent = `${log.position.toFixed(1)} / ${log.duration.toFixed(1)} s`;
+    const speed = String(log.speed);
+    if ([...el('speed').options].some((o) => o.value === speed)) el('speed').value = speed;
+  }
+}
+
+function control(command) {
+  fetch('/control', { method: 'POST', body: command }).catch(() => {});
+}
+el('play').addEventListener('click', () => control(latest?.status?.log?.playing ? 'pause' : 'play'));
+el('speed').addEventListener('change', () => control(`speed ${el('speed').value}`));
+seek.addEventListener('input', () => { seeking = true; control(`seek ${seek.value}`); });
+seek.addEventListener('change', () => { seeking = false; control(`seek ${seek.value}`); });
+
+// ---------------------------------------------------------------- the feed
+let latest = null;
+let fresh = false;
+let received = 0;
+let socketOpen = false;
+
+function connect() {
+  const socket = new WebSocket(`ws://${location.host}/ws`);
+  socket.onopen = () => { socketOpen = true; };
+  socket.onmessage = (event) => {
+    try {
+      latest = JSON.parse(event.data);
+      fresh = true;
+      received++;
+    } catch (e) {
+      showStatus(`a frame from the viewer could not be read: ${e}`);
+    }
+  };
+  socket.onclose = () => {
+    socketOpen = false;
+    showStatus('lost the connection to spark-viewer; reconnecting');
+    setTimeout(connect, 1000);
+  };
+}
+connect();
+
+// ---------------------------------------------------------------- drawing loop and probe
+let frames = 0, fps = 0, fpsFrames = 0, fpsSince = performance.now();
+const probe = el('probe');
+let probeAt = 0;
+
+function animate(now) {
+  requestAnimationFrame(animate);
+  if (fresh && latest) {
+    fresh = false;
+    drawGame(latest);
+    const s = latest.scene;
+    if (s) {
+      buildField(s.field);
+      if (s.ball) {
+        ball.visible = true;
+        ball.position.set(s.ball.pos[0], s.ball.pos[1], s.ball.pos[2]);
+        ball.scale.setScalar(s.ball.radius);
+      } else {
+        ball.visible = false;
+      }
+      drawRobots(s.robots);
+      updateRobotList(s.robots);
+    }
+  }
+  if (follow) {
+    const at = followTarget();
+    if (at) {
+      camera.position.add(at.clone().sub(controls.target));
+      controls.target.copy(at);
+    }
+  }
+  controls.update();
+  renderer.render(scene, camera);
+  frames++;
+  fpsFrames++;
+  if (now - fpsSince >= 1000) {
+    fps = (fpsFrames * 1000) / (now - fpsSince);
+    fpsFrames = 0;
+    fpsSince = now;
+    el('fps').textContent = `${fps.toFixed(0)} fps`;
+  }
+  // What the page draws, for tests driving a headless browser (read off the three.js objects,
+  // not the JSON, so that it checks the drawing code too).
+  if (now - probeAt >= 200) {
+    probeAt = now;
+    const robots = latest?.scene?.robots ?? [];
+    probe.textContent = JSON.stringify({
+      frames, fps, received, socketOpen,
+      ball: ball.visible ? ball.position.toArray() : null,
+      robots: robots.map((r, i) => {
+        const slot = robotSlots[i];
+        const torso = slot.label.position.clone();
+        torso.z -= 0.4;
+        return { team: r.team, unum: r.unum, torso: torso.toArray(),
+          parts: slot.meshes.filter((m) => m.visible).length };
+      }),
+    });
+  }
+}
+requestAnimationFrame(animate);
