@@ -34,10 +34,13 @@ pub struct Part {
     /// The primitive.
     pub shape: Shape,
     /// Its dimensions (see [`Shape`]).
+    #[serde(serialize_with = "rounded")]
     pub size: [f64; 3],
     /// The part's centre in world coordinates.
+    #[serde(serialize_with = "rounded")]
     pub pos: [f64; 3],
     /// Its orientation as a unit quaternion `[x, y, z, w]`.
+    #[serde(serialize_with = "rounded")]
     pub quat: [f64; 4],
     /// A fixed colour name for parts not in the team's colour (`yellow`, `red`, `grey`), or
     /// `None` for the team colour.
@@ -66,6 +69,7 @@ pub struct Robot {
     /// The NAO type of its torso mesh, if the name says.
     pub robot_type: Option<u32>,
     /// The torso's position.
+    #[serde(serialize_with = "rounded")]
     pub torso: [f64; 3],
     /// Every visible part.
     pub parts: Vec<Part>,
@@ -75,6 +79,7 @@ pub struct Robot {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Ball {
     /// Its centre.
+    #[serde(serialize_with = "rounded")]
     pub pos: [f64; 3],
     /// Its radius (from the header's `BallRadius`).
     pub radius: f64,
@@ -229,6 +234,17 @@ fn part_shape(mesh: &crate::scene::Mesh) -> Option<(Shape, [f64; 3], Option<&'st
     }
 }
 
+/// Numbers rounded to 0.1 mm (or 1e-4 of a quaternion component) for the page: about half the
+/// JSON of full precision, far below what a screen shows.
+fn rounded<S: serde::Serializer, const N: usize>(
+    values: &[f64; N],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    values
+        .map(|v| (v * 1e4).round() / 1e4)
+        .serialize(serializer)
+}
+
 /// The translation of a column-major matrix.
 pub fn translation(m: &Matrix) -> [f64; 3] {
     [m[12], m[13], m[14]]
@@ -300,6 +316,20 @@ mod tests {
         ];
         let q = quaternion(&m);
         assert!((q[0].abs() - 1.0).abs() < 1e-9, "{q:?}");
+    }
+
+    #[test]
+    fn the_page_gets_numbers_rounded_to_a_tenth_of_a_millimetre() {
+        let part = Part {
+            shape: Shape::Box,
+            size: [0.1, 0.2, 0.3],
+            pos: [1.234_567_89, -0.000_04, 2.0],
+            quat: [0.0, 0.0, 0.6, 0.800_000_01],
+            colour: None,
+        };
+        let json = serde_json::to_string(&part).unwrap();
+        assert!(json.contains(r#""pos":[1.2346,-0.0,2.0]"#), "{json}");
+        assert!(json.contains(r#""quat":[0.0,0.0,0.6,0.8]"#), "{json}");
     }
 
     #[test]

@@ -10,8 +10,25 @@ const FIXED_COLOUR = { yellow: 0xf2d21b, red: 0xd01010, grey: 0x4a4a4a };
 
 // ---------------------------------------------------------------- renderer, camera, lights
 const container = document.getElementById('view');
-const renderer = new THREE.WebGLRenderer({ antialias: true });
-renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+
+// The GPU's name; software renderers (SwiftShader, llvmpipe: headless browsers, machines
+// without a GPU) draw without multisampling and at one pixel per CSS pixel, which is several
+// times cheaper for them.
+function glRenderer() {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER);
+    gl.getExtension('WEBGL_lose_context')?.loseContext();
+    return String(name);
+  } catch (e) {
+    return 'unknown';
+  }
+}
+const gpu = glRenderer();
+const software = /swiftshader|llvmpipe|software/i.test(gpu);
+const renderer = new THREE.WebGLRenderer({ antialias: !software });
+renderer.setPixelRatio(software ? 1 : Math.min(window.devicePixelRatio, 2));
 container.appendChild(renderer.domElement);
 
 const scene = new THREE.Scene();
@@ -174,59 +191,90 @@ function labelMaterial(team, unum) {
   return m;
 }
 
-// One entry per robot slot: its group, part meshes (reused from frame to frame) and label.
-const robotSlots = [];
-const robotLayer = new THREE.Group();
-scene.add(robotLayer);
+// Robot parts are drawn as instances, one InstancedMesh per (primitive, colour): a few draw
+// calls for 22 robots instead of hundreds, which keeps software WebGL (and laptops) fluid.
+const batches = new Map();
+const drawnParts = []; // parts drawn per robot, for the probe
+const partMatrix = new THREE.Matrix4();
+const partPosition = new THREE.Vector3();
+const partQuaternion = new THREE.Quaternion();
+const partScale = new THREE.Vector3();
 
-function robotSlot(i) {
-  while (robotSlots.length <= i) {
-    const group = new THREE.Group();
-    const label = new THREE.Sprite(labelMaterial('none', null));
-    label.scale.set(0.25, 0.25, 1);
-    label.renderOrder = 1;
-    group.add(label);
-    robotLayer.add(group);
-    robotSlots.push({ group, label, meshes: [], labelKey: '' });
+function batch(key, geometry, colourMaterial) {
+  let b = batches.get(key);
+  if (!b || b.used >= b.capacity) {
+    // First use, or full: (re)make it with twice the room.
+    const capacity = b ? b.capacity * 2 : 64;
+    const mesh = new THREE.InstancedMesh(geometry, colourMaterial, capacity);
+    mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+    mesh.frustumCulled = false;
+    if (b) {
+      for (let i = 0; i < b.used; i++) {
+        b.mesh.getMatrixAt(i, partMatrix);
+        mesh.setMatrixAt(i, partMatrix);
+      }
+      scene.remove(b.mesh);
+      b.mesh.dispose();
+    }
+    scene.add(mesh);
+    b = { mesh, capacity, used: b ? b.used : 0 };
+    mesh.count = capacity;
+    batches.set(key, b);
   }
-  return robotSlots[i];
+  return b;
+}
+
+const labelSprites = [];
+function labelSprite(i) {
+  while (labelSprites.length <= i) {
+    const sprite = new THREE.Sprite(labelMaterial('none', null));
+    sprite.scale.set(0.25, 0.25, 1);
+    sprite.renderOrder = 1;
+    sprite.userData.key = '';
+    scene.add(sprite);
+    labelSprites.push(sprite);
+  }
+  return labelSprites[i];
 }
 
 function drawRobots(robots) {
+  for (const b of batches.values()) b.used = 0;
+  drawnParts.length = 0;
   robots.forEach((robot, i) => {
-    const slot = robotSlot(i);
-    slot.group.visible = true;
-    robot.parts.forEach((part, j) => {
-      let mesh = slot.meshes[j];
-      if (!mesh) {
-        mesh = new THREE.Mesh(unitBox, material(part, robot.team));
-        slot.group.add(mesh);
-        slot.meshes.push(mesh);
-      }
-      mesh.visible = true;
+    for (const part of robot.parts) {
+      let geometry, key;
       if (part.shape === 'box') {
-        mesh.geometry = unitBox;
-        mesh.scale.set(part.size[0], part.size[1], part.size[2]);
+        geometry = unitBox; key = 'box';
+        partScale.set(part.size[0], part.size[1], part.size[2]);
       } else if (part.shape === 'sphere') {
-        mesh.geometry = unitSphere;
-        mesh.scale.setScalar(part.size[0]);
+        geometry = unitSphere; key = 'sphere';
+        partScale.setScalar(part.size[0]);
       } else {
-        mesh.geometry = capsuleGeometry(part.size[0], part.size[1]);
-        mesh.scale.setScalar(1);
+        geometry = capsuleGeometry(part.size[0], part.size[1]); key = `capsule${part.size[0]}:${part.size[1]}`;
+        partScale.setScalar(1);
       }
-      mesh.material = material(part, robot.team);
-      mesh.position.set(part.pos[0], part.pos[1], part.pos[2]);
-      mesh.quaternion.set(part.quat[0], part.quat[1], part.quat[2], part.quat[3]);
-    });
-    for (let j = robot.parts.length; j < slot.meshes.length; j++) slot.meshes[j].visible = false;
-    const key = `${robot.team}${robot.unum}`;
-    if (key !== slot.labelKey) {
-      slot.label.material = labelMaterial(robot.team, robot.unum);
-      slot.labelKey = key;
+      const m = material(part, robot.team);
+      const b = batch(`${key}|${m.id}`, geometry, m);
+      partPosition.set(part.pos[0], part.pos[1], part.pos[2]);
+      partQuaternion.set(part.quat[0], part.quat[1], part.quat[2], part.quat[3]);
+      partMatrix.compose(partPosition, partQuaternion, partScale);
+      b.mesh.setMatrixAt(b.used++, partMatrix);
     }
-    slot.label.position.set(robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
+    drawnParts.push(robot.parts.length);
+    const label = labelSprite(i);
+    label.visible = true;
+    const key = `${robot.team}${robot.unum}`;
+    if (key !== label.userData.key) {
+      label.material = labelMaterial(robot.team, robot.unum);
+      label.userData.key = key;
+    }
+    label.position.set(robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
   });
-  for (let i = robots.length; i < robotSlots.length; i++) robotSlots[i].group.visible = false;
+  for (const b of batches.values()) {
+    b.mesh.count = b.used;
+    b.mesh.instanceMatrix.needsUpdate = true;
+  }
+  for (let i = robots.length; i < labelSprites.length; i++) labelSprites[i].visible = false;
 }
 
 // ---------------------------------------------------------------- cameras
@@ -377,8 +425,11 @@ let frames = 0, fps = 0, fpsFrames = 0, fpsSince = performance.now();
 const probe = el('probe');
 let probeAt = 0;
 
+let drawMs = 0; // the page's own work per frame (applying a frame and rendering), averaged
+
 function animate(now) {
   requestAnimationFrame(animate);
+  const workStart = performance.now();
   if (fresh && latest) {
     fresh = false;
     drawGame(latest);
@@ -405,6 +456,7 @@ function animate(now) {
   }
   controls.update();
   renderer.render(scene, camera);
+  drawMs += (performance.now() - workStart - drawMs) * 0.05;
   frames++;
   fpsFrames++;
   if (now - fpsSince >= 1000) {
@@ -419,14 +471,13 @@ function animate(now) {
     probeAt = now;
     const robots = latest?.scene?.robots ?? [];
     probe.textContent = JSON.stringify({
-      frames, fps, received, socketOpen,
+      frames, fps, drawMs, received, socketOpen, gpu,
       ball: ball.visible ? ball.position.toArray() : null,
+      // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.
       robots: robots.map((r, i) => {
-        const slot = robotSlots[i];
-        const torso = slot.label.position.clone();
+        const torso = labelSprites[i].position.clone();
         torso.z -= 0.4;
-        return { team: r.team, unum: r.unum, torso: torso.toArray(),
-          parts: slot.meshes.filter((m) => m.visible).length };
+        return { team: r.team, unum: r.unum, torso: torso.toArray(), parts: drawnParts[i] };
       }),
     });
   }

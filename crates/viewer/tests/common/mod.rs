@@ -110,6 +110,11 @@ pub fn wait_state(
 
 /// Opens `/ws` with a hand-written handshake and checks the server's accept key.
 pub fn ws_connect(addr: SocketAddr) -> WebSocket<TcpStream> {
+    ws_connect_path(addr, "/ws")
+}
+
+/// Opens a WebSocket at `path` of `addr`.
+pub fn ws_connect_path(addr: SocketAddr, path: &str) -> WebSocket<TcpStream> {
     let mut stream = TcpStream::connect(addr).unwrap();
     stream
         .set_read_timeout(Some(Duration::from_secs(5)))
@@ -117,7 +122,7 @@ pub fn ws_connect(addr: SocketAddr) -> WebSocket<TcpStream> {
     let key = "dGhlIHNhbXBsZSBub25jZQ==";
     write!(
         stream,
-        "GET /ws HTTP/1.1\r\nHost: {addr}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n"
+        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n"
     )
     .unwrap();
     // Read the answer's head byte by byte, so no frame byte after it is swallowed.

@@ -1,0 +1,169 @@
+//! A real browser: spark-server (in this process) with robots, spark-viewer, and headless
+//! Chromium loading the page. The page's probe (read off its three.js objects) must put the
+//! ball and every robot where the monitor stream does; a screenshot is saved; with 22 robots the
+//! page's frame rate is measured and printed. Skips without Chromium (fails with `CI=true`).
+
+#[path = "common/browser.rs"]
+mod browser;
+mod common;
+#[path = "common/game.rs"]
+mod game;
+
+use std::time::{Duration, Instant};
+
+use browser::{Browser, chromium};
+use common::*;
+use game::Game;
+
+/// Polls the page's probe until `done` holds (or panics after `timeout`).
+fn wait_probe(
+    browser: &mut Browser,
+    timeout: Duration,
+    what: &str,
+    done: impl Fn(&serde_json::Value) -> bool,
+) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        let probe = browser.probe();
+        if done(&probe) {
+            return probe;
+        }
+        assert!(
+            start.elapsed() < timeout,
+            "timed out waiting for {what}: {probe}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    (0..3).all(|i| match (a[i].as_f64(), b[i].as_f64()) {
+        (Some(x), Some(y)) => (x - y).abs() < 1e-3,
+        _ => false,
+    })
+}
+
+#[test]
+fn the_page_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
+    let Some(chromium) = chromium() else {
+        return;
+    };
+    let game = Game::start();
+    game.join("Blue", 3, 4, -3.0, 1.0);
+    game.join("Red", 5, 0, -2.0, 1.0);
+    let viewer = ViewerProcess::start(&["--server", &game.monitors.to_string()]);
+    wait_state(viewer.addr, Duration::from_secs(10), "two robots", |f| {
+        f["scene"]["robots"]
+            .as_array()
+            .is_some_and(|r| r.len() == 2)
+    });
+    // The robots stand still before kick-off, so the page and /state see the same positions.
+    std::thread::sleep(Duration::from_millis(500));
+    let stream = state(viewer.addr);
+    let mut browser = Browser::open(&chromium, &format!("http://{}/", viewer.addr), 1280, 720);
+    let probe = wait_probe(
+        &mut browser,
+        Duration::from_secs(30),
+        "two robots drawn",
+        |p| p["robots"].as_array().is_some_and(|r| r.len() == 2) && p["frames"].as_u64() > Some(2),
+    );
+    assert_eq!(probe["socketOpen"], true);
+    assert!(
+        close(&probe["ball"], &stream["scene"]["ball"]["pos"]),
+        "page {probe}, stream {}",
+        stream["scene"]["ball"]
+    );
+    for robot in stream["scene"]["robots"].as_array().unwrap() {
+        let drawn = probe["robots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["team"] == robot["team"] && r["unum"] == robot["unum"])
+            .unwrap_or_else(|| panic!("robot {} not drawn: {probe}", robot["unum"]));
+        assert!(
+            close(&drawn["torso"], &robot["torso"]),
+            "page {drawn}, stream {}",
+            robot["torso"]
+        );
+        assert_eq!(
+            drawn["parts"].as_u64().unwrap() as usize,
+            robot["parts"].as_array().unwrap().len()
+        );
+    }
+    let hud = browser.eval("document.getElementById('team-left').textContent + ' ' + document.getElementById('play-mode').textContent");
+    assert_eq!(hud, "Blue BeforeKickOff");
+    let png = browser.screenshot();
+    assert!(png.starts_with(b"\x89PNG"));
+    let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-two-robots.png");
+    std::fs::write(&shot, &png).unwrap();
+    println!("screenshot: {}", shot.display());
+
+    // The server goes away: the page says so.
+    drop(game);
+    wait_probe(&mut browser, Duration::from_secs(10), "the notice", |_| {
+        true
+    });
+    let notice = wait_text(&mut browser, "went away");
+    assert!(notice.contains("went away"), "{notice}");
+}
+
+/// Waits up to 10 s for the status line to contain `needle`; returns it.
+fn wait_text(browser: &mut Browser, needle: &str) -> String {
+    let start = Instant::now();
+    loop {
+        let text = browser
+            .eval("document.getElementById('status').textContent")
+            .as_str()
+            .unwrap_or_default()
+            .to_string();
+        if text.contains(needle) || start.elapsed() > Duration::from_secs(10) {
+            return text;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Slow (about 15 s): `cargo test -p viewer --release --test browser -- --ignored --nocapture`.
+#[test]
+#[ignore = "measures the frame rate with 22 robots (about 15 s); run with --ignored"]
+fn frame_rate_with_22_robots() {
+    let Some(chromium) = chromium() else {
+        return;
+    };
+    let game = Game::start();
+    for unum in 1..=11 {
+        let x = -1.0 - unum as f64;
+        let y = (unum as f64 - 6.0) * 1.2;
+        game.join("Blue", unum, unum % 5, x, y);
+        game.join("Red", unum, (unum + 2) % 5, x, y);
+    }
+    let viewer = ViewerProcess::start(&["--server", &game.monitors.to_string()]);
+    let mut browser = Browser::open(&chromium, &format!("http://{}/", viewer.addr), 1280, 720);
+    wait_probe(
+        &mut browser,
+        Duration::from_secs(30),
+        "22 robots drawn",
+        |p| p["robots"].as_array().is_some_and(|r| r.len() == 22),
+    );
+    // Frames drawn over three seconds, while the stream goes on.
+    let before = browser.probe()["frames"].as_u64().unwrap();
+    let start = Instant::now();
+    std::thread::sleep(Duration::from_secs(3));
+    let probe = browser.probe();
+    let after = probe["frames"].as_u64().unwrap();
+    let fps = (after - before) as f64 / start.elapsed().as_secs_f64();
+    println!(
+        "renderer {}; the page's work per frame {:.1} ms",
+        probe["gpu"],
+        probe["drawMs"].as_f64().unwrap_or(f64::NAN)
+    );
+    let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-22-robots.png");
+    std::fs::write(&shot, browser.screenshot()).unwrap();
+    println!(
+        "page frame rate with 22 robots: {fps:.1} frames/s (headless Chromium, software WebGL); screenshot {}",
+        shot.display()
+    );
+    // Software rendering on a loaded build machine is far from a desktop GPU: this only
+    // guards against a page that stalls; the measured rate is what the docs report.
+    assert!(fps > 1.0, "{fps:.1} frames/s");
+}

@@ -1,0 +1,110 @@
+//! A real spark-server in this process (real-time mode, free ports) and raw agents that join it,
+//! beam and then only read.
+
+use std::net::{SocketAddr, TcpStream};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use server::{Server, ServerConfig};
+use sexp::{FrameReader, FrameWriter};
+use soccer::{SimConfig, Simulation};
+
+/// A running server, stopped on drop.
+pub struct Game {
+    /// The agent port.
+    pub agents: SocketAddr,
+    /// The monitor port.
+    pub monitors: SocketAddr,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Game {
+    /// Starts a real-time server (the stock mode: no agent is waited for) on free ports.
+    pub fn start() -> Game {
+        let (addrs_tx, addrs_rx) = std::sync::mpsc::channel();
+        let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+        let thread = std::thread::spawn(move || {
+            let runtime = tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+                .unwrap();
+            runtime.block_on(async move {
+                let config = ServerConfig {
+                    agent_port: 0,
+                    monitor_port: 0,
+                    ..ServerConfig::default()
+                };
+                let server = Server::bind(config).await.unwrap();
+                addrs_tx
+                    .send((server.agent_addr(), server.monitor_addr()))
+                    .unwrap();
+                let sim = Simulation::new(SimConfig {
+                    seed: 7,
+                    ..SimConfig::default()
+                });
+                server
+                    .run(sim, async {
+                        stop_rx.await.ok();
+                    })
+                    .await;
+            });
+        });
+        let (agents, monitors) = addrs_rx.recv_timeout(Duration::from_secs(10)).unwrap();
+        Game {
+            agents,
+            monitors,
+            stop: Some(stop_tx),
+            thread: Some(thread),
+        }
+    }
+
+    /// Stops the server (its connections close).
+    pub fn stop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            stop.send(()).ok();
+        }
+        if let Some(thread) = self.thread.take() {
+            thread.join().ok();
+        }
+    }
+
+    /// A robot of `team` with number `unum` and NAO type `robot_type`, beamed to (`x`, `y`) in
+    /// its own half's coordinates; it reads the server's messages until the server goes away.
+    pub fn join(&self, team: &str, unum: u32, robot_type: u32, x: f64, y: f64) {
+        let stream = TcpStream::connect(self.agents).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_secs(10)))
+            .unwrap();
+        let mut writer = FrameWriter::new(stream.try_clone().unwrap());
+        let mut reader = FrameReader::new(stream);
+        let scene = format!("(scene rsg/agent/nao/nao_hetero.rsg {robot_type})");
+        writer.write_frame(scene.as_bytes()).unwrap();
+        reader.read_frame().unwrap();
+        let init = format!("(init (unum {unum})(teamname {team}))");
+        writer.write_frame(init.as_bytes()).unwrap();
+        std::thread::spawn(move || {
+            let beam = format!("(beam {x} {y} 0)");
+            let mut replies = 0;
+            loop {
+                match reader.read_frame() {
+                    Ok(Some(_)) => {}
+                    Ok(None) | Err(_) => return,
+                }
+                // Beam with the first replies (the first may come before init took effect).
+                if replies < 10 {
+                    replies += 1;
+                    if writer.write_frame(beam.as_bytes()).is_err() {
+                        return;
+                    }
+                }
+            }
+        });
+    }
+}
+
+impl Drop for Game {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
