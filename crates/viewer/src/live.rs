@@ -1,17 +1,20 @@
 //! The live source: one monitor connection to a SimSpark-compatible server (spark-server or
 //! rcssserver3d), reconnecting whenever the server goes away.
 //!
-//! A single thread reads the frames and keeps the [`Scene`]; after each message it replaces the
-//! frame in the slot, so the browser tabs never slow the reading down. A message that cannot be
-//! applied is logged (at most once every few seconds) and answered with `(reqfullstate)`, since
-//! the updates after it are diffs the viewer can no longer trust.
+//! One thread reads the frames and keeps the [`Scene`]; another turns it into a frame for the
+//! slot at most every [`PUBLISH_EVERY`], so neither the browser tabs nor the JSON slow the
+//! reading down. A message that cannot be applied is logged (at most once every few seconds)
+//! and answered with `(reqfullstate)`, since the updates after it are diffs the viewer can no
+//! longer trust.
 
 use std::net::{TcpStream, ToSocketAddrs};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use sexp::{FrameReader, FrameWriter};
+use tungstenite::Utf8Bytes;
 
-use crate::feed::{FrameSlot, Status, publish};
+use crate::feed::{FrameSlot, Status, frame_json};
 use crate::scene::{MessageKind, Scene};
 
 /// How the live source connects.
@@ -58,42 +61,96 @@ impl RateLimited {
     }
 }
 
+/// Frames go to the tabs at most this often. A sync-mode server may send hundreds of monitor
+/// messages a second, far more than a screen shows; turning each into JSON would cost the
+/// viewer a core that the server could use.
+pub const PUBLISH_EVERY: Duration = Duration::from_millis(15);
+
+/// What the reading thread keeps and the publishing thread sends.
+struct Live {
+    status: Status,
+    scene: Scene,
+    /// Changed since the last frame was published.
+    dirty: bool,
+}
+
+/// Locks the shared state (a panic elsewhere cannot poison it for good: it is plain data).
+fn lock(live: &Mutex<Live>) -> std::sync::MutexGuard<'_, Live> {
+    live.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
 /// Runs the live source forever: connect, read, publish; on loss, say so and reconnect.
 pub fn run(options: &LiveOptions, slot: &FrameSlot) {
-    let mut status = Status::new("live", options.server.clone());
-    let mut scene = Scene::new();
+    let live = Arc::new(Mutex::new(Live {
+        status: Status::new("live", options.server.clone()),
+        scene: Scene::new(),
+        dirty: true,
+    }));
+    {
+        let live = Arc::clone(&live);
+        let slot = Arc::clone(slot);
+        let spawned = std::thread::Builder::new()
+            .name("publisher".into())
+            .spawn(move || publish_loop(&live, &slot));
+        if let Err(e) = spawned {
+            tracing::error!("cannot start the publishing thread: {e}");
+            return;
+        }
+    }
     let mut connect_log = RateLimited::new(Duration::from_secs(30));
     loop {
         match connect(&options.server) {
             Ok(stream) => {
                 tracing::info!(server = %options.server, "connected to the monitor port");
-                status.connected = true;
-                status.message.clear();
-                scene = Scene::new();
-                publish(slot, &status, &scene);
-                let reason = read_stream(stream, options, slot, &mut status, &mut scene);
+                {
+                    let mut l = lock(&live);
+                    l.status.connected = true;
+                    l.status.message.clear();
+                    l.scene = Scene::new();
+                    l.dirty = true;
+                }
+                let reason = read_stream(stream, options, &live);
                 tracing::warn!(server = %options.server, "monitor connection lost: {reason}");
-                status.connected = false;
-                status.message = format!(
+                let mut l = lock(&live);
+                l.status.connected = false;
+                l.status.message = format!(
                     "the server at {} went away ({reason}); reconnecting",
                     options.server
                 );
+                // The last scene stays on the page, marked as not live.
+                l.dirty = true;
             }
             Err(e) => {
                 connect_log.log(|_| {
                     tracing::warn!(server = %options.server, "cannot reach the server: {e}; retrying")
                 });
-                status.connected = false;
-                status.message = format!(
+                let mut l = lock(&live);
+                l.status.connected = false;
+                l.status.message = format!(
                     "cannot reach the server at {} ({e}); retrying every {:.1} s",
                     options.server,
                     options.retry.as_secs_f64()
                 );
+                l.dirty = true;
             }
         }
-        // The last scene stays on the page, marked as not live.
-        publish(slot, &status, &scene);
         std::thread::sleep(options.retry);
+    }
+}
+
+/// Publishes the state whenever it changed, at most every [`PUBLISH_EVERY`].
+fn publish_loop(live: &Mutex<Live>, slot: &FrameSlot) {
+    loop {
+        std::thread::sleep(PUBLISH_EVERY);
+        let frame = {
+            let mut l = lock(live);
+            if !l.dirty {
+                continue;
+            }
+            l.dirty = false;
+            frame_json(&l.status, &l.scene)
+        };
+        slot.publish(Utf8Bytes::from(frame));
     }
 }
 
@@ -112,13 +169,7 @@ fn connect(server: &str) -> std::io::Result<TcpStream> {
 }
 
 /// Reads monitor messages until the connection ends; returns why it ended.
-fn read_stream(
-    stream: TcpStream,
-    options: &LiveOptions,
-    slot: &FrameSlot,
-    status: &mut Status,
-    scene: &mut Scene,
-) -> String {
+fn read_stream(stream: TcpStream, options: &LiveOptions, live: &Mutex<Live>) -> String {
     let mut requests = match stream.try_clone() {
         Ok(s) => Some(FrameWriter::new(s)),
         Err(e) => {
@@ -134,17 +185,20 @@ fn read_stream(
             Ok(None) => return "the server closed the connection".to_string(),
             Err(e) => return e.to_string(),
         };
-        match scene.apply(frame) {
+        let mut l = lock(live);
+        let l = &mut *l;
+        l.dirty = true;
+        match l.scene.apply(frame) {
             Ok(kind) => {
-                status.messages += 1;
+                l.status.messages += 1;
                 // A full state after a rejected message puts the scene right again.
                 if kind == MessageKind::FullState {
-                    status.message.clear();
+                    l.status.message.clear();
                 }
             }
             Err(e) => {
-                status.rejected += 1;
-                status.message = format!("a monitor message was rejected: {e}");
+                l.status.rejected += 1;
+                l.status.message = format!("a monitor message was rejected: {e}");
                 bad_message_log.log(|suppressed| {
                     tracing::warn!(
                         suppressed,
@@ -158,6 +212,5 @@ fn read_stream(
                 }
             }
         }
-        publish(slot, status, scene);
     }
 }

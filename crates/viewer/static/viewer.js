@@ -472,6 +472,7 @@ function animate(now) {
     const robots = latest?.scene?.robots ?? [];
     probe.textContent = JSON.stringify({
       frames, fps, drawMs, received, socketOpen, gpu,
+      camera: camera.position.toArray(), target: controls.target.toArray(), follow,
       ball: ball.visible ? ball.position.toArray() : null,
       // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.
       robots: robots.map((r, i) => {

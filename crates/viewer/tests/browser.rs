@@ -92,6 +92,42 @@ fn the_page_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
     }
     let hud = browser.eval("document.getElementById('team-left').textContent + ' ' + document.getElementById('play-mode').textContent");
     assert_eq!(hud, "Blue BeforeKickOff");
+
+    // The camera presets: following the ball or a robot puts the orbit's centre on it.
+    browser.eval("document.querySelector('[data-camera=ball]').click()");
+    let probe = wait_probe(
+        &mut browser,
+        Duration::from_secs(10),
+        "following the ball",
+        |p| p["follow"] == "ball",
+    );
+    assert!(
+        close(&probe["target"], &stream["scene"]["ball"]["pos"]),
+        "{probe}"
+    );
+    browser.eval("const pick = document.getElementById('robot-pick'); pick.value = 'right5'; pick.dispatchEvent(new Event('change'))");
+    let probe = wait_probe(
+        &mut browser,
+        Duration::from_secs(10),
+        "following robot 5",
+        |p| p["follow"] == "right5",
+    );
+    let right = stream["scene"]["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["team"] == "right")
+        .unwrap();
+    assert!(close(&probe["target"], &right["torso"]), "{probe}");
+    browser.eval("document.querySelector('[data-camera=overview]').click()");
+    let probe = wait_probe(&mut browser, Duration::from_secs(10), "the overview", |p| {
+        p["follow"].is_null()
+    });
+    assert!(
+        close(&probe["target"], &serde_json::json!([0.0, 0.0, 0.0])),
+        "{probe}"
+    );
+
     let png = browser.screenshot();
     assert!(png.starts_with(b"\x89PNG"));
     let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-two-robots.png");
