@@ -356,7 +356,13 @@ function clock(t) {
 }
 
 function showStatus(text) {
-  if (el('status').textContent !== text) el('status').textContent = text;
+  setText('status', text);
+}
+
+// Text is only written when it changed: a write makes the browser lay the page out again.
+function setText(id, text) {
+  const node = el(id);
+  if (node.textContent !== text) node.textContent = text;
 }
 
 function drawGame(frame) {
@@ -367,20 +373,20 @@ function drawGame(frame) {
   showStatus(note);
   if (s) {
     const g = s.game;
-    el('team-left').textContent = g.teams[0] || 'Left';
-    el('team-right').textContent = g.teams[1] || 'Right';
-    el('score').textContent = `${g.score[0]} : ${g.score[1]}`;
-    el('clock').textContent = clock(g.time);
-    el('half').textContent = g.half ? `half ${g.half}` : '';
-    el('play-mode').textContent = s.play_mode;
+    setText('team-left', g.teams[0] || 'Left');
+    setText('team-right', g.teams[1] || 'Right');
+    setText('score', `${g.score[0]} : ${g.score[1]}`);
+    setText('clock', clock(g.time));
+    setText('half', g.half ? `half ${g.half}` : '');
+    setText('play-mode', s.play_mode);
   }
   const log = status.log;
   playback.hidden = !log;
   if (log) {
-    el('play').textContent = log.playing ? 'Pause' : 'Play';
+    setText('play', log.playing ? 'Pause' : 'Play');
     seek.max = String(log.duration);
     if (!seeking) seek.value = String(log.position);
-    el('position').textContent = `${log.position.toFixed(1)} / ${log.duration.toFixed(1)} s`;
+    setText('position', `${log.position.toFixed(1)} / ${log.duration.toFixed(1)} s`);
     const speed = String(log.speed);
     if ([...el('speed').options].some((o) => o.value === speed)) el('speed').value = speed;
   }
@@ -463,7 +469,7 @@ function animate(now) {
     fps = (fpsFrames * 1000) / (now - fpsSince);
     fpsFrames = 0;
     fpsSince = now;
-    el('fps').textContent = `${fps.toFixed(0)} fps`;
+    setText('fps', `${fps.toFixed(0)} fps`);
   }
   // What the page draws, for tests driving a headless browser (read off the three.js objects,
   // not the JSON, so that it checks the drawing code too).
@@ -471,7 +477,7 @@ function animate(now) {
     probeAt = now;
     const robots = latest?.scene?.robots ?? [];
     probe.textContent = JSON.stringify({
-      frames, fps, drawMs, received, socketOpen, gpu,
+      frames, fps, drawMs, received, socketOpen, gpu, drawCalls: renderer.info.render.calls,
       camera: camera.position.toArray(), target: controls.target.toArray(), follow,
       ball: ball.visible ? ball.position.toArray() : null,
       // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.

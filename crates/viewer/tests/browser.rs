@@ -189,9 +189,11 @@ fn frame_rate_with_22_robots() {
     let after = probe["frames"].as_u64().unwrap();
     let fps = (after - before) as f64 / start.elapsed().as_secs_f64();
     println!(
-        "renderer {}; the page's work per frame {:.1} ms",
+        "renderer {}; {} draw calls a frame; the page's work per frame {:.1} ms; one frame of JSON {} bytes",
         probe["gpu"],
-        probe["drawMs"].as_f64().unwrap_or(f64::NAN)
+        probe["drawCalls"],
+        probe["drawMs"].as_f64().unwrap_or(f64::NAN),
+        get(viewer.addr, "/state").1.len()
     );
     let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-22-robots.png");
     std::fs::write(&shot, browser.screenshot()).unwrap();
