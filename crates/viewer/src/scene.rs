@@ -50,7 +50,14 @@ pub enum SceneError {
     /// A number in a matrix or scale could not be read.
     #[error("bad number in {0}")]
     BadNumber(&'static str),
+    /// Nodes nested deeper than [`MAX_DEPTH`] (a real scene is about ten deep).
+    #[error("scene nested deeper than {MAX_DEPTH} nodes")]
+    TooDeep,
 }
+
+/// The deepest node nesting accepted. The tree is walked recursively; the limit keeps a hostile
+/// message from exhausting the stack.
+pub const MAX_DEPTH: usize = 64;
 
 /// What a node of the scene graph is.
 #[derive(Clone, Debug, PartialEq)]
@@ -236,7 +243,7 @@ impl Scene {
                     children: Vec::new(),
                 }];
                 for child in scene.children().filter_map(|e| e.as_list()) {
-                    read_full_node(child, 0, &mut nodes)?;
+                    read_full_node(child, 0, 1, &mut nodes)?;
                 }
                 self.nodes = nodes;
                 self.full_states += 1;
@@ -383,11 +390,15 @@ impl Scene {
 fn read_full_node(
     list: List<'_, '_>,
     parent: usize,
+    depth: usize,
     nodes: &mut Vec<Node>,
 ) -> Result<(), SceneError> {
     if list.name() != Some("nd") {
         // A list that is not a node (there are none in either server's output): ignored.
         return Ok(());
+    }
+    if depth > MAX_DEPTH {
+        return Err(SceneError::TooDeep);
     }
     let word = list
         .atom_arg(0)
@@ -415,7 +426,7 @@ fn read_full_node(
     let mut visible = true;
     for child in list.args().filter_map(|e| e.as_list()) {
         match child.name() {
-            Some("nd") => read_full_node(child, index, nodes)?,
+            Some("nd") => read_full_node(child, index, depth + 1, nodes)?,
             Some("SLT") => local = read_matrix(child)?,
             Some("setVisible") => {
                 visible = child.atom_arg(0).and_then(|a| a.as_i32()).unwrap_or(1) != 0;
@@ -554,6 +565,29 @@ mod tests {
         ));
         assert_eq!(scene.nodes(), &before[..]);
         assert_eq!(scene.game.time, 1.5);
+    }
+
+    #[test]
+    fn deeply_nested_messages_are_refused_not_a_stack_overflow() {
+        let levels = 200_000;
+        let mut message = b"((time 0))(RSG 0 1)(".to_vec();
+        message.extend(b"(nd TRF ".repeat(levels));
+        message.extend(b")".repeat(levels + 1));
+        let mut scene = Scene::new();
+        assert_eq!(scene.apply(&message), Err(SceneError::TooDeep));
+        assert!(!scene.has_tree());
+        // Just within the limit is fine, and an update nested deeper than the tree is refused.
+        let mut message = b"((time 0))(RSG 0 1)(".to_vec();
+        message.extend(b"(nd TRF ".repeat(MAX_DEPTH));
+        message.extend(b")".repeat(MAX_DEPTH + 1));
+        assert_eq!(scene.apply(&message), Ok(MessageKind::FullState));
+        let mut update = b"((time 0))(RDS 0 1)(".to_vec();
+        update.extend(b"(nd ".repeat(levels));
+        update.extend(b")".repeat(levels + 1));
+        assert!(matches!(
+            scene.apply(&update),
+            Err(SceneError::ShapeMismatch(_))
+        ));
     }
 
     #[test]
