@@ -286,7 +286,7 @@ function setCamera(name) {
   follow = null;
   robotPick.value = '';
   if (name === 'overview') {
-    camera.position.set(0, -hw * 1.9, field.length * 0.62);
+    camera.position.set(0, -hw * 2.2, field.length * 0.68);
     controls.target.set(0, 0, 0);
   } else if (name === 'left-goal') {
     camera.position.set(-hl - 6, 0, 4);

@@ -104,13 +104,9 @@ fn follows_the_stream_survives_bad_messages_and_reconnects() {
 
 #[test]
 fn an_absent_server_is_reported_on_the_page() {
-    // A port nobody listens on.
-    let port = TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let server = format!("127.0.0.1:{port}");
+    // Port 1 (tcpmux): nothing listens there. A free port found by binding and closing it
+    // could be handed out again at once, even to the viewer's own page.
+    let server = "127.0.0.1:1".to_string();
     let viewer = ViewerProcess::start(&["--server", &server, "--retry-seconds", "0.1"]);
     let frame = wait_state(viewer.addr, Duration::from_secs(5), "the message", |f| {
         f["status"]["message"]
