@@ -63,7 +63,12 @@ let fieldKey = '';
 
 const lineMaterial = new THREE.MeshBasicMaterial({ color: 0xffffff });
 
+// Every line is also drawn as a one-pixel GL line: far away a 5 cm strip is thinner than a
+// pixel and, without multisampling, would break up or vanish.
+let linePoints = [];
+
 function lineStrip(group, x1, y1, x2, y2) {
+  linePoints.push(x1, y1, 0.004, x2, y2, 0.004);
   const dx = x2 - x1, dy = y2 - y1;
   const length = Math.hypot(dx, dy);
   const strip = new THREE.Mesh(new THREE.PlaneGeometry(length + 0.05, 0.05), lineMaterial);
@@ -80,6 +85,7 @@ function buildField(f) {
   if (fieldGroup) scene.remove(fieldGroup);
   const g = new THREE.Group();
   const L = f.length, W = f.width, hl = L / 2, hw = W / 2;
+  linePoints = [];
   const grass = new THREE.Mesh(new THREE.PlaneGeometry(L + 4, W + 4),
     new THREE.MeshLambertMaterial({ color: 0x2f7a32 }));
   g.add(grass);
@@ -91,6 +97,10 @@ function buildField(f) {
   const circle = new THREE.Mesh(new THREE.RingGeometry(1.975, 2.025, 96), lineMaterial);
   circle.position.z = 0.003;
   g.add(circle);
+  for (let i = 0; i < 96; i++) {
+    const a = (i / 96) * 2 * Math.PI, b = ((i + 1) / 96) * 2 * Math.PI;
+    linePoints.push(2 * Math.cos(a), 2 * Math.sin(a), 0.004, 2 * Math.cos(b), 2 * Math.sin(b), 0.004);
+  }
   const spot = new THREE.Mesh(new THREE.CircleGeometry(0.06, 24), lineMaterial);
   spot.position.z = 0.003;
   g.add(spot);
@@ -101,6 +111,9 @@ function buildField(f) {
     lineStrip(g, x, -pw, xi, -pw);
     lineStrip(g, x, pw, xi, pw);
   }
+  const thinLines = new THREE.BufferGeometry();
+  thinLines.setAttribute('position', new THREE.Float32BufferAttribute(linePoints, 3));
+  g.add(new THREE.LineSegments(thinLines, new THREE.LineBasicMaterial({ color: 0xffffff })));
   // Goals: posts and crossbar in the team's colour (left team defends -x), a see-through net.
   const r = 0.05;
   const postGeometry = new THREE.CylinderGeometry(r, r, f.goal_height, 16);
