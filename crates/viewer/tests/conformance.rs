@@ -141,3 +141,57 @@ fn every_recorded_monitor_stream_applies_and_finds_the_robots() {
         assert!(!scene.game.play_modes.is_empty());
     }
 }
+
+#[test]
+fn damaged_recorded_messages_are_refused_whole_and_never_panic() {
+    let Some(lines) = transcript("A4_kick3_seed42_monitor") else {
+        return;
+    };
+    let messages: Vec<&[u8]> = lines
+        .iter()
+        .filter(|l| l.conn == "MON" && l.dir == Direction::ServerToClient)
+        .map(|l| l.payload.as_slice())
+        .collect();
+    // A fixed xorshift: the same damage on every run.
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = move |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n as u64) as usize
+    };
+    let mut scene = Scene::new();
+    let mut refused = 0;
+    for message in &messages {
+        for _ in 0..4 {
+            let mut damaged = message.to_vec();
+            let at = next(damaged.len());
+            match next(4) {
+                0 => damaged.truncate(at),
+                1 => damaged[at] = b"()x 9\0"[next(6)],
+                2 => damaged.insert(at, b')'),
+                _ => damaged
+                    .drain(at..(at + next(64)).min(damaged.len()))
+                    .for_each(drop),
+            }
+            let before = scene.nodes().to_vec();
+            let time = scene.game.time;
+            if scene.apply(&damaged).is_err() {
+                refused += 1;
+                assert_eq!(
+                    scene.nodes(),
+                    &before[..],
+                    "a refused message changed the tree"
+                );
+                assert_eq!(scene.game.time, time);
+            }
+            Snapshot::of(&scene);
+        }
+        // The undamaged message keeps the scene going.
+        scene.apply(message).unwrap();
+    }
+    assert!(
+        refused > messages.len(),
+        "only {refused} of the damaged messages were refused"
+    );
+}
