@@ -183,9 +183,16 @@ fn frame_rate_with_22_robots() {
     );
     // Frames drawn over three seconds, while the stream goes on.
     let before = browser.probe()["frames"].as_u64().unwrap();
+    let cpu_before = viewer.cpu_seconds();
     let start = Instant::now();
     std::thread::sleep(Duration::from_secs(3));
     let probe = browser.probe();
+    if let (Some(a), Some(b)) = (cpu_before, viewer.cpu_seconds()) {
+        println!(
+            "spark-viewer used {:.1}% of a core (22 robots, real-time server, one tab)",
+            100.0 * (b - a) / start.elapsed().as_secs_f64()
+        );
+    }
     let after = probe["frames"].as_u64().unwrap();
     let fps = (after - before) as f64 / start.elapsed().as_secs_f64();
     println!(

@@ -186,6 +186,20 @@ impl ViewerProcess {
     }
 }
 
+impl ViewerProcess {
+    /// CPU seconds the process used so far (Linux: user and system time from `/proc`, in
+    /// clock ticks of 1/100 s, the kernel's `USER_HZ` on every common platform).
+    pub fn cpu_seconds(&self) -> Option<f64> {
+        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).ok()?;
+        // Fields after the command name, which is in parentheses and may hold spaces.
+        let rest = stat.rsplit_once(')')?.1;
+        let fields: Vec<&str> = rest.split_whitespace().collect();
+        let ticks: f64 =
+            fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+        Some(ticks / 100.0)
+    }
+}
+
 impl Drop for ViewerProcess {
     fn drop(&mut self) {
         self.child.kill().ok();
