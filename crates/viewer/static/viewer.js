@@ -414,8 +414,11 @@ seek.addEventListener('input', () => { seeking = true; control(`seek ${seek.valu
 seek.addEventListener('change', () => { seeking = false; control(`seek ${seek.value}`); });
 
 // ---------------------------------------------------------------- the feed
+// Frames are kept as text and only the newest is read, once per drawn frame: when the stream
+// runs faster than the screen (a sync-mode server) the others are never parsed.
 let latest = null;
-let fresh = false;
+let pendingText = null;
+let parseMs = 0; // time spent reading frames' JSON, in total
 let received = 0;
 let socketOpen = false;
 
@@ -423,12 +426,9 @@ function connect() {
   const socket = new WebSocket(`ws://${location.host}/ws`);
   socket.onopen = () => { socketOpen = true; };
   socket.onmessage = (event) => {
-    try {
-      latest = JSON.parse(event.data);
-      fresh = true;
+    if (typeof event.data === 'string') {
+      pendingText = event.data;
       received++;
-    } catch (e) {
-      showStatus(`a frame from the viewer could not be read: ${e}`);
     }
   };
   socket.onclose = () => {
@@ -444,13 +444,24 @@ let frames = 0, fps = 0, fpsFrames = 0, fpsSince = performance.now();
 const probe = el('probe');
 let probeAt = 0;
 
-let drawMs = 0; // the page's own work per frame (applying a frame and rendering), averaged
+let renderMs = 0; // of which three.js rendering
+let drawMs = 0; // the page's own work in frames (applying a frame and rendering), in total
 
 function animate(now) {
   requestAnimationFrame(animate);
   const workStart = performance.now();
+  let fresh = false;
+  if (pendingText !== null) {
+    try {
+      latest = JSON.parse(pendingText);
+      fresh = true;
+    } catch (e) {
+      showStatus(`a frame from the viewer could not be read: ${e}`);
+    }
+    pendingText = null;
+    parseMs += performance.now() - workStart;
+  }
   if (fresh && latest) {
-    fresh = false;
     drawGame(latest);
     const s = latest.scene;
     if (s) {
@@ -474,8 +485,10 @@ function animate(now) {
     }
   }
   controls.update();
+  const renderStart = performance.now();
   renderer.render(scene, camera);
-  drawMs += (performance.now() - workStart - drawMs) * 0.05;
+  renderMs += performance.now() - renderStart;
+  drawMs += performance.now() - workStart;
   frames++;
   fpsFrames++;
   if (now - fpsSince >= 1000) {
@@ -490,7 +503,7 @@ function animate(now) {
     probeAt = now;
     const robots = latest?.scene?.robots ?? [];
     probe.textContent = JSON.stringify({
-      frames, fps, drawMs, received, socketOpen, gpu, drawCalls: renderer.info.render.calls,
+      frames, fps, drawMs, renderMs, parseMs, received, socketOpen, gpu, drawCalls: renderer.info.render.calls,
       camera: camera.position.toArray(), target: controls.target.toArray(), follow,
       ball: ball.visible ? ball.position.toArray() : null,
       // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.

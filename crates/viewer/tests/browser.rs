@@ -182,7 +182,8 @@ fn frame_rate_with_22_robots() {
         |p| p["robots"].as_array().is_some_and(|r| r.len() == 22),
     );
     // Frames drawn over three seconds, while the stream goes on.
-    let before = browser.probe()["frames"].as_u64().unwrap();
+    let first = browser.probe();
+    let before = first["frames"].as_u64().unwrap();
     let cpu_before = viewer.cpu_seconds();
     let start = Instant::now();
     std::thread::sleep(Duration::from_secs(3));
@@ -195,11 +196,18 @@ fn frame_rate_with_22_robots() {
     }
     let after = probe["frames"].as_u64().unwrap();
     let fps = (after - before) as f64 / start.elapsed().as_secs_f64();
+    // Milliseconds per frame over the window, from the page's running totals.
+    let per_frame = |key: &str| {
+        (probe[key].as_f64().unwrap_or(f64::NAN) - first[key].as_f64().unwrap_or(f64::NAN))
+            / (after - before).max(1) as f64
+    };
     println!(
-        "renderer {}; {} draw calls a frame; the page's work per frame {:.1} ms; one frame of JSON {} bytes",
+        "renderer {}; {} draw calls a frame; the page's work per frame {:.1} ms (rendering {:.1} ms, reading JSON {:.1} ms); one frame of JSON {} bytes",
         probe["gpu"],
         probe["drawCalls"],
-        probe["drawMs"].as_f64().unwrap_or(f64::NAN),
+        per_frame("drawMs"),
+        per_frame("renderMs"),
+        per_frame("parseMs"),
         get(viewer.addr, "/state").1.len()
     );
     let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-22-robots.png");
