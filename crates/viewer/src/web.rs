@@ -160,7 +160,10 @@ impl Handler {
                 };
                 request.respond(Response::from_string(reply.1).with_status_code(reply.0))
             }
-            (Method::Get, path) => match FILES.iter().find(|(p, _, _)| *p == path) {
+            (Method::Get, path) => match FILES
+                .iter()
+                .find(|(p, _, _)| *p == path || (path == "/index.html" && *p == "/"))
+            {
                 Some((_, content_type, body)) => {
                     request.respond(with_type(Response::from_data(body.to_vec()), content_type))
                 }

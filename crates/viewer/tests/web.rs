@@ -21,6 +21,7 @@ fn serves_the_page_its_scripts_and_three_js_from_the_binary() {
         page.contains("/viewer.js") && page.contains("importmap"),
         "{page}"
     );
+    assert_eq!(get(addr, "/index.html"), (200, page.clone().into_bytes()));
     let (status, script) = get(addr, "/viewer.js");
     assert_eq!(status, 200);
     assert!(String::from_utf8_lossy(&script).contains("new WebSocket"));
