@@ -81,3 +81,11 @@ fn a4_kick3_seed42() {
 fn d_two_teams_right_team_robot() {
     check(Scenario::IdleRightTeam);
 }
+
+/// The fast-motion knee chirp: within the slow scenarios' limits until the fall and within 3 degrees
+/// through it. (P2-P5 are reported by the `fidelity` example; they are outside the limits today, see
+/// docs/physics.md.)
+#[test]
+fn p1_type1_chirp_knees() {
+    check(Scenario::ChirpKnees);
+}

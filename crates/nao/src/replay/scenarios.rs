@@ -34,11 +34,21 @@ pub enum Scenario {
     BallDrop,
     /// `A4_kick3_seed42`: a scripted type 4 kick.
     Kick,
+    /// `P1_type1_chirp_knees`: type 1, a 3 rad/s chirp (0.2 to 2 Hz) on both knees; falls.
+    ChirpKnees,
+    /// `P2_type2_chirp_hips`: type 2, chirps on both hip pitches and the left ankle pitch; falls.
+    ChirpHips,
+    /// `P3_type3_chirp_hipyaw`: type 3, a chirp on the hip yaw-pitch; falls near the chirp's end.
+    ChirpHipYaw,
+    /// `P4_type4_chirp_toes`: type 4, chirps on both toes and the left ankle roll; stays up.
+    ChirpToes,
+    /// `P5_type0_squat`: type 0, a coordinated 1 Hz squat; stays up.
+    Squat,
 }
 
 impl Scenario {
     /// All scenarios in report order.
-    pub const ALL: [Scenario; 9] = [
+    pub const ALL: [Scenario; 14] = [
         Scenario::IdleType4,
         Scenario::IdleType0,
         Scenario::IdleRightTeam,
@@ -48,6 +58,11 @@ impl Scenario {
         Scenario::BallRoll,
         Scenario::BallDrop,
         Scenario::Kick,
+        Scenario::ChirpKnees,
+        Scenario::ChirpHips,
+        Scenario::ChirpHipYaw,
+        Scenario::ChirpToes,
+        Scenario::Squat,
     ];
 
     /// The transcript name.
@@ -62,6 +77,11 @@ impl Scenario {
             Scenario::BallRoll => "A1_v2",
             Scenario::BallDrop => "A1_drop1m",
             Scenario::Kick => "A4_kick3_seed42",
+            Scenario::ChirpKnees => "P1_type1_chirp_knees",
+            Scenario::ChirpHips => "P2_type2_chirp_hips",
+            Scenario::ChirpHipYaw => "P3_type3_chirp_hipyaw",
+            Scenario::ChirpToes => "P4_type4_chirp_toes",
+            Scenario::Squat => "P5_type0_squat",
         }
     }
 }
@@ -253,7 +273,74 @@ pub fn run(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
         Scenario::BallRoll => ball_roll(dir),
         Scenario::BallDrop => ball_drop(dir),
         Scenario::Kick => kick(dir),
+        Scenario::ChirpKnees
+        | Scenario::ChirpHips
+        | Scenario::ChirpHipYaw
+        | Scenario::ChirpToes
+        | Scenario::Squat => fast_motion(scenario, dir),
     }
+}
+
+/// The last message before the original's robot starts to fall in a fast-motion scenario, from the
+/// recordings' README: P1 loses both feet' contact at message 108, P2 at 68, P3 falls at the chirp's end
+/// (its ACC peaks at 162; the chirp stops at 160); P4 and P5 never fall.
+fn upright_until(scenario: Scenario) -> u32 {
+    match scenario {
+        Scenario::ChirpKnees => 107,
+        Scenario::ChirpHips => 67,
+        Scenario::ChirpHipYaw => 155,
+        _ => LAST_MESSAGE,
+    }
+}
+
+/// A fast-motion scenario: the slow scenarios' limits while the robot is up (worst joint RMS 0.5 deg,
+/// ACC RMS 0.5 m/s2, GYR RMS 5 deg/s, FRP force within 5% where the foot carries at least
+/// [`super::metrics::LOADED_FOOT`]), and 3 deg worst joint RMS through the fall to the end.
+fn fast_motion(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
+    let t = transcript(dir, scenario.name())?;
+    let (replay, ours) = replay(&t, &ReplayOptions::default(), LAST_MESSAGE)?;
+    let model = replay.robot.model();
+    let start = first_after_beam(&t);
+    let until = upright_until(scenario);
+    let up = compare(model, &t, &ours, start, until, SETTLED_FROM);
+    let mut report = Report::new(scenario, ours.len());
+    report.record(&up);
+    let (name, rms) = up.worst_joint();
+    report.check(
+        &format!("worst joint RMS to message {until} (deg) [{name}]"),
+        rms,
+        "<= 0.5",
+        rms <= 0.5,
+    );
+    report.check(
+        &format!("ACC RMS to message {until} (m/s2)"),
+        up.acc_rms,
+        "<= 0.5",
+        up.acc_rms <= 0.5,
+    );
+    report.check(
+        &format!("GYR RMS to message {until} (deg/s)"),
+        up.gyr_rms,
+        "<= 5",
+        up.gyr_rms <= 5.0,
+    );
+    report.check(
+        &format!("FRP force max relative error at >= 10 N to message {until}"),
+        up.frp_force_max_rel_loaded,
+        "<= 0.05",
+        up.frp_force_max_rel_loaded <= 0.05,
+    );
+    if until < LAST_MESSAGE {
+        let all = compare(model, &t, &ours, start, LAST_MESSAGE, SETTLED_FROM);
+        let (name, rms) = all.worst_joint();
+        report.check(
+            &format!("worst joint RMS through the fall (deg) [{name}]"),
+            rms,
+            "<= 3",
+            rms <= 3.0,
+        );
+    }
+    Ok(report)
 }
 
 /// The last message of the 300 cycles the joint and idle scenarios cover.
