@@ -87,7 +87,9 @@ pub enum GridError {
     #[error("task grid distance {0} must be positive")]
     BadDistance(f64),
     /// No built-in grid has this name.
-    #[error("no built-in task grid named {0:?} (use distance-direction or relative-position, or a TOML file)")]
+    #[error(
+        "no built-in task grid named {0:?} (use distance-direction or relative-position, or a TOML file)"
+    )]
     UnknownName(String),
 }
 
@@ -187,12 +189,19 @@ impl TaskGrid {
 
     /// The (row, column) of a cell.
     pub fn coordinates(&self, cell: usize) -> (usize, usize) {
-        (cell / self.columns.values.len(), cell % self.columns.values.len())
+        (
+            cell / self.columns.values.len(),
+            cell % self.columns.values.len(),
+        )
     }
 
     /// The task of cell `cell` (`cell < self.cells()`).
     pub fn task(&self, cell: usize) -> Task {
-        assert!(cell < self.cells(), "cell {cell} outside a grid of {}", self.cells());
+        assert!(
+            cell < self.cells(),
+            "cell {cell} outside a grid of {}",
+            self.cells()
+        );
         let (row, column) = self.coordinates(cell);
         let mut task = Task {
             cell,
@@ -232,7 +241,10 @@ mod tests {
 
     #[test]
     fn a_grid_round_trips_through_toml() {
-        for grid in [TaskGrid::distance_direction(), TaskGrid::relative_position()] {
+        for grid in [
+            TaskGrid::distance_direction(),
+            TaskGrid::relative_position(),
+        ] {
             let back = TaskGrid::from_toml_str(&grid.to_toml_string()).unwrap();
             assert_eq!(back, grid);
         }
@@ -249,7 +261,10 @@ mod tests {
         let mut grid = TaskGrid::relative_position();
         grid.columns.param = Param::RelX;
         assert_eq!(grid.validate(), Err(GridError::SameParam(Param::RelX)));
-        assert!(matches!(TaskGrid::from_toml_str("name = 3"), Err(GridError::Toml(_))));
+        assert!(matches!(
+            TaskGrid::from_toml_str("name = 3"),
+            Err(GridError::Toml(_))
+        ));
         assert!(TaskGrid::builtin("nope").is_err());
     }
 }

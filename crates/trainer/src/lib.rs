@@ -4,9 +4,22 @@
 //! - [`grid`]: task grids as data (distance x direction, or the robot's position relative to the ball).
 //! - [`source`]: the [`TaskSource`] a student's runner asks for its next task and tells each episode's
 //!   reward, and [`UniformSource`], the random baseline without a trainer process.
+//! - [`reward`]: the trainer rewards Friendly, Adversarial and Dynamic (paper eqs. 2-4).
+//! - [`observation`]: the per-cell memory of the student (eq. 1) and exploration counts.
+//! - [`strategy`]: Random, SCL, ALP and DDRL.
+//! - [`trainer`]: the [`Trainer`] object that ties them together; [`in_process`]: runners in the same
+//!   process share it.
 
 pub mod grid;
+pub mod in_process;
+pub mod observation;
+pub mod reward;
 pub mod source;
+pub mod strategy;
+pub mod trainer;
 
 pub use grid::{GridError, Task, TaskGrid};
+pub use in_process::{LocalSource, SharedTrainer};
+pub use reward::RewardKind;
 pub use source::{TaskSource, TaskSourceError, UniformSource};
+pub use trainer::{Issued, StrategyConfig, Trainer, TrainerConfig, TrainerError};

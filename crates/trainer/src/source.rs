@@ -63,7 +63,9 @@ mod tests {
         let grid = TaskGrid::distance_direction();
         let draw = |seed| {
             let mut source = UniformSource::new(grid.clone(), seed);
-            (0..5000).map(|_| source.next_task().unwrap().cell).collect::<Vec<_>>()
+            (0..5000)
+                .map(|_| source.next_task().unwrap().cell)
+                .collect::<Vec<_>>()
         };
         let a = draw(7);
         assert_eq!(a, draw(7));
