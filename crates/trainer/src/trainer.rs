@@ -113,9 +113,10 @@ impl TrainerConfig {
                 return bad("ALP uniform share must be in [0, 1] and its window at least 1");
             }
             StrategyConfig::Ddrl(c)
-                if !(c.observation_scale > 0.0 && c.reward_scale > 0.0)
-                    || !c.observation_scale.is_finite()
-                    || !c.reward_scale.is_finite() =>
+                if !(c.observation_scale > 0.0
+                    && c.reward_scale > 0.0
+                    && c.observation_scale.is_finite()
+                    && c.reward_scale.is_finite()) =>
             {
                 return bad("DDRL scales must be positive");
             }
@@ -362,7 +363,8 @@ impl Trainer {
         }
         let id = self.counters.issued + 1;
         let cells = self.grid.cells();
-        let random_turn = self.config.random_every > 0 && id % self.config.random_every == 0;
+        let random_turn =
+            self.config.random_every > 0 && id.is_multiple_of(self.config.random_every);
         let (cell, ticket) = if random_turn {
             (sample_uniform(cells, &mut self.rng), None)
         } else {
