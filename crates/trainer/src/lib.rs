@@ -9,17 +9,25 @@
 //! - [`strategy`]: Random, SCL, ALP and DDRL.
 //! - [`trainer`]: the [`Trainer`] object that ties them together; [`in_process`]: runners in the same
 //!   process share it.
+//! - [`protocol`], [`server`], [`remote`]: the trainer <-> runner TCP protocol (`protocol/trainer.md`).
+//! - [`checkpoint`]: atomic save and exact resume of the trainer's state.
 
+pub mod checkpoint;
 pub mod grid;
 pub mod in_process;
 pub mod observation;
+pub mod protocol;
+pub mod remote;
 pub mod reward;
+pub mod server;
 pub mod source;
 pub mod strategy;
 pub mod trainer;
 
 pub use grid::{GridError, Task, TaskGrid};
 pub use in_process::{LocalSource, SharedTrainer};
+pub use remote::RemoteSource;
 pub use reward::RewardKind;
+pub use server::{ServerHandle, ServerOptions, TrainerServer};
 pub use source::{TaskSource, TaskSourceError, UniformSource};
 pub use trainer::{Issued, StrategyConfig, Trainer, TrainerConfig, TrainerError};

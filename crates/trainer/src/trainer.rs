@@ -11,10 +11,12 @@
 //! Each runner has at most one task outstanding; asking again before reporting, or reporting a task it does
 //! not hold, is an [`TrainerError::OutOfOrder`] error that changes nothing.
 
+use crate::checkpoint::{FORMAT_VERSION, RngState, TrainerState};
 use crate::grid::{Task, TaskGrid};
 use crate::observation::CellTable;
 use crate::reward::RewardKind;
 use crate::strategy::alp::{Alp, AlpConfig};
+
 use crate::strategy::ddrl::{BorderCounts, Ddrl, DdrlConfig, LearnerError, PolicyLearner};
 use crate::strategy::sample_uniform;
 use crate::strategy::scl::{self, SclConfig};
@@ -149,6 +151,9 @@ pub enum TrainerError {
     /// No runner with this id is connected.
     #[error("unknown runner {0}")]
     UnknownRunner(u64),
+    /// A checkpoint could not be written or read.
+    #[error("{0}")]
+    Checkpoint(String),
     /// DDRL's learner failed.
     #[error(transparent)]
     Learner(#[from] LearnerError),
@@ -329,6 +334,74 @@ impl Trainer {
             .into_iter()
             .map(|o| sign * o)
             .collect()
+    }
+
+    /// The task `runner` holds, as (id, cell), if any.
+    pub fn outstanding(&self, runner: RunnerId) -> Option<(u64, usize)> {
+        self.pending
+            .get(&runner)
+            .copied()
+            .flatten()
+            .map(|p| (p.id, p.cell))
+    }
+
+    /// The state to checkpoint (outstanding tasks are not part of it; DDRL's learner saves itself).
+    pub fn state(&self) -> TrainerState {
+        TrainerState {
+            format: FORMAT_VERSION,
+            config: self.config,
+            grid: self.grid.clone(),
+            counters: self.counters,
+            next_runner: self.next_runner,
+            rng: RngState::capture(&self.rng),
+            table: self.table.clone(),
+            alp: match &self.strategy {
+                StrategyState::Alp(a) => Some(a.clone()),
+                _ => None,
+            },
+            borders: self.border_counts(),
+        }
+    }
+
+    /// A trainer continuing from `state` (with `learner`, restored by the caller, for DDRL).
+    pub fn restore(
+        state: TrainerState,
+        learner: Option<Box<dyn PolicyLearner>>,
+    ) -> Result<Trainer, TrainerError> {
+        let mut trainer = Self::build(state.grid, state.config, learner)?;
+        if state.table.cells() != trainer.grid.cells() {
+            return Err(TrainerError::Config(
+                "checkpoint table does not fit its grid".into(),
+            ));
+        }
+        trainer.rng = state
+            .rng
+            .restore()
+            .ok_or_else(|| TrainerError::Config("checkpoint random state is invalid".into()))?;
+        trainer.table = state.table;
+        trainer.counters = state.counters;
+        trainer.next_runner = state.next_runner;
+        match (&mut trainer.strategy, state.alp, state.borders) {
+            (StrategyState::Alp(a), Some(saved), _) => *a = saved,
+            (StrategyState::Ddrl(d), _, Some(borders)) => d.borders = borders,
+            (StrategyState::Alp(_), None, _) | (StrategyState::Ddrl(_), _, None) => {
+                return Err(TrainerError::Config(
+                    "checkpoint lacks the strategy's state".into(),
+                ));
+            }
+            _ => {}
+        }
+        Ok(trainer)
+    }
+
+    /// Saves the state to `path` atomically (and DDRL's learner beside it).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), TrainerError> {
+        if let StrategyState::Ddrl(d) = &self.strategy {
+            d.learner().save(&TrainerState::learner_path(path))?;
+        }
+        self.state()
+            .save(path)
+            .map_err(|e| TrainerError::Checkpoint(e.to_string()))
     }
 
     /// A new runner.

@@ -34,7 +34,9 @@ impl Default for AlpConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Alp {
     config: AlpConfig,
-    last_reward: Vec<Option<f64>>,
+    /// The last reward of each cell (meaningful where `rewarded`).
+    last_reward: Vec<f64>,
+    rewarded: Vec<bool>,
     progress: Vec<VecDeque<f64>>,
 }
 
@@ -43,21 +45,24 @@ impl Alp {
     pub fn new(cells: usize, config: AlpConfig) -> Alp {
         Alp {
             config,
-            last_reward: vec![None; cells],
+            last_reward: vec![0.0; cells],
+            rewarded: vec![false; cells],
             progress: vec![VecDeque::new(); cells],
         }
     }
 
     /// Records a student reward for `cell`.
     pub fn record(&mut self, cell: usize, reward: f64) {
-        if let Some(previous) = self.last_reward[cell] {
+        if self.rewarded[cell] {
+            let previous = self.last_reward[cell];
             let samples = &mut self.progress[cell];
             if samples.len() == self.config.window.max(1) {
                 samples.pop_front();
             }
             samples.push_back((reward - previous).abs());
         }
-        self.last_reward[cell] = Some(reward);
+        self.last_reward[cell] = reward;
+        self.rewarded[cell] = true;
     }
 
     /// The ALP of every cell.

@@ -25,6 +25,8 @@ pub trait PolicyLearner: Send {
     fn tell(&mut self, ticket: u64, reward: f64) -> Result<(), LearnerError>;
     /// The action under `ticket` will never be rewarded (its runner went away).
     fn forget(&mut self, ticket: u64);
+    /// Writes the learner's whole state (network, optimiser, pending steps) to `path`, atomically.
+    fn save(&self, path: &std::path::Path) -> Result<(), LearnerError>;
 }
 
 /// The cell an action names, and whether each coordinate sat on a border (at or beyond -1 or 1).
