@@ -11,17 +11,24 @@
 //!   process share it.
 //! - [`protocol`], [`server`], [`remote`]: the trainer <-> runner TCP protocol (`protocol/trainer.md`).
 //! - [`checkpoint`]: atomic save and exact resume of the trainer's state.
+//! - [`run`]: one experiment run (resumable); [`synthetic`]: a SYNTHETIC toy student for tests and dry runs.
 
 pub mod checkpoint;
+pub mod experiment;
 pub mod grid;
 pub mod in_process;
+pub mod learner;
 pub mod observation;
 pub mod protocol;
 pub mod remote;
+pub mod report;
 pub mod reward;
+pub mod run;
 pub mod server;
 pub mod source;
+pub mod stats;
 pub mod strategy;
+pub mod synthetic;
 pub mod trainer;
 
 pub use grid::{GridError, Task, TaskGrid};

@@ -336,6 +336,14 @@ impl Trainer {
             .collect()
     }
 
+    /// DDRL's learner, if the strategy is DDRL.
+    pub fn learner(&self) -> Option<&dyn PolicyLearner> {
+        match &self.strategy {
+            StrategyState::Ddrl(d) => Some(d.learner()),
+            _ => None,
+        }
+    }
+
     /// The task `runner` holds, as (id, cell), if any.
     pub fn outstanding(&self, runner: RunnerId) -> Option<(u64, usize)> {
         self.pending
@@ -701,5 +709,70 @@ mod tests {
             1,
         );
         assert!(Trainer::new(TaskGrid::distance_direction(), config).is_err());
+    }
+}
+
+#[cfg(test)]
+mod resume_tests {
+    use super::*;
+    use crate::reward::RewardKind;
+
+    /// Drives `trainer` for `episodes` episodes with a student whose reward depends on the cell and the
+    /// episode count, and returns the cells picked.
+    fn drive(trainer: &mut Trainer, runner: RunnerId, episodes: u64) -> Vec<usize> {
+        (0..episodes)
+            .map(|_| {
+                let issued = trainer.next_task(runner).unwrap();
+                let k = trainer.counters().reported as f64;
+                let reward = (issued.task.cell % 11) as f64 * 7.0 + k * 0.01;
+                trainer.report(runner, issued.id, reward).unwrap();
+                issued.task.cell
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_resumed_run_continues_exactly_as_an_uninterrupted_one() {
+        let dir = std::env::temp_dir().join(format!("trainer-resume-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for strategy in ["random", "scl", "alp"] {
+            let config = TrainerConfig::new(
+                StrategyConfig::from_name(strategy).unwrap(),
+                RewardKind::Dynamic {
+                    switch_fraction: 0.5,
+                },
+                600,
+                21,
+            );
+            let grid = TaskGrid::distance_direction();
+            let mut whole = Trainer::new(grid.clone(), config).unwrap();
+            let r = whole.connect();
+            let uninterrupted = drive(&mut whole, r, 600);
+
+            let mut first = Trainer::new(grid, config).unwrap();
+            let r = first.connect();
+            let mut cells = drive(&mut first, r, 250);
+            let path = dir.join(format!("{strategy}.toml"));
+            first.save(&path).unwrap();
+            drop(first); // the "kill"
+            let state = crate::checkpoint::TrainerState::load(&path).unwrap();
+            let mut resumed = Trainer::restore(state, None).unwrap();
+            let r = resumed.connect();
+            cells.extend(drive(&mut resumed, r, 350));
+            assert_eq!(cells, uninterrupted, "{strategy}");
+            assert_eq!(resumed.table(), whole.table(), "{strategy}");
+            assert_eq!(resumed.counters(), whole.counters(), "{strategy}");
+        }
+        // A torn or foreign file is a clear error, not a panic.
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, "format = 1\nconfig = 3\n").unwrap();
+        let error = crate::checkpoint::TrainerState::load(&bad).unwrap_err();
+        assert!(error.to_string().contains("bad.toml"), "{error}");
+        std::fs::write(&bad, "format = 99\n").unwrap();
+        assert!(crate::checkpoint::TrainerState::load(&bad).is_err());
+        assert!(crate::checkpoint::TrainerState::load(&dir.join("missing.toml")).is_err());
+        // No temporary file is left behind by a save.
+        assert!(!dir.join("scl.toml.tmp").exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

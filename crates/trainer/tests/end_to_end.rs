@@ -1,0 +1,247 @@
+//! End to end: strategies against students whose skill is known, a run killed and resumed, and the
+//! `spark-trainer` binary's `serve`, `experiment` and `report` as a user runs them.
+
+use std::io::BufRead;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use trainer::run::{self, RunResult};
+use trainer::strategy::scl::SclConfig;
+use trainer::{
+    RemoteSource, RewardKind, SharedTrainer, StrategyConfig, TaskGrid, TaskSource, Trainer,
+    TrainerConfig,
+};
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("trainer-e2e-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A stub student that does not learn: cells of even row are weak (reward 10), the others strong (90).
+fn weak(cell: usize) -> bool {
+    (cell / 14).is_multiple_of(2)
+}
+
+fn weak_share(strategy: StrategyConfig, reward: RewardKind, episodes: u64) -> f64 {
+    let config = TrainerConfig::new(strategy, reward, episodes, 3);
+    let shared = SharedTrainer::new(Trainer::new(TaskGrid::distance_direction(), config).unwrap());
+    let mut source = shared.runner();
+    let mut weak_picks = 0;
+    // Counted over the second half: the first visits of the 252 cells (untried cells observe 0, which
+    // adversarial SCL ranks above a weak cell's 10) are exploration, not the preference measured here.
+    for k in 0..episodes {
+        let task = source.next_task().unwrap();
+        let stub_reward = if weak(task.cell) { 10.0 } else { 90.0 };
+        if k >= episodes / 2 {
+            weak_picks += u64::from(weak(task.cell));
+        }
+        source.report(&task, stub_reward).unwrap();
+    }
+    weak_picks as f64 / (episodes - episodes / 2) as f64
+}
+
+#[test]
+fn adversarial_scl_picks_weak_cells_far_more_often_than_random() {
+    // Half the cells are weak. Random picks them about half the time; adversarial SCL (T = 10) gives a weak
+    // cell e^8 the weight of a strong one once both are seen, so after the first visits nearly all its picks
+    // are weak or unseen cells. Stated margin over episodes 301-600: at least 0.85 against at most 0.6.
+    let random = weak_share(StrategyConfig::Random, RewardKind::Friendly, 600);
+    let adversarial = weak_share(
+        StrategyConfig::Scl(SclConfig::default()),
+        RewardKind::Adversarial,
+        600,
+    );
+    let friendly = weak_share(
+        StrategyConfig::Scl(SclConfig::default()),
+        RewardKind::Friendly,
+        600,
+    );
+    assert!((0.4..0.6).contains(&random), "random {random}");
+    assert!(adversarial >= 0.85, "adversarial {adversarial}");
+    eprintln!("weak share: random {random:.3} adversarial {adversarial:.3} friendly {friendly:.3}");
+    assert!(friendly <= 0.15, "friendly {friendly}");
+}
+
+fn without_wall_times(mut r: RunResult) -> RunResult {
+    r.wall_seconds = 0.0;
+    r.trainer_us_per_episode = 0.0;
+    r
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_same_result() {
+    for (label, strategy, reward) in [
+        (
+            "scl-dynamic",
+            StrategyConfig::Scl(SclConfig::default()),
+            RewardKind::from_name("dynamic").unwrap(),
+        ),
+        (
+            "alp",
+            StrategyConfig::from_name("alp").unwrap(),
+            RewardKind::Friendly,
+        ),
+    ] {
+        let spec = run::synthetic_spec(label, strategy, reward, 2000, 4);
+        let whole_dir = temp_dir(&format!("whole-{label}"));
+        let whole = run::execute(&spec, &whole_dir, None, &mut |_| {}).unwrap();
+        assert_eq!(whole.milestones.len(), 4);
+        assert_eq!(
+            whole.milestones.iter().map(|m| m.1).collect::<Vec<_>>(),
+            vec![1000, 1500, 1800, 2000]
+        );
+
+        let killed_dir = temp_dir(&format!("killed-{label}"));
+        // The "kill": a panic in the middle of the run, after the checkpoint at 1000 episodes.
+        let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run::execute(&spec, &killed_dir, None, &mut |done| {
+                assert!(done < 1100, "killed");
+            })
+        }));
+        assert!(killed.is_err());
+        assert!(killed_dir.join("checkpoint.toml").exists());
+        assert!(!killed_dir.join("result.toml").exists());
+        let resumed = run::execute(&spec, &killed_dir, None, &mut |done| {
+            assert!(
+                done > 1000,
+                "resumes after the checkpoint, not from scratch"
+            );
+        })
+        .unwrap();
+        assert_eq!(
+            without_wall_times(resumed),
+            without_wall_times(whole.clone())
+        );
+        // A finished run is not run again.
+        let again = run::execute(&spec, &killed_dir, None, &mut |_| panic!("ran again")).unwrap();
+        assert_eq!(again.milestones, whole.milestones);
+        // Another spec in the same directory is refused.
+        let other = run::synthetic_spec(label, strategy, reward, 2000, 5);
+        assert!(run::execute(&other, &killed_dir, None, &mut |_| {}).is_err());
+    }
+}
+
+fn binary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spark-trainer"))
+}
+
+/// Starts `spark-trainer serve` on a free port; returns the child and the address it printed.
+fn serve(extra: &[&str]) -> (std::process::Child, String) {
+    let mut child = binary()
+        .args([
+            "serve",
+            "--port",
+            "0",
+            "--strategy",
+            "scl",
+            "--reward",
+            "adversarial",
+            "--seed",
+            "9",
+        ])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let address = line.trim().rsplit(' ').next().unwrap().to_string();
+    (child, address)
+}
+
+#[test]
+fn serve_answers_runners_and_resumes_from_its_checkpoint() {
+    let dir = temp_dir("serve");
+    let checkpoint = dir.join("trainer.toml");
+    let checkpoint_arg = checkpoint.to_str().unwrap();
+    let extra = ["--checkpoint", checkpoint_arg, "--checkpoint-every", "10"];
+    let (mut child, address) = serve(&extra);
+    let mut source = RemoteSource::connect(address.as_str(), "e2e").unwrap();
+    for k in 0..25 {
+        let task = source.next_task().unwrap();
+        source.report(&task, k as f64).unwrap();
+    }
+    drop(source);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let state = trainer::checkpoint::TrainerState::load(&checkpoint).unwrap();
+    assert_eq!(
+        state.counters.reported, 20,
+        "the checkpoint after the 20th report"
+    );
+
+    let (mut child, address) = serve(&extra);
+    let mut source = RemoteSource::connect(address.as_str(), "e2e").unwrap();
+    let task = source.next_task().unwrap();
+    source.report(&task, 1.0).unwrap();
+    drop(source);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // A checkpoint of another run is refused with a message.
+    let output = binary()
+        .args([
+            "serve",
+            "--port",
+            "0",
+            "--strategy",
+            "random",
+            "--checkpoint",
+            checkpoint_arg,
+        ])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("another run"));
+}
+
+#[test]
+fn experiment_then_report_writes_table1() {
+    let dir = temp_dir("experiment");
+    let out = dir.join("exp");
+    let status = binary()
+        .args([
+            "experiment",
+            "--budget",
+            "custom",
+            "--episodes",
+            "400",
+            "--seeds",
+            "3",
+        ])
+        .args([
+            "--only",
+            "random,scl-adversarial,alp",
+            "--jobs",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let table = dir.join("table1.md");
+    let output = binary()
+        .args(["report", "--experiment"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&table)
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let text = std::fs::read_to_string(&table).unwrap();
+    assert!(text.contains("SYNTHETIC STUDENT"));
+    assert_eq!(
+        text.lines().last().unwrap(),
+        "table1 configs=3 seeds=3 budget=custom"
+    );
+    assert!(text.contains("| 50% |"));
+    // Nine runs, each finished once.
+    let runs = std::fs::read_dir(out.join("runs")).unwrap().count();
+    assert_eq!(runs, 9);
+}
