@@ -127,12 +127,12 @@ fn binary() -> Command {
 }
 
 /// Starts `spark-trainer serve` on a free port; returns the child and the address it printed.
-fn serve(extra: &[&str]) -> (std::process::Child, String) {
+fn serve(port: &str, extra: &[&str]) -> (std::process::Child, String) {
     let mut child = binary()
         .args([
             "serve",
             "--port",
-            "0",
+            port,
             "--strategy",
             "scl",
             "--reward",
@@ -159,13 +159,14 @@ fn serve_answers_runners_and_resumes_from_its_checkpoint() {
     let checkpoint = dir.join("trainer.toml");
     let checkpoint_arg = checkpoint.to_str().unwrap();
     let extra = ["--checkpoint", checkpoint_arg, "--checkpoint-every", "10"];
-    let (mut child, address) = serve(&extra);
+    let (mut child, address) = serve("0", &extra);
     let mut source = RemoteSource::connect(address.as_str(), "e2e").unwrap();
     for k in 0..25 {
         let task = source.next_task().unwrap();
         source.report(&task, k as f64).unwrap();
     }
-    drop(source);
+    // The trainer is killed with a task outstanding.
+    let held = source.next_task().unwrap();
     child.kill().unwrap();
     child.wait().unwrap();
     let state = trainer::checkpoint::TrainerState::load(&checkpoint).unwrap();
@@ -173,14 +174,21 @@ fn serve_answers_runners_and_resumes_from_its_checkpoint() {
         state.counters.reported, 20,
         "the checkpoint after the 20th report"
     );
+    assert!(source.report(&held, 1.0).is_err(), "the trainer is gone");
 
-    let (mut child, address) = serve(&extra);
-    let mut source = RemoteSource::connect(address.as_str(), "e2e").unwrap();
+    // Restarted on the same port, it resumes from the checkpoint and the same source reconnects.
+    let port = address.rsplit(':').next().unwrap().to_string();
+    let (mut child, _) = serve(&port, &extra);
     let task = source.next_task().unwrap();
     source.report(&task, 1.0).unwrap();
     drop(source);
     child.kill().unwrap();
     child.wait().unwrap();
+    let state = trainer::checkpoint::TrainerState::load(&checkpoint).unwrap();
+    assert_eq!(
+        state.counters.issued, 20,
+        "the report after the restart is not checkpointed yet"
+    );
     // A checkpoint of another run is refused with a message.
     let output = binary()
         .args([
