@@ -15,6 +15,7 @@
 
 pub mod checkpoint;
 pub mod experiment;
+pub mod figures;
 pub mod grid;
 pub mod in_process;
 pub mod learner;

@@ -134,6 +134,9 @@ struct ReportArgs {
     /// Where to write the table.
     #[arg(long, default_value = "docs/results/table1.md")]
     out: PathBuf,
+    /// Where to write the figures (PNG); none: no figures.
+    #[arg(long)]
+    figures: Option<PathBuf>,
 }
 
 fn main() -> Result<()> {
@@ -419,6 +422,12 @@ fn report(args: ReportArgs) -> Result<()> {
         std::fs::create_dir_all(dir)?;
     }
     std::fs::write(&args.out, &table)?;
+    if let Some(dir) = &args.figures {
+        let runs = trainer::report::collect(&args.experiment, &plan)?;
+        let written = trainer::figures::write_all(dir, &plan.grid, &runs)
+            .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
+        eprintln!("wrote {} figures into {}", written.len(), dir.display());
+    }
     print!("{table}");
     Ok(())
 }

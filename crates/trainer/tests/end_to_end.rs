@@ -239,6 +239,8 @@ fn experiment_then_report_writes_table1() {
         .arg(&out)
         .arg("--out")
         .arg(&table)
+        .arg("--figures")
+        .arg(dir.join("figures"))
         .output()
         .unwrap();
     assert!(output.status.success());
@@ -249,6 +251,15 @@ fn experiment_then_report_writes_table1() {
         "table1 configs=3 seeds=3 budget=custom"
     );
     assert!(text.contains("| 50% |"));
+    for figure in [
+        "quality-random",
+        "delta-scl-adversarial",
+        "picks-alp",
+        "curves",
+    ] {
+        let png = std::fs::read(dir.join("figures").join(format!("{figure}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{figure}");
+    }
     // Nine runs, each finished once.
     let runs = std::fs::read_dir(out.join("runs")).unwrap().count();
     assert_eq!(runs, 9);
