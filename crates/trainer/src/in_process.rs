@@ -3,17 +3,58 @@
 
 use crate::grid::Task;
 use crate::source::{TaskSource, TaskSourceError};
-use crate::trainer::{RunnerId, Trainer};
-use std::sync::{Arc, Mutex, MutexGuard};
+use crate::trainer::{Issued, Reported, RunnerId, Trainer, TrainerError};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 
 /// A trainer shared by the runners of one process.
 #[derive(Debug, Clone)]
-pub struct SharedTrainer(Arc<Mutex<Trainer>>);
+pub struct SharedTrainer(Arc<(Mutex<Trainer>, Condvar)>);
 
 impl SharedTrainer {
     /// Shares `trainer`.
     pub fn new(trainer: Trainer) -> SharedTrainer {
-        SharedTrainer(Arc::new(Mutex::new(trainer)))
+        SharedTrainer(Arc::new((Mutex::new(trainer), Condvar::new())))
+    }
+
+    /// The next task for `runner`, waiting while DDRL's decision is full ([`TrainerError::Busy`]) until
+    /// another runner's report or departure frees it.
+    pub fn next_task(&self, runner: RunnerId) -> Result<Issued, TrainerError> {
+        let mut trainer = self.lock();
+        loop {
+            match trainer.next_task(runner) {
+                Err(TrainerError::Busy) => {
+                    trainer = self
+                        .0
+                        .1
+                        .wait(trainer)
+                        .unwrap_or_else(|poisoned| poisoned.into_inner());
+                }
+                other => return other,
+            }
+        }
+    }
+
+    /// Reports `reward` for task `task_id` of `runner`, and wakes runners waiting for a task.
+    pub fn report(
+        &self,
+        runner: RunnerId,
+        task_id: u64,
+        reward: f64,
+    ) -> Result<Reported, TrainerError> {
+        let reported = self.lock().report(runner, task_id, reward);
+        self.notify();
+        reported
+    }
+
+    /// `runner` leaves (its open task is abandoned), and runners waiting for a task are woken.
+    pub fn disconnect(&self, runner: RunnerId) {
+        self.lock().disconnect(runner);
+        self.notify();
+    }
+
+    /// Wakes the runners waiting in [`SharedTrainer::next_task`] (after a change made through `lock`).
+    pub fn notify(&self) {
+        self.0.1.notify_all();
     }
 
     /// A task source for one more runner.
@@ -30,6 +71,7 @@ impl SharedTrainer {
     /// is only changed after every check passed).
     pub fn lock(&self) -> MutexGuard<'_, Trainer> {
         self.0
+            .0
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
@@ -54,7 +96,6 @@ impl TaskSource for LocalSource {
     fn next_task(&mut self) -> Result<Task, TaskSourceError> {
         let issued = self
             .shared
-            .lock()
             .next_task(self.runner)
             .map_err(|e| TaskSourceError::Protocol(e.to_string()))?;
         self.outstanding = Some((issued.id, issued.task));
@@ -74,7 +115,6 @@ impl TaskSource for LocalSource {
             )));
         }
         self.shared
-            .lock()
             .report(self.runner, id, reward)
             .map_err(|e| TaskSourceError::Protocol(e.to_string()))?;
         self.outstanding = None;
@@ -84,7 +124,7 @@ impl TaskSource for LocalSource {
 
 impl Drop for LocalSource {
     fn drop(&mut self) {
-        self.shared.lock().disconnect(self.runner);
+        self.shared.disconnect(self.runner);
     }
 }
 

@@ -69,6 +69,8 @@ struct Shared {
     log: RateLimitedLog,
     connections: AtomicUsize,
     stop: AtomicBool,
+    /// Reports at the last checkpoint.
+    last_checkpoint: Mutex<u64>,
 }
 
 /// A bound trainer server, not yet accepting.
@@ -94,6 +96,7 @@ impl TrainerServer {
         if options.max_connections == 0 {
             options.max_connections = 1024;
         }
+        let last_checkpoint = Mutex::new(trainer.lock().counters().reported);
         Ok(TrainerServer {
             listener: TcpListener::bind(address)?,
             shared: Arc::new(Shared {
@@ -102,6 +105,7 @@ impl TrainerServer {
                 log: RateLimitedLog::new(),
                 connections: AtomicUsize::new(0),
                 stop: AtomicBool::new(false),
+                last_checkpoint,
             }),
         })
     }
@@ -269,7 +273,7 @@ fn serve_connection(stream: TcpStream, shared: &Shared) {
         let _ = writer.write_frame(&fault.encode());
     }
     if let Some(id) = runner {
-        shared.trainer.lock().disconnect(id);
+        shared.trainer.disconnect(id);
     }
 }
 
@@ -306,7 +310,7 @@ fn handle(
         (_, None) => Err(error(ErrorCode::OutOfOrder, "hello first")),
         (ToTrainer::Hello { .. }, Some(_)) => Err(error(ErrorCode::OutOfOrder, "a second hello")),
         (ToTrainer::Next, Some(id)) => {
-            let issued = shared.trainer.lock().next_task(id).map_err(fault)?;
+            let issued = shared.trainer.next_task(id).map_err(fault)?;
             Ok(ToRunner::Task {
                 id: issued.id,
                 task: issued.task,
@@ -325,19 +329,39 @@ fn handle(
                     ),
                 ));
             }
-            let reported = trainer.report(id, task, reward).map_err(fault)?;
-            let every = shared.options.checkpoint_every;
-            if let Some(path) = &shared.options.checkpoint
-                && every > 0
-                && reported.episodes.is_multiple_of(every)
-                && let Err(e) = trainer.save(path)
-            {
-                tracing::error!("checkpoint failed: {e}");
-            }
+            let reported = trainer.report(id, task, reward);
+            drop(trainer);
+            shared.trainer.notify();
+            let reported = reported.map_err(fault)?;
+            checkpoint_if_due(shared);
             Ok(ToRunner::Ok {
                 task,
                 episodes: reported.episodes,
             })
+        }
+    }
+}
+
+/// Checkpoints when `checkpoint_every` reports passed since the last checkpoint and the trainer can be
+/// saved now (DDRL between decisions), so a due checkpoint is taken at the first report that allows it.
+fn checkpoint_if_due(shared: &Shared) {
+    let every = shared.options.checkpoint_every;
+    let Some(path) = &shared.options.checkpoint else {
+        return;
+    };
+    if every == 0 {
+        return;
+    }
+    let trainer = shared.trainer.lock();
+    let episodes = trainer.counters().reported;
+    let mut last = shared
+        .last_checkpoint
+        .lock()
+        .unwrap_or_else(|p| p.into_inner());
+    if episodes >= *last + every && trainer.checkpointable() {
+        match trainer.save(path) {
+            Ok(()) => *last = episodes - episodes % every,
+            Err(e) => tracing::error!("checkpoint failed: {e}"),
         }
     }
 }
@@ -347,9 +371,10 @@ fn fault(e: TrainerError) -> ToRunner {
     let code = match e {
         TrainerError::OutOfOrder(_) | TrainerError::UnknownRunner(_) => ErrorCode::OutOfOrder,
         TrainerError::BadValue(_) => ErrorCode::BadValue,
-        TrainerError::Config(_) | TrainerError::Learner(_) | TrainerError::Checkpoint(_) => {
-            ErrorCode::Internal
-        }
+        TrainerError::Config(_)
+        | TrainerError::Learner(_)
+        | TrainerError::Checkpoint(_)
+        | TrainerError::Busy => ErrorCode::Internal,
     };
     error(code, &e.to_string())
 }

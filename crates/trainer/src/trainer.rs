@@ -157,6 +157,9 @@ pub enum TrainerError {
     /// DDRL's learner failed.
     #[error(transparent)]
     Learner(#[from] LearnerError),
+    /// DDRL's open decision has all its tasks out: ask again once one of them is reported.
+    #[error("busy: the trainer's decision is waiting for its tasks' reports")]
+    Busy,
 }
 
 /// A runner's identity within one trainer.
@@ -186,7 +189,8 @@ pub struct Reported {
 struct Pending {
     id: u64,
     cell: usize,
-    ticket: Option<u64>,
+    /// A task of DDRL's open decision (not an every-100th pick).
+    ddrl: bool,
 }
 
 enum StrategyState {
@@ -402,8 +406,23 @@ impl Trainer {
         Ok(trainer)
     }
 
-    /// Saves the state to `path` atomically (and DDRL's learner beside it).
+    /// Whether the state can be checkpointed now: always, except while DDRL has a decision open (its
+    /// learner is between an ask and a tell).
+    pub fn checkpointable(&self) -> bool {
+        match &self.strategy {
+            StrategyState::Ddrl(d) => d.idle(),
+            _ => true,
+        }
+    }
+
+    /// Saves the state to `path` atomically (and DDRL's learner beside it). Fails while
+    /// [`Trainer::checkpointable`] is false.
     pub fn save(&self, path: &std::path::Path) -> Result<(), TrainerError> {
+        if !self.checkpointable() {
+            return Err(TrainerError::Checkpoint(
+                "DDRL has a decision open; checkpoint after its tasks are reported".into(),
+            ));
+        }
         if let StrategyState::Ddrl(d) = &self.strategy {
             d.learner().save(&TrainerState::learner_path(path))?;
         }
@@ -424,8 +443,11 @@ impl Trainer {
     pub fn disconnect(&mut self, runner: RunnerId) {
         if let Some(Some(pending)) = self.pending.remove(&runner) {
             self.counters.abandoned += 1;
-            if let (Some(ticket), StrategyState::Ddrl(d)) = (pending.ticket, &mut self.strategy) {
-                d.forget(ticket);
+            if let (true, StrategyState::Ddrl(d)) = (pending.ddrl, &mut self.strategy) {
+                let observation = self.table.observations();
+                if let Err(e) = d.finish(None, &observation) {
+                    tracing::error!("DDRL learner after an abandoned task: {e}");
+                }
             }
         }
     }
@@ -446,23 +468,25 @@ impl Trainer {
         let cells = self.grid.cells();
         let random_turn =
             self.config.random_every > 0 && id.is_multiple_of(self.config.random_every);
-        let (cell, ticket) = if random_turn {
-            (sample_uniform(cells, &mut self.rng), None)
+        let (cell, ddrl) = if random_turn {
+            (sample_uniform(cells, &mut self.rng), false)
         } else {
             match &mut self.strategy {
-                StrategyState::Random => (sample_uniform(cells, &mut self.rng), None),
+                StrategyState::Random => (sample_uniform(cells, &mut self.rng), false),
                 StrategyState::Scl(c) => {
                     let config = *c;
                     let rewards = self.scl_rewards();
-                    (scl::pick(&rewards, &config, &mut self.rng), None)
+                    (scl::pick(&rewards, &config, &mut self.rng), false)
                 }
-                StrategyState::Alp(a) => (a.pick(&mut self.rng), None),
+                StrategyState::Alp(a) => (a.pick(&mut self.rng), false),
                 StrategyState::Ddrl(d) => {
                     let observation = self.table.observations();
                     let rows = self.grid.rows.values.len();
                     let columns = self.grid.columns.values.len();
-                    let (cell, ticket) = d.pick(&observation, rows, columns)?;
-                    (cell, Some(ticket))
+                    match d.pick(&observation, rows, columns)? {
+                        Some(cell) => (cell, true),
+                        None => return Err(TrainerError::Busy),
+                    }
                 }
             }
         };
@@ -472,7 +496,7 @@ impl Trainer {
         }
         self.table.record_pick(cell);
         self.pending
-            .insert(runner, Some(Pending { id, cell, ticket }));
+            .insert(runner, Some(Pending { id, cell, ddrl }));
         Ok(Issued {
             id,
             task: self.grid.task(cell),
@@ -511,12 +535,18 @@ impl Trainer {
             self.counters.reported,
             self.config.planned_episodes,
         );
-        match (&mut self.strategy, pending.ticket) {
-            (StrategyState::Ddrl(d), Some(ticket)) => d.reward(ticket, trainer_reward)?,
+        self.table.record_report(pending.cell, reward);
+        match (&mut self.strategy, pending.ddrl) {
+            (StrategyState::Ddrl(d), true) => {
+                let observation = self.table.observations();
+                if let Err(e) = d.finish(Some(trainer_reward), &observation) {
+                    // The report itself is recorded; only the learner's step failed.
+                    tracing::error!("DDRL learner: {e}");
+                }
+            }
             (StrategyState::Alp(a), _) => a.record(pending.cell, reward),
             _ => {}
         }
-        self.table.record_report(pending.cell, reward);
         self.counters.reported += 1;
         self.pending.insert(runner, None);
         Ok(Reported {

@@ -2,13 +2,19 @@
 //! Its observation is the grid of eq. 1 (one number per cell), its action a point in `[-1, 1]^2` that names
 //! a cell, its reward the trainer reward of the episode it chose.
 //!
-//! The learner sits behind [`PolicyLearner`], an ask/tell interface: `ask` returns an action for an
-//! observation and a ticket, `tell` hands the reward for that ticket back later (several tickets may be
-//! outstanding at once, one per runner). Each trainer step is a one-step episode for the learner.
+//! The learner sits behind [`PolicyLearner`], a strict ask/tell interface: `ask` returns an action for an
+//! observation, `tell` ends that one-step episode with its reward, and only then may the next `ask` come.
+//! The paper's trainer step hands one task to all `n` runner threads and rewards it with the mean of their
+//! `n` student rewards (eqs. 1-3); here a *decision* is shared by up to `share` tasks (`DdrlConfig::share`,
+//! the number of runners; 1 for a single runner): asks while a decision has room join it (same cell),
+//! asks when it is full wait ([`Ddrl::pick`] says so) until its last task is reported, when the learner is
+//! told the mean trainer reward of its tasks. Tasks whose runner went away count as not rewarded; a decision
+//! with no reward at all is told as truncated.
 //!
 //! The mapping from an action to a cell cuts `[-1, 1]` into `len` equal intervals per axis; the point 1 itself
 //! belongs to the last interval. PPO's Gaussian samples are clipped to the box, so a sample beyond a bound
-//! lands exactly on it: such a *border hit* is counted per axis, the problem the paper reports in V.C.
+//! lands exactly on it: such a *border hit* is counted per axis and per decision, the problem the paper
+//! reports in V.C.
 
 use serde::{Deserialize, Serialize};
 
@@ -19,13 +25,13 @@ pub struct LearnerError(pub String);
 
 /// The reinforcement learner DDRL drives (PPO in the paper, preset `ppo2`).
 pub trait PolicyLearner: Send {
-    /// An action (length 2, not yet clipped) for `observation`, and a ticket to tell its reward under.
-    fn ask(&mut self, observation: &[f32]) -> Result<(u64, Vec<f32>), LearnerError>;
-    /// The reward of the action asked under `ticket` (the end of its one-step episode).
-    fn tell(&mut self, ticket: u64, reward: f64) -> Result<(), LearnerError>;
-    /// The action under `ticket` will never be rewarded (its runner went away).
-    fn forget(&mut self, ticket: u64);
-    /// Writes the learner's whole state (network, optimiser, pending steps) to `path`, atomically.
+    /// An action (length 2, not yet clipped) for `observation`.
+    fn ask(&mut self, observation: &[f32]) -> Result<Vec<f32>, LearnerError>;
+    /// Ends the one-step episode of the last `ask`: `Some(reward)`, or `None` when no task of it was
+    /// rewarded (truncated); `next_observation` is the observation after it.
+    fn tell(&mut self, reward: Option<f64>, next_observation: &[f32]) -> Result<(), LearnerError>;
+    /// Writes the learner's whole state (network, optimiser, normalisers, counters) to `path` atomically.
+    /// Called only between a `tell` and the next `ask`.
     fn save(&self, path: &std::path::Path) -> Result<(), LearnerError>;
 }
 
@@ -53,6 +59,8 @@ pub struct DdrlConfig {
     pub observation_scale: f64,
     /// The learner's reward is the trainer reward divided by this.
     pub reward_scale: f64,
+    /// Tasks per decision (the paper's `n` threads per trainer step; at least 1).
+    pub share: u32,
 }
 
 impl Default for DdrlConfig {
@@ -60,6 +68,7 @@ impl Default for DdrlConfig {
         DdrlConfig {
             observation_scale: 100.0,
             reward_scale: 100.0,
+            share: 1,
         }
     }
 }
@@ -96,12 +105,23 @@ impl BorderCounts {
     }
 }
 
-/// DDRL: a learner and its counters.
+/// The decision being trained.
+#[derive(Debug, Clone, Copy)]
+struct Decision {
+    cell: usize,
+    issued: u32,
+    outstanding: u32,
+    reward_sum: f64,
+    rewarded: u32,
+}
+
+/// DDRL: a learner, its open decision and its counters.
 pub struct Ddrl {
     /// Parameters.
     pub config: DdrlConfig,
     learner: Box<dyn PolicyLearner>,
-    /// Border statistics.
+    open: Option<Decision>,
+    /// Border statistics (one count per decision).
     pub borders: BorderCounts,
 }
 
@@ -109,6 +129,7 @@ impl std::fmt::Debug for Ddrl {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Ddrl")
             .field("config", &self.config)
+            .field("open", &self.open)
             .field("borders", &self.borders)
             .finish_non_exhaustive()
     }
@@ -120,36 +141,81 @@ impl Ddrl {
         Ddrl {
             config,
             learner,
+            open: None,
             borders: BorderCounts::default(),
         }
     }
 
-    /// Asks the learner for a cell given the observation (eq. 1 per cell); returns the cell and the ticket.
+    fn scaled(&self, observation: &[f64]) -> Vec<f32> {
+        observation
+            .iter()
+            .map(|o| (o / self.config.observation_scale) as f32)
+            .collect()
+    }
+
+    /// A cell for the next task, given the observation (eq. 1 per cell): the open decision's if it has
+    /// room, a new decision's if none is open, or `None` when the open decision is full (ask again after
+    /// one of its tasks is reported).
     pub fn pick(
         &mut self,
         observation: &[f64],
         rows: usize,
         columns: usize,
-    ) -> Result<(usize, u64), LearnerError> {
-        let scaled: Vec<f32> = observation
-            .iter()
-            .map(|o| (o / self.config.observation_scale) as f32)
-            .collect();
-        let (ticket, action) = self.learner.ask(&scaled)?;
+    ) -> Result<Option<usize>, LearnerError> {
+        let share = self.config.share.max(1);
+        if let Some(open) = &mut self.open {
+            if open.issued < share {
+                open.issued += 1;
+                open.outstanding += 1;
+                return Ok(Some(open.cell));
+            }
+            return Ok(None);
+        }
+        let action = self.learner.ask(&self.scaled(observation))?;
         let (cell, border) = action_to_cell(&action, rows, columns);
         self.borders.add(border);
-        Ok((cell, ticket))
+        self.open = Some(Decision {
+            cell,
+            issued: 1,
+            outstanding: 1,
+            reward_sum: 0.0,
+            rewarded: 0,
+        });
+        Ok(Some(cell))
     }
 
-    /// Tells the learner the trainer reward of the step under `ticket`.
-    pub fn reward(&mut self, ticket: u64, trainer_reward: f64) -> Result<(), LearnerError> {
-        self.learner
-            .tell(ticket, trainer_reward / self.config.reward_scale)
+    /// One task of the open decision ended: `Some(trainer reward)`, or `None` if its runner went away.
+    /// `observation` is eq. 1 after it. Returns whether the decision closed (the learner was told).
+    pub fn finish(
+        &mut self,
+        trainer_reward: Option<f64>,
+        observation: &[f64],
+    ) -> Result<bool, LearnerError> {
+        let share = self.config.share.max(1);
+        let Some(open) = &mut self.open else {
+            return Err(LearnerError(
+                "a DDRL task ended with no decision open".into(),
+            ));
+        };
+        open.outstanding = open.outstanding.saturating_sub(1);
+        if let Some(r) = trainer_reward {
+            open.reward_sum += r;
+            open.rewarded += 1;
+        }
+        if open.outstanding > 0 || open.issued < share {
+            return Ok(false);
+        }
+        let reward = (open.rewarded > 0)
+            .then(|| open.reward_sum / f64::from(open.rewarded) / self.config.reward_scale);
+        self.open = None;
+        let next = self.scaled(observation);
+        self.learner.tell(reward, &next)?;
+        Ok(true)
     }
 
-    /// The step under `ticket` will not be rewarded.
-    pub fn forget(&mut self, ticket: u64) {
-        self.learner.forget(ticket);
+    /// Whether no decision is open (the learner may be saved).
+    pub fn idle(&self) -> bool {
+        self.open.is_none()
     }
 
     /// The learner, to checkpoint it.
@@ -224,5 +290,141 @@ mod tests {
             }
         );
         assert_eq!(counts.any_share(), 0.75);
+    }
+}
+
+#[cfg(test)]
+mod decision_tests {
+    use super::*;
+    use crate::grid::TaskGrid;
+    use crate::in_process::SharedTrainer;
+    use crate::reward::RewardKind;
+    use crate::trainer::{StrategyConfig, Trainer, TrainerConfig, TrainerError};
+    use std::sync::{Arc, Mutex};
+
+    /// What a scripted learner was told: (reward, next observation's first entry).
+    type Log = Arc<Mutex<Vec<(Option<f64>, f32)>>>;
+
+    /// A learner that plays a fixed list of actions in turn and logs every tell; it checks the strict
+    /// ask/tell alternation the PPO learner requires.
+    struct Scripted {
+        actions: Vec<[f32; 2]>,
+        next: usize,
+        asked: bool,
+        log: Log,
+    }
+
+    impl PolicyLearner for Scripted {
+        fn ask(&mut self, observation: &[f32]) -> Result<Vec<f32>, LearnerError> {
+            assert!(!self.asked, "ask twice without a tell");
+            assert_eq!(observation.len(), 252);
+            self.asked = true;
+            let a = self.actions[self.next % self.actions.len()];
+            self.next += 1;
+            Ok(a.to_vec())
+        }
+
+        fn tell(&mut self, reward: Option<f64>, next: &[f32]) -> Result<(), LearnerError> {
+            assert!(self.asked, "tell without an ask");
+            self.asked = false;
+            self.log.lock().unwrap().push((reward, next[0]));
+            Ok(())
+        }
+
+        fn save(&self, _: &std::path::Path) -> Result<(), LearnerError> {
+            Ok(())
+        }
+    }
+
+    fn ddrl_trainer(share: u32, actions: Vec<[f32; 2]>) -> (Trainer, Log) {
+        let log = Log::default();
+        let learner = Scripted {
+            actions,
+            next: 0,
+            asked: false,
+            log: log.clone(),
+        };
+        let strategy = StrategyConfig::Ddrl(DdrlConfig {
+            share,
+            ..DdrlConfig::default()
+        });
+        let mut config = TrainerConfig::new(strategy, RewardKind::Adversarial, 1000, 1);
+        config.random_every = 0;
+        let trainer =
+            Trainer::with_learner(TaskGrid::distance_direction(), config, Box::new(learner))
+                .unwrap();
+        (trainer, log)
+    }
+
+    #[test]
+    fn one_runner_one_decision_per_task_with_borders_counted() {
+        // Actions: a corner beyond the box, the centre, a row border only.
+        let (mut t, log) = ddrl_trainer(1, vec![[-3.0, 5.0], [0.0, 0.0], [1.0, 0.2]]);
+        let r = t.connect();
+        let mut cells = Vec::new();
+        for reward in [50.0, 20.0, 80.0] {
+            let i = t.next_task(r).unwrap();
+            assert!(!t.checkpointable(), "a decision is open");
+            cells.push(i.task.cell);
+            t.report(r, i.id, reward).unwrap();
+            assert!(t.checkpointable());
+        }
+        assert_eq!(cells, vec![13, 9 * 14 + 7, 17 * 14 + 8]);
+        // Adversarial trainer reward / 100; cell 0 was never trained, so it still observes 0.
+        let told: Vec<Option<f64>> = log.lock().unwrap().iter().map(|e| e.0).collect();
+        assert_eq!(told, vec![Some(-0.5), Some(-0.2), Some(-0.8)]);
+        let b = t.border_counts().unwrap();
+        assert_eq!((b.actions, b.row, b.column, b.any), (3, 2, 1, 2));
+    }
+
+    #[test]
+    fn a_shared_decision_waits_for_all_its_tasks_and_tells_their_mean() {
+        let (mut t, log) = ddrl_trainer(2, vec![[0.5, 0.5], [-0.5, -0.5]]);
+        let (a, b) = (t.connect(), t.connect());
+        let ia = t.next_task(a).unwrap();
+        let ib = t.next_task(b).unwrap();
+        assert_eq!(ia.task.cell, ib.task.cell, "both tasks of one decision");
+        t.report(a, ia.id, 40.0).unwrap();
+        assert!(matches!(t.next_task(a), Err(TrainerError::Busy)));
+        assert!(log.lock().unwrap().is_empty());
+        t.report(b, ib.id, 60.0).unwrap();
+        assert_eq!(log.lock().unwrap()[0].0, Some(-0.5));
+        // The next decision; b leaves holding its task, a's reward alone is the decision's.
+        let ia = t.next_task(a).unwrap();
+        let ib = t.next_task(b).unwrap();
+        assert_eq!(ia.task.cell, ib.task.cell);
+        t.disconnect(b);
+        assert_eq!(log.lock().unwrap().len(), 1);
+        t.report(a, ia.id, 10.0).unwrap();
+        assert_eq!(log.lock().unwrap()[1].0, Some(-0.1));
+        let _ = ib;
+        // A decision whose every task is abandoned is told as truncated.
+        let c = t.connect();
+        let _ = t.next_task(a).unwrap();
+        let _ = t.next_task(c).unwrap();
+        t.disconnect(a);
+        t.disconnect(c);
+        assert_eq!(log.lock().unwrap()[2].0, None);
+        assert_eq!(t.border_counts().unwrap().actions, 3);
+    }
+
+    #[test]
+    fn a_runner_waiting_on_a_full_decision_is_woken_by_the_report() {
+        let (t, log) = ddrl_trainer(1, vec![[0.0, 0.0]]);
+        let shared = SharedTrainer::new(t);
+        let mut a = shared.runner();
+        let mut b = shared.runner();
+        use crate::source::TaskSource;
+        let task = a.next_task().unwrap();
+        let waiter = std::thread::spawn(move || {
+            let got = b.next_task().unwrap();
+            b.report(&got, 5.0).unwrap();
+            got.cell
+        });
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        assert!(log.lock().unwrap().is_empty(), "b waits for a's report");
+        a.report(&task, 30.0).unwrap();
+        assert_eq!(waiter.join().unwrap(), task.cell);
+        assert_eq!(log.lock().unwrap().len(), 2);
     }
 }
