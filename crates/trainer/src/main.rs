@@ -194,7 +194,11 @@ fn serve(args: ServeArgs) -> Result<()> {
                 );
             }
             let learner = if matches!(strategy, StrategyConfig::Ddrl(_)) {
-                Some(factory.load(&TrainerState::learner_path(path))?)
+                Some(factory.load(
+                    &TrainerState::learner_path(path),
+                    grid.rows.values.len(),
+                    grid.columns.values.len(),
+                )?)
             } else {
                 None
             };

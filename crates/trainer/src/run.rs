@@ -131,10 +131,12 @@ pub trait LearnerFactory {
         columns: usize,
         seed: u64,
     ) -> Result<Box<dyn crate::strategy::ddrl::PolicyLearner>, TrainerError>;
-    /// The learner saved at `path`.
+    /// The learner saved at `path`, for a grid of `rows` x `columns` cells.
     fn load(
         &self,
         path: &Path,
+        rows: usize,
+        columns: usize,
     ) -> Result<Box<dyn crate::strategy::ddrl::PolicyLearner>, TrainerError>;
 }
 
@@ -216,7 +218,7 @@ fn make_trainer(
     Ok(match saved {
         Some(saved) => {
             let learner = match (&saved.learner, ddrl) {
-                (Some(file), true) => Some(factory()?.load(&dir.join(file))?),
+                (Some(file), true) => Some(factory()?.load(&dir.join(file), rows, columns)?),
                 (None, true) => {
                     return Err(RunError::Io("checkpoint lacks DDRL's learner".into()));
                 }

@@ -69,6 +69,36 @@ fn without_wall_times(mut r: RunResult) -> RunResult {
     r
 }
 
+/// Runs `spec` whole in one directory, and killed after `kill_after` episodes then resumed in another;
+/// returns both results.
+fn whole_and_resumed(spec: &run::RunSpec, name: &str, kill_after: u64) -> (RunResult, RunResult) {
+    let factory = trainer::learner::factory();
+    let whole_dir = temp_dir(&format!("whole-{name}"));
+    let whole = run::execute(spec, &whole_dir, Some(factory.as_ref()), &mut |_| {}).unwrap();
+    let killed_dir = temp_dir(&format!("killed-{name}"));
+    // The "kill": a panic in the middle of the run, after a checkpoint.
+    let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run::execute(spec, &killed_dir, Some(factory.as_ref()), &mut |done| {
+            assert!(done < kill_after, "killed");
+        })
+    }));
+    assert!(killed.is_err());
+    assert!(killed_dir.join("checkpoint.toml").exists());
+    assert!(!killed_dir.join("result.toml").exists());
+    let checkpointed = (kill_after / spec.checkpoint_every) * spec.checkpoint_every;
+    let resumed = run::execute(spec, &killed_dir, Some(factory.as_ref()), &mut |done| {
+        assert!(
+            done > checkpointed,
+            "resumes after the checkpoint, not from scratch"
+        );
+    })
+    .unwrap();
+    // A finished run is not run again.
+    let again = run::execute(spec, &killed_dir, None, &mut |_| panic!("ran again")).unwrap();
+    assert_eq!(again.milestones, resumed.milestones);
+    (without_wall_times(whole), without_wall_times(resumed))
+}
+
 #[test]
 fn a_killed_run_resumes_to_the_same_result() {
     for (label, strategy, reward) in [
@@ -84,42 +114,40 @@ fn a_killed_run_resumes_to_the_same_result() {
         ),
     ] {
         let spec = run::synthetic_spec(label, strategy, reward, 2000, 4);
-        let whole_dir = temp_dir(&format!("whole-{label}"));
-        let whole = run::execute(&spec, &whole_dir, None, &mut |_| {}).unwrap();
-        assert_eq!(whole.milestones.len(), 4);
+        let (whole, resumed) = whole_and_resumed(&spec, label, 1100);
         assert_eq!(
             whole.milestones.iter().map(|m| m.1).collect::<Vec<_>>(),
             vec![1000, 1500, 1800, 2000]
         );
-
-        let killed_dir = temp_dir(&format!("killed-{label}"));
-        // The "kill": a panic in the middle of the run, after the checkpoint at 1000 episodes.
-        let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run::execute(&spec, &killed_dir, None, &mut |done| {
-                assert!(done < 1100, "killed");
-            })
-        }));
-        assert!(killed.is_err());
-        assert!(killed_dir.join("checkpoint.toml").exists());
-        assert!(!killed_dir.join("result.toml").exists());
-        let resumed = run::execute(&spec, &killed_dir, None, &mut |done| {
-            assert!(
-                done > 1000,
-                "resumes after the checkpoint, not from scratch"
-            );
-        })
-        .unwrap();
-        assert_eq!(
-            without_wall_times(resumed),
-            without_wall_times(whole.clone())
-        );
-        // A finished run is not run again.
-        let again = run::execute(&spec, &killed_dir, None, &mut |_| panic!("ran again")).unwrap();
-        assert_eq!(again.milestones, whole.milestones);
+        assert_eq!(resumed, whole);
         // Another spec in the same directory is refused.
         let other = run::synthetic_spec(label, strategy, reward, 2000, 5);
-        assert!(run::execute(&other, &killed_dir, None, &mut |_| {}).is_err());
+        let dir = temp_dir(&format!("killed-{label}-other"));
+        run::execute(&spec, &dir, None, &mut |_| {}).unwrap();
+        assert!(run::execute(&other, &dir, None, &mut |_| {}).is_err());
     }
+}
+
+#[test]
+fn a_killed_ddrl_run_resumes_its_ppo_exactly() {
+    // 600 decisions: PPO (n_steps 128) updates 4 times; the kill comes after the checkpoint at 300, in the
+    // middle of a rollout, so the resumed learner must carry its half-collected rollout, weights, Adam
+    // moments and random stream to end with the same result.
+    let spec = run::synthetic_spec(
+        "ddrl-dynamic",
+        StrategyConfig::from_name("ddrl").unwrap(),
+        RewardKind::from_name("dynamic").unwrap(),
+        600,
+        2,
+    );
+    let (whole, resumed) = whole_and_resumed(&spec, "ddrl", 330);
+    assert_eq!(resumed, whole);
+    let borders = whole.borders.unwrap();
+    assert_eq!(borders.actions + whole.random_picks, 600);
+    assert!(
+        whole.picks.iter().filter(|p| **p > 0).count() > 1,
+        "DDRL explores more than one cell"
+    );
 }
 
 fn binary() -> Command {
