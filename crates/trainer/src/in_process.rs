@@ -4,57 +4,36 @@
 use crate::grid::Task;
 use crate::source::{TaskSource, TaskSourceError};
 use crate::trainer::{Issued, Reported, RunnerId, Trainer, TrainerError};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// A trainer shared by the runners of one process.
 #[derive(Debug, Clone)]
-pub struct SharedTrainer(Arc<(Mutex<Trainer>, Condvar)>);
+pub struct SharedTrainer(Arc<Mutex<Trainer>>);
 
 impl SharedTrainer {
     /// Shares `trainer`.
     pub fn new(trainer: Trainer) -> SharedTrainer {
-        SharedTrainer(Arc::new((Mutex::new(trainer), Condvar::new())))
+        SharedTrainer(Arc::new(Mutex::new(trainer)))
     }
 
-    /// The next task for `runner`, waiting while DDRL's decision is full ([`TrainerError::Busy`]) until
-    /// another runner's report or departure frees it.
+    /// The next task for `runner`.
     pub fn next_task(&self, runner: RunnerId) -> Result<Issued, TrainerError> {
-        let mut trainer = self.lock();
-        loop {
-            match trainer.next_task(runner) {
-                Err(TrainerError::Busy) => {
-                    trainer = self
-                        .0
-                        .1
-                        .wait(trainer)
-                        .unwrap_or_else(|poisoned| poisoned.into_inner());
-                }
-                other => return other,
-            }
-        }
+        self.lock().next_task(runner)
     }
 
-    /// Reports `reward` for task `task_id` of `runner`, and wakes runners waiting for a task.
+    /// Reports `reward` for task `task_id` of `runner`.
     pub fn report(
         &self,
         runner: RunnerId,
         task_id: u64,
         reward: f64,
     ) -> Result<Reported, TrainerError> {
-        let reported = self.lock().report(runner, task_id, reward);
-        self.notify();
-        reported
+        self.lock().report(runner, task_id, reward)
     }
 
-    /// `runner` leaves (its open task is abandoned), and runners waiting for a task are woken.
+    /// `runner` leaves (its open task is abandoned).
     pub fn disconnect(&self, runner: RunnerId) {
         self.lock().disconnect(runner);
-        self.notify();
-    }
-
-    /// Wakes the runners waiting in [`SharedTrainer::next_task`] (after a change made through `lock`).
-    pub fn notify(&self) {
-        self.0.1.notify_all();
     }
 
     /// A task source for one more runner.
@@ -71,7 +50,6 @@ impl SharedTrainer {
     /// is only changed after every check passed).
     pub fn lock(&self) -> MutexGuard<'_, Trainer> {
         self.0
-            .0
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }

@@ -331,7 +331,6 @@ fn handle(
             }
             let reported = trainer.report(id, task, reward);
             drop(trainer);
-            shared.trainer.notify();
             let reported = reported.map_err(fault)?;
             checkpoint_if_due(shared);
             Ok(ToRunner::Ok {
@@ -371,10 +370,9 @@ fn fault(e: TrainerError) -> ToRunner {
     let code = match e {
         TrainerError::OutOfOrder(_) | TrainerError::UnknownRunner(_) => ErrorCode::OutOfOrder,
         TrainerError::BadValue(_) => ErrorCode::BadValue,
-        TrainerError::Config(_)
-        | TrainerError::Learner(_)
-        | TrainerError::Checkpoint(_)
-        | TrainerError::Busy => ErrorCode::Internal,
+        TrainerError::Config(_) | TrainerError::Learner(_) | TrainerError::Checkpoint(_) => {
+            ErrorCode::Internal
+        }
     };
     error(code, &e.to_string())
 }

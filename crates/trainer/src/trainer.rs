@@ -157,9 +157,6 @@ pub enum TrainerError {
     /// DDRL's learner failed.
     #[error(transparent)]
     Learner(#[from] LearnerError),
-    /// DDRL's open decision has all its tasks out: ask again once one of them is reported.
-    #[error("busy: the trainer's decision is waiting for its tasks' reports")]
-    Busy,
 }
 
 /// A runner's identity within one trainer.
@@ -189,8 +186,8 @@ pub struct Reported {
 struct Pending {
     id: u64,
     cell: usize,
-    /// A task of DDRL's open decision (not an every-100th pick).
-    ddrl: bool,
+    /// The DDRL decision the task belongs to (not for an every-100th pick).
+    decision: Option<u64>,
 }
 
 enum StrategyState {
@@ -443,9 +440,10 @@ impl Trainer {
     pub fn disconnect(&mut self, runner: RunnerId) {
         if let Some(Some(pending)) = self.pending.remove(&runner) {
             self.counters.abandoned += 1;
-            if let (true, StrategyState::Ddrl(d)) = (pending.ddrl, &mut self.strategy) {
+            if let (Some(decision), StrategyState::Ddrl(d)) = (pending.decision, &mut self.strategy)
+            {
                 let observation = self.table.observations();
-                if let Err(e) = d.finish(None, &observation) {
+                if let Err(e) = d.finish(decision, None, &observation) {
                     tracing::error!("DDRL learner after an abandoned task: {e}");
                 }
             }
@@ -468,25 +466,23 @@ impl Trainer {
         let cells = self.grid.cells();
         let random_turn =
             self.config.random_every > 0 && id.is_multiple_of(self.config.random_every);
-        let (cell, ddrl) = if random_turn {
-            (sample_uniform(cells, &mut self.rng), false)
+        let (cell, decision) = if random_turn {
+            (sample_uniform(cells, &mut self.rng), None)
         } else {
             match &mut self.strategy {
-                StrategyState::Random => (sample_uniform(cells, &mut self.rng), false),
+                StrategyState::Random => (sample_uniform(cells, &mut self.rng), None),
                 StrategyState::Scl(c) => {
                     let config = *c;
                     let rewards = self.scl_rewards();
-                    (scl::pick(&rewards, &config, &mut self.rng), false)
+                    (scl::pick(&rewards, &config, &mut self.rng), None)
                 }
-                StrategyState::Alp(a) => (a.pick(&mut self.rng), false),
+                StrategyState::Alp(a) => (a.pick(&mut self.rng), None),
                 StrategyState::Ddrl(d) => {
                     let observation = self.table.observations();
                     let rows = self.grid.rows.values.len();
                     let columns = self.grid.columns.values.len();
-                    match d.pick(&observation, rows, columns)? {
-                        Some(cell) => (cell, true),
-                        None => return Err(TrainerError::Busy),
-                    }
+                    let (cell, decision) = d.pick(&observation, rows, columns)?;
+                    (cell, Some(decision))
                 }
             }
         };
@@ -496,7 +492,7 @@ impl Trainer {
         }
         self.table.record_pick(cell);
         self.pending
-            .insert(runner, Some(Pending { id, cell, ddrl }));
+            .insert(runner, Some(Pending { id, cell, decision }));
         Ok(Issued {
             id,
             task: self.grid.task(cell),
@@ -536,10 +532,10 @@ impl Trainer {
             self.config.planned_episodes,
         );
         self.table.record_report(pending.cell, reward);
-        match (&mut self.strategy, pending.ddrl) {
-            (StrategyState::Ddrl(d), true) => {
+        match (&mut self.strategy, pending.decision) {
+            (StrategyState::Ddrl(d), Some(decision)) => {
                 let observation = self.table.observations();
-                if let Err(e) = d.finish(Some(trainer_reward), &observation) {
+                if let Err(e) = d.finish(decision, Some(trainer_reward), &observation) {
                     // The report itself is recorded; only the learner's step failed.
                     tracing::error!("DDRL learner: {e}");
                 }

@@ -350,3 +350,42 @@ fn out_of_order_messages_are_refused() {
     );
     assert_eq!(trainer.counters().abandoned, 4);
 }
+
+#[test]
+fn ddrl_serves_two_runners_in_lockstep_without_waiting() {
+    // Two runners that each take a task and only report after both hold one (as a student stepping its
+    // environments in lockstep does): a trainer that made the second wait for the first's report would
+    // deadlock here.
+    let grid = TaskGrid::distance_direction();
+    let strategy = StrategyConfig::Ddrl(trainer::strategy::ddrl::DdrlConfig {
+        share: 2,
+        ..Default::default()
+    });
+    let config = TrainerConfig::new(strategy, RewardKind::Friendly, 200, 3);
+    let learner = trainer::learner::factory().fresh(18, 14, 3).unwrap();
+    let trainer = Trainer::with_learner(grid, config, learner).unwrap();
+    let server = TrainerServer::bind(
+        "127.0.0.1:0",
+        SharedTrainer::new(trainer),
+        ServerOptions::default(),
+    )
+    .unwrap()
+    .spawn()
+    .unwrap();
+    let mut a = RemoteSource::connect(server.address(), "a").unwrap();
+    let mut b = RemoteSource::connect(server.address(), "b").unwrap();
+    for k in 0..100 {
+        let ta = a.next_task().unwrap();
+        let tb = b.next_task().unwrap();
+        b.report(&tb, k as f64).unwrap();
+        a.report(&ta, 50.0).unwrap();
+    }
+    let trainer = server.trainer().lock();
+    assert_eq!(trainer.counters().reported, 200);
+    let borders = trainer.border_counts().unwrap();
+    // Two tasks per decision (99 of the 100 asks per runner are DDRL's; the 100th and 200th are random).
+    assert!(
+        borders.actions >= 98 && borders.actions <= 101,
+        "{borders:?}"
+    );
+}

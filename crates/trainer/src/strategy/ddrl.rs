@@ -5,11 +5,13 @@
 //! The learner sits behind [`PolicyLearner`], a strict ask/tell interface: `ask` returns an action for an
 //! observation, `tell` ends that one-step episode with its reward, and only then may the next `ask` come.
 //! The paper's trainer step hands one task to all `n` runner threads and rewards it with the mean of their
-//! `n` student rewards (eqs. 1-3); here a *decision* is shared by up to `share` tasks (`DdrlConfig::share`,
-//! the number of runners; 1 for a single runner): asks while a decision has room join it (same cell),
-//! asks when it is full wait ([`Ddrl::pick`] says so) until its last task is reported, when the learner is
-//! told the mean trainer reward of its tasks. Tasks whose runner went away count as not rewarded; a decision
-//! with no reward at all is told as truncated.
+//! `n` student rewards (eqs. 1-3). Here a *decision* (one ask) stays open until `share` of its tasks
+//! (`DdrlConfig::share`, default 1) have been reported, and every task asked for while it is open gets its
+//! cell; then the learner is told the mean trainer reward of those `share` reports and the next ask makes a
+//! new decision. Runners never wait (a runner waiting for another's report could deadlock a student that
+//! steps its environments in lockstep). Reports of a decision's tasks that arrive after it closed still
+//! update eq. 1 but are not told to the learner; a decision whose open tasks were all abandoned without
+//! any report is told as truncated.
 //!
 //! The mapping from an action to a cell cuts `[-1, 1]` into `len` equal intervals per axis; the point 1 itself
 //! belongs to the last interval. PPO's Gaussian samples are clipped to the box, so a sample beyond a bound
@@ -108,8 +110,8 @@ impl BorderCounts {
 /// The decision being trained.
 #[derive(Debug, Clone, Copy)]
 struct Decision {
+    id: u64,
     cell: usize,
-    issued: u32,
     outstanding: u32,
     reward_sum: f64,
     rewarded: u32,
@@ -121,6 +123,7 @@ pub struct Ddrl {
     pub config: DdrlConfig,
     learner: Box<dyn PolicyLearner>,
     open: Option<Decision>,
+    decisions: u64,
     /// Border statistics (one count per decision).
     pub borders: BorderCounts,
 }
@@ -142,6 +145,7 @@ impl Ddrl {
             config,
             learner,
             open: None,
+            decisions: 0,
             borders: BorderCounts::default(),
         }
     }
@@ -153,60 +157,58 @@ impl Ddrl {
             .collect()
     }
 
-    /// A cell for the next task, given the observation (eq. 1 per cell): the open decision's if it has
-    /// room, a new decision's if none is open, or `None` when the open decision is full (ask again after
-    /// one of its tasks is reported).
+    /// The cell of the next task and its decision's id, given the observation (eq. 1 per cell): the open
+    /// decision's, or a new decision's if none is open.
     pub fn pick(
         &mut self,
         observation: &[f64],
         rows: usize,
         columns: usize,
-    ) -> Result<Option<usize>, LearnerError> {
-        let share = self.config.share.max(1);
+    ) -> Result<(usize, u64), LearnerError> {
         if let Some(open) = &mut self.open {
-            if open.issued < share {
-                open.issued += 1;
-                open.outstanding += 1;
-                return Ok(Some(open.cell));
-            }
-            return Ok(None);
+            open.outstanding += 1;
+            return Ok((open.cell, open.id));
         }
         let action = self.learner.ask(&self.scaled(observation))?;
         let (cell, border) = action_to_cell(&action, rows, columns);
         self.borders.add(border);
+        self.decisions += 1;
+        let id = self.decisions;
         self.open = Some(Decision {
+            id,
             cell,
-            issued: 1,
             outstanding: 1,
             reward_sum: 0.0,
             rewarded: 0,
         });
-        Ok(Some(cell))
+        Ok((cell, id))
     }
 
-    /// One task of the open decision ended: `Some(trainer reward)`, or `None` if its runner went away.
-    /// `observation` is eq. 1 after it. Returns whether the decision closed (the learner was told).
+    /// A task of decision `decision` ended: `Some(trainer reward)`, or `None` if its runner went away.
+    /// `observation` is eq. 1 after it. Returns whether a decision closed (the learner was told).
     pub fn finish(
         &mut self,
+        decision: u64,
         trainer_reward: Option<f64>,
         observation: &[f64],
     ) -> Result<bool, LearnerError> {
         let share = self.config.share.max(1);
-        let Some(open) = &mut self.open else {
-            return Err(LearnerError(
-                "a DDRL task ended with no decision open".into(),
-            ));
+        let Some(open) = self.open.as_mut().filter(|o| o.id == decision) else {
+            // A late task of a decision already told.
+            return Ok(false);
         };
         open.outstanding = open.outstanding.saturating_sub(1);
         if let Some(r) = trainer_reward {
             open.reward_sum += r;
             open.rewarded += 1;
         }
-        if open.outstanding > 0 || open.issued < share {
+        let reward = if open.rewarded >= share {
+            Some(open.reward_sum / f64::from(open.rewarded) / self.config.reward_scale)
+        } else if open.outstanding == 0 && open.rewarded == 0 {
+            None
+        } else {
             return Ok(false);
-        }
-        let reward = (open.rewarded > 0)
-            .then(|| open.reward_sum / f64::from(open.rewarded) / self.config.reward_scale);
+        };
         self.open = None;
         let next = self.scaled(observation);
         self.learner.tell(reward, &next)?;
@@ -297,9 +299,8 @@ mod tests {
 mod decision_tests {
     use super::*;
     use crate::grid::TaskGrid;
-    use crate::in_process::SharedTrainer;
     use crate::reward::RewardKind;
-    use crate::trainer::{StrategyConfig, Trainer, TrainerConfig, TrainerError};
+    use crate::trainer::{StrategyConfig, Trainer, TrainerConfig};
     use std::sync::{Arc, Mutex};
 
     /// What a scripted learner was told: (reward, next observation's first entry).
@@ -378,53 +379,33 @@ mod decision_tests {
     }
 
     #[test]
-    fn a_shared_decision_waits_for_all_its_tasks_and_tells_their_mean() {
-        let (mut t, log) = ddrl_trainer(2, vec![[0.5, 0.5], [-0.5, -0.5]]);
-        let (a, b) = (t.connect(), t.connect());
+    fn a_decision_serves_every_ask_until_share_reports_and_tells_their_mean() {
+        let (mut t, log) = ddrl_trainer(2, vec![[0.5, 0.5], [-0.5, -0.5], [0.9, -0.9]]);
+        let (a, b, c) = (t.connect(), t.connect(), t.connect());
         let ia = t.next_task(a).unwrap();
         let ib = t.next_task(b).unwrap();
         assert_eq!(ia.task.cell, ib.task.cell, "both tasks of one decision");
         t.report(a, ia.id, 40.0).unwrap();
-        assert!(matches!(t.next_task(a), Err(TrainerError::Busy)));
+        // Still open (one report of two): a's next ask joins it, without waiting.
+        let ia = t.next_task(a).unwrap();
+        assert_eq!(ia.task.cell, ib.task.cell);
         assert!(log.lock().unwrap().is_empty());
         t.report(b, ib.id, 60.0).unwrap();
-        assert_eq!(log.lock().unwrap()[0].0, Some(-0.5));
-        // The next decision; b leaves holding its task, a's reward alone is the decision's.
-        let ia = t.next_task(a).unwrap();
-        let ib = t.next_task(b).unwrap();
-        assert_eq!(ia.task.cell, ib.task.cell);
-        t.disconnect(b);
+        assert_eq!(
+            log.lock().unwrap()[0].0,
+            Some(-0.5),
+            "the mean of 40 and 60, adversarial, / 100"
+        );
+        // The next ask is a new decision; a's late report of the old one is recorded but not told.
+        let ic = t.next_task(c).unwrap();
+        assert_ne!(ic.task.cell, ia.task.cell);
+        t.report(a, ia.id, 99.0).unwrap();
+        assert_eq!(t.table().observation(ia.task.cell), 99.0);
         assert_eq!(log.lock().unwrap().len(), 1);
-        t.report(a, ia.id, 10.0).unwrap();
-        assert_eq!(log.lock().unwrap()[1].0, Some(-0.1));
-        let _ = ib;
-        // A decision whose every task is abandoned is told as truncated.
-        let c = t.connect();
-        let _ = t.next_task(a).unwrap();
-        let _ = t.next_task(c).unwrap();
-        t.disconnect(a);
+        // c leaves holding the new decision's only task: told as truncated.
         t.disconnect(c);
-        assert_eq!(log.lock().unwrap()[2].0, None);
-        assert_eq!(t.border_counts().unwrap().actions, 3);
-    }
-
-    #[test]
-    fn a_runner_waiting_on_a_full_decision_is_woken_by_the_report() {
-        let (t, log) = ddrl_trainer(1, vec![[0.0, 0.0]]);
-        let shared = SharedTrainer::new(t);
-        let mut a = shared.runner();
-        let mut b = shared.runner();
-        use crate::source::TaskSource;
-        let task = a.next_task().unwrap();
-        let waiter = std::thread::spawn(move || {
-            let got = b.next_task().unwrap();
-            b.report(&got, 5.0).unwrap();
-            got.cell
-        });
-        std::thread::sleep(std::time::Duration::from_millis(50));
-        assert!(log.lock().unwrap().is_empty(), "b waits for a's report");
-        a.report(&task, 30.0).unwrap();
-        assert_eq!(waiter.join().unwrap(), task.cell);
-        assert_eq!(log.lock().unwrap().len(), 2);
+        assert_eq!(log.lock().unwrap()[1].0, None);
+        assert_eq!(t.border_counts().unwrap().actions, 2);
+        assert!(t.checkpointable());
     }
 }
