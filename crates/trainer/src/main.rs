@@ -62,6 +62,10 @@ struct ServeArgs {
     /// SCL's softmax temperature in student-reward points.
     #[arg(long, default_value_t = trainer::strategy::scl::DEFAULT_TEMPERATURE)]
     temperature: f64,
+    /// DDRL: reports per trainer decision (the paper's n threads per trainer step; e.g. the student's
+    /// number of environments).
+    #[arg(long, default_value_t = 1)]
+    ddrl_share: u32,
     /// Episodes the run plans (Dynamic's switch is 75% of it).
     #[arg(long, default_value_t = 100_000)]
     episodes: u64,
