@@ -62,6 +62,13 @@ pub struct Plan {
     pub grid: TaskGrid,
     /// The student.
     pub student: StudentSpec,
+    /// DDRL's tasks per decision (set it to the student's number of environments).
+    #[serde(default = "one")]
+    pub ddrl_share: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 /// A plan that cannot be used.
@@ -99,10 +106,13 @@ impl Plan {
         }
         let label = &self.labels[index / self.seeds as usize];
         let seed = 1 + (index as u64 % self.seeds);
-        let (_, strategy, reward) = table_configs()
+        let (_, mut strategy, reward) = table_configs()
             .into_iter()
             .find(|(l, _, _)| l == label)
             .ok_or_else(|| PlanError::Label(label.clone()))?;
+        if let StrategyConfig::Ddrl(c) = &mut strategy {
+            c.share = self.ddrl_share.max(1);
+        }
         Ok(RunSpec {
             label: label.clone(),
             trainer: TrainerConfig::new(strategy, reward, self.episodes, seed),
@@ -161,8 +171,13 @@ mod tests {
             labels: table_configs().into_iter().map(|c| c.0).collect(),
             grid: TaskGrid::distance_direction(),
             student: StudentSpec::Synthetic(SyntheticConfig::default()),
+            ddrl_share: 4,
         };
         assert_eq!(plan.runs(), 40);
+        assert!(matches!(
+            plan.spec(20).unwrap().trainer.strategy,
+            StrategyConfig::Ddrl(DdrlConfig { share: 4, .. })
+        ));
         let mut seen = std::collections::BTreeSet::new();
         for i in 0..40 {
             let spec = plan.spec(i).unwrap();

@@ -113,15 +113,18 @@ struct ExperimentArgs {
     /// Command template training the real student (see docs/trainer.md for the placeholders).
     #[arg(
         long,
-        default_value = "spark-agent train-kick --grid {grid} --episodes {episodes} --seed {seed} --out {dir}/student --trainer {trainer} --resume"
+        default_value = "spark-agent train-kick --quiet --grid {grid} --episodes {episodes} --seed {seed} --out {dir}/student --trainer {trainer} --resume"
     )]
     train_cmd: String,
     /// Command template evaluating it; must print `quality=Q`.
     #[arg(
         long,
-        default_value = "spark-agent eval-kick --checkpoint {dir}/student/checkpoint --grid {grid} --reps 10"
+        default_value = "spark-agent eval-kick --quiet --checkpoint {dir}/student/kick.ckpt --grid {grid} --reps 10 --out {dir}/eval-{stage}"
     )]
     eval_cmd: String,
+    /// DDRL's tasks per trainer decision (the student's number of environments, as the paper's n threads).
+    #[arg(long, default_value_t = 1)]
+    ddrl_share: u32,
     /// Runs at once (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -329,6 +332,7 @@ fn experiment(args: ExperimentArgs) -> Result<()> {
         labels,
         grid: TaskGrid::distance_direction(),
         student,
+        ddrl_share: args.ddrl_share.max(1),
     };
     plan.save(&args.out)?;
     println!(
