@@ -40,6 +40,28 @@ enum Command {
     Experiment(ExperimentArgs),
     /// Write Table I (mean, 95% CI, Welch's test vs random) from an experiment's finished runs.
     Report(ReportArgs),
+    /// The SYNTHETIC toy student as a process: trains over TCP against `serve`, or evaluates (for tests
+    /// of the command-student path and of the protocol under a whole run).
+    SyntheticStudent(SyntheticStudentArgs),
+}
+
+#[derive(clap::Args)]
+struct SyntheticStudentArgs {
+    /// The student's state file (created when absent; resumed from when present).
+    #[arg(long)]
+    state: PathBuf,
+    /// The trainer to ask (host:port); required unless --evaluate.
+    #[arg(long)]
+    trainer: Option<String>,
+    /// Train until this many episodes in total.
+    #[arg(long, default_value_t = 0)]
+    episodes: u64,
+    /// The student's seed (for a new state).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print `quality=Q cells=C` of the saved state instead of training.
+    #[arg(long)]
+    evaluate: bool,
 }
 
 #[derive(clap::Args)]
@@ -159,6 +181,7 @@ fn main() -> Result<()> {
         Command::Run(args) => run_one(args),
         Command::Experiment(args) => experiment(args),
         Command::Report(args) => report(args),
+        Command::SyntheticStudent(args) => synthetic_student(args),
     }
 }
 
@@ -441,5 +464,36 @@ fn report(args: ReportArgs) -> Result<()> {
         eprintln!("wrote {} figures into {}", written.len(), dir.display());
     }
     print!("{table}");
+    Ok(())
+}
+
+fn synthetic_student(args: SyntheticStudentArgs) -> Result<()> {
+    use trainer::source::TaskSource;
+    use trainer::synthetic::SyntheticStudent;
+    let grid = TaskGrid::distance_direction();
+    let mut student = match std::fs::read_to_string(&args.state) {
+        Ok(text) => toml::from_str::<SyntheticStudent>(&text)
+            .with_context(|| format!("{} is not a synthetic student", args.state.display()))?,
+        Err(_) if !args.evaluate => {
+            SyntheticStudent::new(&grid, SyntheticConfig::default(), args.seed)
+        }
+        Err(e) => return Err(e).with_context(|| format!("reading {}", args.state.display())),
+    };
+    if args.evaluate {
+        println!("quality={} cells={}", student.quality(), grid.cells());
+        return Ok(());
+    }
+    let address = args
+        .trainer
+        .context("--trainer host:port is needed to train")?;
+    let mut source = trainer::RemoteSource::connect(address.as_str(), "synthetic")?;
+    while student.episodes() < args.episodes {
+        let task = source.next_task()?;
+        let reward = student.train(task.cell);
+        source.report(&task, reward)?;
+    }
+    let text = toml::to_string(&student)?;
+    trainer::checkpoint::write_atomically(&args.state, text.as_bytes())?;
+    println!("DONE synthetic-student episodes={}", student.episodes());
     Ok(())
 }

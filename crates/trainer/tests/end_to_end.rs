@@ -292,3 +292,56 @@ fn experiment_then_report_writes_table1() {
     let runs = std::fs::read_dir(out.join("runs")).unwrap().count();
     assert_eq!(runs, 9);
 }
+
+#[test]
+fn a_student_as_commands_over_tcp_matches_the_in_process_run() {
+    // The command-student path (the real student's, after the merge) with the synthetic student as a
+    // process that talks to the run's trainer over TCP: the same seed must give exactly the in-process
+    // run's qualities and exploration counts.
+    let exe = env!("CARGO_BIN_EXE_spark-trainer");
+    let dir = temp_dir("command");
+    let out = dir.join("exp");
+    let train = format!(
+        "{exe} synthetic-student --trainer {{trainer}} --episodes {{episodes}} --seed {{seed}} --state {{dir}}/student.toml"
+    );
+    let evaluate = format!("{exe} synthetic-student --evaluate --state {{dir}}/student.toml");
+    let status = binary()
+        .args([
+            "experiment",
+            "--budget",
+            "custom",
+            "--episodes",
+            "600",
+            "--seeds",
+            "1",
+        ])
+        .args([
+            "--only",
+            "scl-adversarial",
+            "--student",
+            "command",
+            "--jobs",
+            "1",
+        ])
+        .args(["--train-cmd", &train, "--eval-cmd", &evaluate, "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let over_tcp = run::finished(&out.join("runs/000-scl-adversarial-s1"))
+        .unwrap()
+        .expect("the run finished");
+    let spec = run::synthetic_spec(
+        "scl-adversarial",
+        StrategyConfig::Scl(SclConfig::default()),
+        RewardKind::Adversarial,
+        600,
+        1,
+    );
+    let in_process = run::execute(&spec, &dir.join("in-process"), None, &mut |_| {}).unwrap();
+    assert_eq!(over_tcp.milestones, in_process.milestones);
+    assert_eq!(over_tcp.picks, in_process.picks);
+    assert_eq!(over_tcp.milestones.len(), 4);
+}
