@@ -257,6 +257,7 @@ fn serve(args: ServeArgs) -> Result<()> {
             checkpoint: args.checkpoint.clone(),
             checkpoint_every: args.checkpoint_every,
             max_connections: 0,
+            hello_timeout: std::time::Duration::ZERO,
         },
     )
     .with_context(|| format!("cannot bind {}:{}", args.bind, args.port))?;

@@ -24,8 +24,11 @@ pub struct ServerOptions {
     pub checkpoint: Option<PathBuf>,
     /// Checkpoint after every this-many reports (0: never).
     pub checkpoint_every: u64,
-    /// At most this many runner connections at once; further ones get an error.
+    /// At most this many runner connections at once; further ones get an error (0: 1024).
     pub max_connections: usize,
+    /// How long a new connection may take to say hello before it is closed (zero: 10 s). After the hello
+    /// there is no limit: a runner is silent for a whole episode.
+    pub hello_timeout: Duration,
 }
 
 /// Warnings at most `PER_SECOND` a second; the rest are counted and summarised.
@@ -95,6 +98,9 @@ impl TrainerServer {
     ) -> std::io::Result<TrainerServer> {
         if options.max_connections == 0 {
             options.max_connections = 1024;
+        }
+        if options.hello_timeout.is_zero() {
+            options.hello_timeout = Duration::from_secs(10);
         }
         let last_checkpoint = Mutex::new(trainer.lock().counters().reported);
         Ok(TrainerServer {
@@ -233,6 +239,8 @@ fn serve_connection(stream: TcpStream, shared: &Shared) {
         .map(|a| a.to_string())
         .unwrap_or_else(|_| "?".into());
     let _ = stream.set_nodelay(true);
+    // A connection that never says hello must not hold its thread forever.
+    let _ = stream.set_read_timeout(Some(shared.options.hello_timeout));
     let Ok(read_half) = stream.try_clone() else {
         return;
     };
@@ -249,16 +257,29 @@ fn serve_connection(stream: TcpStream, shared: &Shared) {
                     &format!("frame of {len} bytes, over the maximum of {max}"),
                 ));
             }
+            Err(FrameError::Io(e))
+                if runner.is_none()
+                    && matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) =>
+            {
+                break Close::Fault(error(ErrorCode::OutOfOrder, "no hello in time"));
+            }
             Err(_) => break Close::Quiet,
         };
         let message = match ToTrainer::decode(payload) {
             Ok(m) => m,
             Err(e) => break Close::Fault(error(ErrorCode::Malformed, &e.0)),
         };
+        let said_hello = runner.is_some();
         let answer = match handle(message, &mut runner, shared) {
             Ok(answer) => answer,
             Err(fault) => break Close::Fault(fault),
         };
+        if !said_hello && runner.is_some() {
+            let _ = reader.get_ref().set_read_timeout(None);
+        }
         if writer.write_frame(&answer.encode()).is_err() {
             break Close::Quiet;
         }

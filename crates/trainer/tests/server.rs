@@ -389,3 +389,25 @@ fn ddrl_serves_two_runners_in_lockstep_without_waiting() {
         "{borders:?}"
     );
 }
+
+#[test]
+fn a_silent_connection_is_closed_after_the_hello_timeout_and_a_runner_may_be_silent() {
+    let config = TrainerConfig::new(StrategyConfig::Random, RewardKind::Friendly, 10, 1);
+    let trainer = Trainer::new(TaskGrid::distance_direction(), config).unwrap();
+    let options = ServerOptions {
+        hello_timeout: Duration::from_millis(100),
+        ..ServerOptions::default()
+    };
+    let server = TrainerServer::bind("127.0.0.1:0", SharedTrainer::new(trainer), options)
+        .unwrap()
+        .spawn()
+        .unwrap();
+    let mut runner = RemoteSource::connect(server.address(), "slow").unwrap();
+    let task = runner.next_task().unwrap();
+    let mut silent = Raw::connect(&server);
+    silent.expect_error_and_close(ErrorCode::OutOfOrder);
+    // The runner that said hello may take longer than the timeout for its episode.
+    std::thread::sleep(Duration::from_millis(250));
+    runner.report(&task, 1.0).unwrap();
+    wait_idle_but(&server, 1);
+}
