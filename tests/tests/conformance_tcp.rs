@@ -208,7 +208,7 @@ fn aligned(commands: Vec<(u32, Vec<u8>)>, agent: &[Line]) -> Vec<(u32, Vec<u8>)>
                     ["kickOff", side] => Some(gs.0 == format!("KickOff_{side}")),
                     ["dropBall"] => Some(gs.0 == "PlayOn"),
                     ["score", "left", l, "right", r] => {
-                        Some(gs.2 == l.parse().ok()? && gs.3 == r.parse().ok()?)
+                        Some(gs.2 == l.parse::<f64>().ok()? && gs.3 == r.parse::<f64>().ok()?)
                     }
                     ["time", t] => Some((gs.1 - t.parse::<f64>().ok()?).abs() < 0.005),
                     _ => None,
@@ -259,7 +259,8 @@ fn replay_server() -> TestServer {
         agent_port: 0,
         monitor_port: 0,
         sync: true,
-        stall_timeout: Duration::from_secs(5),
+        real_time: false,
+        stall_timeout: Some(Duration::from_secs(5)),
         free_cycle_grace: Duration::from_secs(2),
         ..server::ServerConfig::default()
     })

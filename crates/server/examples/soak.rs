@@ -58,7 +58,8 @@ fn main() -> anyhow::Result<()> {
                 agent_port: 0,
                 monitor_port: 0,
                 sync: true,
-                stall_timeout: STALL,
+                real_time: false,
+                stall_timeout: Some(STALL),
                 ..ServerConfig::default()
             })
             .await

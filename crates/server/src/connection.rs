@@ -3,7 +3,7 @@
 //! not take at once (the simulation task writes each message directly first, see [`outbox`]).
 //!
 //! The two tasks end together: when the writer stops (the simulation dropped the connection, the
-//! peer reset it, or the peer read nothing for the stall timeout) it signals the reader, which
+//! peer reset it, or, with a write timeout set, the peer read nothing for that long) it signals the reader, which
 //! stops and reports the close; when the reader stops, the simulation task removes the
 //! connection, which closes the outbox and so ends the writer.
 //!
@@ -34,9 +34,17 @@ pub const OUTBOX_CAPACITY: usize = 64;
 pub struct ConnectionLimits {
     /// Largest accepted frame payload; a larger announced length closes the connection.
     pub max_frame: usize,
-    /// A write that makes no progress for this long closes the connection.
-    pub write_timeout: Duration,
+    /// A write that makes no progress for this long closes the connection; `None` (monitors
+    /// always, agents unless `--stall-timeout` is given): never, as the original, which drops
+    /// the messages of a client that does not read but keeps it.
+    pub write_timeout: Option<Duration>,
+    /// A client that sends part of a frame and then nothing for this long is reported to the
+    /// simulation task ([`Event::StuckInFrame`]), which stops waiting for it in sync mode.
+    pub stuck_frame_timeout: Duration,
 }
+
+/// The default of [`ConnectionLimits::stuck_frame_timeout`].
+pub const STUCK_FRAME_TIMEOUT: Duration = Duration::from_secs(5);
 
 impl ConnectionLimits {
     /// The inbound bytes one client may have in flight before its reader waits for the
@@ -79,6 +87,7 @@ pub fn spawn(
         read,
         key,
         FrameCodec::with_max_frame(limits.max_frame),
+        limits.stuck_frame_timeout,
         budget,
         events.clone(),
         stop_rx,
@@ -90,11 +99,13 @@ async fn read_frames(
     mut read: OwnedReadHalf,
     key: ConnKey,
     mut codec: FrameCodec,
+    stuck_frame_timeout: Duration,
     budget: Arc<Semaphore>,
     events: mpsc::UnboundedSender<Event>,
     mut stop: oneshot::Receiver<CloseReason>,
 ) {
     let mut buf = BytesMut::with_capacity(8 * 1024);
+    let mut reported_stuck = false;
     let reason = 'connection: loop {
         loop {
             match codec.decode(&mut buf) {
@@ -113,13 +124,29 @@ async fn read_frames(
                 Err(e) => break 'connection frame_fault(e),
             }
         }
+        // Inside a frame (bytes of it wait in the buffer) a silence is reported once; between
+        // frames the reader waits as long as it takes.
+        let inside_frame = !buf.is_empty() && !reported_stuck;
+        let stuck_timer = async {
+            if inside_frame {
+                tokio::time::sleep(stuck_frame_timeout).await
+            } else {
+                std::future::pending().await
+            }
+        };
         tokio::select! {
+            _ = stuck_timer => {
+                reported_stuck = true;
+                if events.send(Event::StuckInFrame { key, have: buf.len() }).is_err() {
+                    return;
+                }
+            }
             result = read.read_buf(&mut buf) => match result {
                 Ok(0) => break match codec.decode_eof(&mut buf) {
                     Ok(_) => CloseReason::Eof,
                     Err(e) => frame_fault(e),
                 },
-                Ok(_) => {}
+                Ok(_) => reported_stuck = false,
                 Err(e) => break CloseReason::Io(e),
             },
             reason = &mut stop => break reason.unwrap_or(CloseReason::ServerClosed),
@@ -137,11 +164,11 @@ fn frame_fault(error: FrameError) -> CloseReason {
 }
 
 /// Writes the messages the socket did not take at once, until the outbox closes (after writing
-/// what was left) or the socket fails or takes nothing for `write_timeout`.
+/// what was left) or the socket fails, or takes nothing for `write_timeout` when one is set.
 async fn write_backlog(
     stream: Arc<OwnedWriteHalf>,
     backlog: Arc<outbox::Shared>,
-    write_timeout: Duration,
+    write_timeout: Option<Duration>,
     stop: oneshot::Sender<CloseReason>,
 ) {
     let reason = loop {
@@ -157,18 +184,23 @@ async fn write_backlog(
     let _ = stop.send(reason);
 }
 
-/// Writes all of `message`, failing when a wait for room in the socket exceeds `timeout`.
+/// Writes all of `message`, failing when a wait for room in the socket exceeds `timeout` (with
+/// none, it waits as long as the peer is there: a dead peer makes the socket fail).
 async fn write_all(
     stream: &OwnedWriteHalf,
     message: &[u8],
-    timeout: Duration,
+    timeout: Option<Duration>,
 ) -> Result<(), CloseReason> {
     let mut rest = message;
     while !rest.is_empty() {
         match stream.try_write(rest) {
             Ok(n) => rest = &rest[n..],
             Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
-                match tokio::time::timeout(timeout, stream.writable()).await {
+                let ready = match timeout {
+                    Some(timeout) => tokio::time::timeout(timeout, stream.writable()).await,
+                    None => Ok(stream.writable().await),
+                };
+                match ready {
                     Ok(Ok(())) => {}
                     Ok(Err(e)) => return Err(CloseReason::WriteFailed(e)),
                     Err(_) => return Err(CloseReason::NotReading),

@@ -98,7 +98,7 @@ impl fmt::Display for CloseReason {
             CloseReason::Io(e) => write!(f, "socket error: {e}"),
             CloseReason::WriteFailed(e) => write!(f, "sending failed: {e}"),
             CloseReason::NotReading => f.write_str(
-                "the peer read nothing for the stall timeout while messages waited: connection closed",
+                "the peer read nothing for the write timeout (--stall-timeout) while messages waited: connection closed",
             ),
             CloseReason::ServerClosed => f.write_str("closed by the server"),
         }
@@ -116,6 +116,14 @@ pub enum Event {
         key: ConnKey,
         /// The payload.
         payload: BytesMut,
+    },
+    /// The client sent part of a frame and then nothing for the stuck-frame timeout (reported
+    /// once per silence; the next bytes end it).
+    StuckInFrame {
+        /// Which connection.
+        key: ConnKey,
+        /// Bytes of the unfinished frame (prefix included) that arrived.
+        have: usize,
     },
     /// The connection's reader ended.
     Closed {

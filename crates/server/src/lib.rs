@@ -14,6 +14,8 @@
 //! - [`connection`]: the reader and writer tasks of one TCP connection.
 //! - [`outbox`]: direct non-blocking sends with a bounded backlog.
 //! - [`listener`]: the accept loops and friendly bind errors.
+//! - [`original`]: the original's configuration files (`spark.rb`, `rcssserver3d.rb`,
+//!   `naosoccersim.rb`, `naoneckhead.rsg`), read as data, and our own copies of them.
 //!
 //! The binary adds the benchmarks (`spark-server bench`).
 
@@ -21,6 +23,7 @@ pub mod connection;
 pub mod engine;
 pub mod event;
 pub mod listener;
+pub mod original;
 pub mod outbox;
 pub mod server;
 pub mod sim_loop;

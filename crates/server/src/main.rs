@@ -1,6 +1,7 @@
 //! `spark-server`: an rcssserver3d-compatible RoboCup 3D soccer server.
 
 mod bench;
+mod setup;
 
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -9,14 +10,17 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use server::{Server, ServerConfig};
-use soccer::{SimConfig, Simulation};
+use soccer::Simulation;
 
 /// An rcssserver3d-compatible RoboCup 3D soccer simulation server.
 ///
 /// Agents connect to the agent port (3100) and monitors and trainers to the monitor port (3200),
 /// as with rcssserver3d. Without --sync the game runs in real time (50 cycles a second); with
-/// --sync it steps as soon as every agent has sent (syn). Logs go to stderr (RUST_LOG=debug for
-/// more); one line on stdout gives the addresses the ports listen on.
+/// --sync it steps as soon as every agent has sent (syn). The original's configuration files
+/// (~/.simspark/spark.rb, <share>/rcssserver3d/rcssserver3d.rb, naosoccersim.rb,
+/// rsg/agent/nao/naoneckhead.rsg) are read as rcssserver3d reads them; --config and flags go
+/// over them (--print-config shows every value and its source). Logs go to stderr
+/// (RUST_LOG=debug for more); one line on stdout gives the addresses the ports listen on.
 #[derive(Parser, Debug)]
 #[command(version, about, long_about)]
 struct Cli {
@@ -28,15 +32,17 @@ struct Cli {
 
 #[derive(Args, Debug)]
 struct ServeArgs {
-    /// Port for agents (robots). 0 picks a free port.
-    #[arg(long, default_value_t = 3100)]
-    agent_port: u16,
-    /// Port for monitors and trainers. 0 picks a free port.
-    #[arg(long, default_value_t = 3200)]
-    server_port: u16,
-    /// Sync mode: no real-time timer; step as soon as every agent has sent (syn).
+    /// Port for agents (robots); default 3100 (or spark.rb's $agentPort). 0 picks a free port.
     #[arg(long)]
-    sync: bool,
+    agent_port: Option<u16>,
+    /// Port for monitors and trainers; default 3200 (or spark.rb's $serverPort). 0 picks a free
+    /// port.
+    #[arg(long)]
+    server_port: Option<u16>,
+    /// Sync mode: step as soon as every agent has sent (syn), with no real-time timer unless
+    /// --real-time is given too (`--sync false` turns off a spark.rb's $agentSyncMode).
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, default_missing_value = "true")]
+    sync: Option<bool>,
     /// Random seed of the simulation (beam and vision noise); overrides the configuration's `seed`.
     #[arg(long)]
     seed: Option<u64>,
@@ -44,16 +50,20 @@ struct ServeArgs {
     /// `rule_half_time = 60.0`; missing keys keep the original's defaults (see --print-config).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// Print the game configuration (the defaults, or --config's) as TOML and exit.
+    /// Print the configuration (every value and where it came from) as TOML and exit.
     #[arg(long)]
     print_config: bool,
+    #[command(flatten)]
+    original: setup::ConfigArgs,
     /// Address to listen on (0.0.0.0 for matches across machines).
     #[arg(long, default_value = "127.0.0.1")]
     bind: IpAddr,
-    /// Sync mode: seconds an agent may take to send (syn) before it is no longer waited for
-    /// (it is waited for again as soon as it sends anything).
-    #[arg(long, default_value_t = 5.0, value_parser = parse_seconds)]
-    stall_timeout: f64,
+    /// Sync mode: seconds an agent may take to send (syn) before it is no longer waited for (it
+    /// is waited for again as soon as it sends anything), and an agent reading nothing for that
+    /// long is disconnected. Default: none, as rcssserver3d: a connected agent is waited for
+    /// while it thinks, however long.
+    #[arg(long, value_parser = parse_seconds, value_name = "SECONDS")]
+    stall_timeout: Option<f64>,
     /// Largest accepted message in bytes; a client announcing more is disconnected.
     #[arg(long, default_value_t = sexp::DEFAULT_MAX_FRAME)]
     max_frame: usize,
@@ -91,6 +101,17 @@ enum Command {
         #[arg(long, default_value_t = 1.0, value_name = "SECONDS", value_parser = parse_warm_up)]
         warm_up_seconds: f64,
     },
+    /// Write our own configuration files where rcssserver3d's are (<prefix>/share/rcssserver3d/
+    /// rcssserver3d.rb, naosoccersim.rb, rsg/agent/nao/naoneckhead.rsg and ~/.simspark/spark.rb),
+    /// in the original's syntax with our defaults, for tools that edit those files in place.
+    InstallConfig {
+        /// Installation prefix.
+        #[arg(long, default_value = "/usr/local")]
+        prefix: PathBuf,
+        /// Overwrite files that are already there.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 fn parse_warm_up(text: &str) -> Result<f64, String> {
@@ -111,32 +132,23 @@ fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The game configuration: `--config FILE` (or the defaults), with `--seed` applied.
-fn sim_config(args: &ServeArgs) -> anyhow::Result<SimConfig> {
-    let mut config = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading the configuration {}", path.display()))?;
-            SimConfig::from_toml_str(&text).with_context(|| {
-                format!(
-                    "in {}: see `spark-server --print-config` for every key and its default",
-                    path.display()
-                )
-            })?
-        }
-        None => SimConfig::default(),
-    };
-    if let Some(seed) = args.seed {
-        config.seed = seed;
-    }
-    Ok(config)
+/// Every setting from its layers (see [`setup`]).
+fn resolve(args: &ServeArgs) -> anyhow::Result<setup::Setup> {
+    setup::resolve(&setup::Flags {
+        config: args.config.as_ref(),
+        seed: args.seed,
+        sync: args.sync,
+        agent_port: args.agent_port,
+        server_port: args.server_port,
+        config_args: &args.original,
+    })
 }
 
 /// Runs the server (or a subcommand) with the command line of this process.
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     if cli.serve.print_config {
-        print!("{}", sim_config(&cli.serve)?.to_toml_string());
+        print!("{}", resolve(&cli.serve)?.describe()?);
         return Ok(());
     }
     // Benchmarks log only problems unless RUST_LOG says otherwise.
@@ -154,6 +166,15 @@ pub fn main() -> anyhow::Result<()> {
         .init();
     match cli.command {
         None => serve(cli.serve),
+        Some(Command::InstallConfig { prefix, force }) => {
+            let home = std::env::var_os("HOME")
+                .map(PathBuf::from)
+                .context("HOME is not set: it says where ~/.simspark/spark.rb goes")?;
+            for path in server::original::install::install(&prefix, &home, force)? {
+                println!("wrote {}", path.display());
+            }
+            Ok(())
+        }
         Some(Command::Bench {
             agents,
             cycles,
@@ -205,13 +226,16 @@ pub fn main() -> anyhow::Result<()> {
 }
 
 fn serve(args: ServeArgs) -> anyhow::Result<()> {
-    let game = sim_config(&args)?;
+    let setup = resolve(&args)?;
+    setup.log();
+    let game = setup.game.clone();
     let config = ServerConfig {
         bind: args.bind,
-        agent_port: args.agent_port,
-        monitor_port: args.server_port,
-        sync: args.sync,
-        stall_timeout: Duration::from_secs_f64(args.stall_timeout),
+        agent_port: setup.agent_port.value,
+        monitor_port: setup.monitor_port.value,
+        sync: setup.sync.value,
+        real_time: setup.real_time.value,
+        stall_timeout: args.stall_timeout.map(Duration::from_secs_f64),
         max_frame: args.max_frame,
         busy_poll: Duration::from_micros(args.busy_poll_us),
         ..ServerConfig::default()
@@ -228,12 +252,18 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
             "spark-server listening agents={} monitors={} mode={}",
             server.agent_addr(),
             server.monitor_addr(),
-            if config.sync { "sync" } else { "real-time" }
+            match (config.sync, config.real_time) {
+                (true, false) => "sync",
+                (true, true) => "sync+real-time",
+                (false, true) => "real-time",
+                (false, false) => "free-running",
+            }
         );
         tracing::info!(
             agents = %server.agent_addr(),
             monitors = %server.monitor_addr(),
             sync = config.sync,
+            real_time = config.real_time,
             seed = game.seed,
             "server started"
         );

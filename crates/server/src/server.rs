@@ -28,10 +28,14 @@ pub struct ServerConfig {
     pub agent_port: u16,
     /// The monitor port (rcssserver3d: 3200). 0 picks a free port.
     pub monitor_port: u16,
-    /// Sync mode (step when every agent has sent `(syn)`), instead of real time.
+    /// Sync mode (step when every agent has sent `(syn)`).
     pub sync: bool,
-    /// Sync mode: an agent that does not sync for this long is no longer waited for.
-    pub stall_timeout: Duration,
+    /// Real-time mode: a cycle takes at least 20 ms (see [`LoopConfig::real_time`]).
+    pub real_time: bool,
+    /// Sync mode: an agent that does not sync for this long is no longer waited for, and an
+    /// agent that reads nothing for this long while messages wait is disconnected; `None` (the
+    /// default, as the original): agents are waited for while connected, and kept.
+    pub stall_timeout: Option<Duration>,
     /// Largest accepted frame payload in bytes.
     pub max_frame: usize,
     /// Sync mode: how long after the first reply of a cycle the simulation task polls for the
@@ -50,7 +54,8 @@ impl Default for ServerConfig {
             agent_port: 3100,
             monitor_port: 3200,
             sync: false,
-            stall_timeout: Duration::from_secs(5),
+            real_time: true,
+            stall_timeout: None,
             max_frame: sexp::DEFAULT_MAX_FRAME,
             busy_poll: DEFAULT_BUSY_POLL,
             free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
@@ -106,22 +111,32 @@ impl Server {
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> (E, LoopStats) {
         let (events_tx, events_rx) = mpsc::unbounded_channel();
-        let limits = ConnectionLimits {
+        let agent_limits = ConnectionLimits {
             max_frame: self.config.max_frame,
             write_timeout: self.config.stall_timeout,
+            stuck_frame_timeout: self
+                .config
+                .stall_timeout
+                .unwrap_or(crate::connection::STUCK_FRAME_TIMEOUT),
+        };
+        // Monitors are never closed for not reading: tools open the port only to send
+        // trainer commands (the original drops their messages and keeps them).
+        let monitor_limits = ConnectionLimits {
+            write_timeout: None,
+            ..agent_limits
         };
         let next_key = Arc::new(AtomicU64::new(1));
         let accept_agents = tokio::spawn(listener::accept_loop(
             self.agents,
             ClientKind::Agent,
-            limits,
+            agent_limits,
             next_key.clone(),
             events_tx.clone(),
         ));
         let accept_monitors = tokio::spawn(listener::accept_loop(
             self.monitors,
             ClientKind::Monitor,
-            limits,
+            monitor_limits,
             next_key,
             events_tx.clone(),
         ));
@@ -133,6 +148,7 @@ impl Server {
             engine,
             LoopConfig {
                 sync: self.config.sync,
+                real_time: self.config.real_time,
                 stall_timeout: self.config.stall_timeout,
                 busy_poll: self.config.busy_poll,
                 free_cycle_grace: self.config.free_cycle_grace,

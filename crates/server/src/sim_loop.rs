@@ -5,9 +5,12 @@
 //! Slow clients never slow it down: every send is a non-blocking write into the socket, and what
 //! the socket does not take waits in a bounded backlog; when the backlog is full the new message
 //! is dropped (as rcssserver3d drops a message while a partial send
-//! is pending) and counted. In sync mode an agent that has not synced within the stall timeout of
-//! its last percept is logged and no longer waited for; it rejoins as soon as a frame from it
-//! arrives. An agent is only waited for when the last step sent it a message: one that has been
+//! is pending) and counted, with one log line per episode of dropping. In sync mode the loop
+//! waits for a connected agent that is thinking as long as it takes, as the original does (logged
+//! after a second and every ten seconds); with a stall timeout set, an agent that has not synced
+//! within it is logged and no longer waited for instead; it rejoins as soon as a frame from it
+//! arrives. An agent stuck inside a half-received frame is never waited for (the connection
+//! reports it). An agent is only waited for when the last step sent it a message: one that has been
 //! sent nothing (no scene imported yet, or its message was dropped) has nothing to answer, and
 //! waiting for it would deadlock (the original can: an agent whose scene arrives after its five
 //! free cycles waits for its first message while the server waits for its `(syn)`).
@@ -32,13 +35,23 @@ pub const CYCLE: Duration = Duration::from_millis(20);
 /// answers in its free cycles costs at most this much per cycle.
 pub const FREE_CYCLE_GRACE: Duration = Duration::from_millis(20);
 
+/// Sync mode: an agent the loop has waited for this long is logged (the simulation pauses for it).
+pub const WAIT_LOG_AFTER: Duration = Duration::from_secs(1);
+/// Sync mode: while the wait goes on, it is logged again this often.
+pub const WAIT_LOG_EVERY: Duration = Duration::from_secs(10);
+
 /// How the simulation task paces the game.
 #[derive(Clone, Copy, Debug)]
 pub struct LoopConfig {
-    /// Sync mode: step as soon as every (non-stalled) agent has synced; no real-time timer.
+    /// Sync mode (`agentSyncMode`): step only when every awaited agent has synced.
     pub sync: bool,
-    /// Sync mode: how long an agent may take to sync before it is no longer waited for.
-    pub stall_timeout: Duration,
+    /// Real-time mode (`enableRealTimeMode`): a cycle takes at least 20 ms of wall time. With
+    /// sync mode as well, the loop waits for the agents and for the clock; with neither, it
+    /// steps as fast as it can while an agent is connected.
+    pub real_time: bool,
+    /// Sync mode: how long an agent may take to sync before it is no longer waited for; `None`
+    /// (the default, as the original): it is waited for as long as it is connected.
+    pub stall_timeout: Option<Duration>,
     /// Sync mode: once the first reply of a cycle has arrived, the loop polls the sockets for
     /// this long without sleeping (yielding the CPU to other processes between polls), so the
     /// other agents' replies, due about then, are taken in one go instead of with a wake-up of
@@ -56,8 +69,12 @@ pub struct LoopStats {
     pub cycles: u64,
     /// Messages not sent because a client's outbox was full.
     pub dropped_messages: u64,
-    /// Times an agent was declared stalled.
+    /// Times an agent was declared stalled (stall timeout, or stuck inside a frame).
     pub stalls: u64,
+    /// Sync mode: log lines saying the simulation waits for a silent agent.
+    pub wait_logs: u64,
+    /// Episodes of dropping: a client's outbox was full after its messages had been going out.
+    pub drop_episodes: u64,
 }
 
 /// Whether the loop goes on after an event.
@@ -77,6 +94,8 @@ struct Peer {
     held: usize,
     /// Messages dropped because the outbox was full.
     dropped: u64,
+    /// Messages dropped in the current episode of dropping (0: its messages go out).
+    dropping: u64,
 }
 
 impl Peer {
@@ -85,28 +104,45 @@ impl Peer {
             handle,
             held: 0,
             dropped: 0,
+            dropping: 0,
         }
     }
 
-    /// Sends `payload` without waiting; counts and logs a drop when the backlog is full.
-    fn send(&mut self, payload: &[u8]) -> bool {
+    /// Sends `payload` without waiting; counts a drop when the backlog is full, and logs the
+    /// first drop of an episode (one line, however long the client does not read; a debug line
+    /// when it reads again). Returns whether it was sent, and whether an episode began.
+    fn send(&mut self, payload: &[u8]) -> (bool, bool) {
         match self.handle.outbox.send(payload) {
-            Sent::Written | Sent::Queued => true,
+            Sent::Written | Sent::Queued => {
+                if self.dropping > 0 {
+                    tracing::debug!(
+                        key = %self.handle.key,
+                        peer = %self.handle.peer,
+                        dropped = self.dropping,
+                        "{} reads again: its messages go out",
+                        self.handle.kind
+                    );
+                    self.dropping = 0;
+                }
+                (true, false)
+            }
             Sent::Dropped => {
                 self.dropped += 1;
-                if self.dropped.is_power_of_two() {
+                self.dropping += 1;
+                let began = self.dropping == 1;
+                if began {
                     tracing::warn!(
                         key = %self.handle.key,
                         peer = %self.handle.peer,
-                        dropped = self.dropped,
-                        "{} is not reading its messages: outbox full, message dropped",
+                        dropped_before = self.dropped - 1,
+                        "{} is not reading its messages: outbox full, its messages are dropped until it reads again (it stays connected)",
                         self.handle.kind
                     );
                 }
-                false
+                (false, began)
             }
             // The writer has ended; the reader's Closed event is on its way.
-            Sent::Closed => true,
+            Sent::Closed => (true, false),
         }
     }
 
@@ -131,6 +167,10 @@ struct AgentSlot<A> {
     replied: bool,
     /// When the current wait for its `(syn)` began (its last percept, or its rejoining).
     waiting_since: Instant,
+    /// Sync mode without a stall timeout: when the wait for it is logged next.
+    next_wait_log: Instant,
+    /// The current wait was logged (its end is logged too).
+    wait_logged: bool,
 }
 
 #[derive(Debug)]
@@ -211,6 +251,7 @@ impl<E: Engine> SimLoop<E> {
         match event {
             Event::Connected(handle) => self.connected(handle),
             Event::Frame { key, payload } => self.frame(key, &payload),
+            Event::StuckInFrame { key, have } => self.stuck_in_frame(key, have),
             Event::Closed { key, reason } => self.closed(key, reason),
             Event::Shutdown => return Flow::Stop,
         }
@@ -230,6 +271,8 @@ impl<E: Engine> SimLoop<E> {
                     owes_reply: false,
                     replied: false,
                     waiting_since: Instant::now(),
+                    next_wait_log: Instant::now() + WAIT_LOG_AFTER,
+                    wait_logged: false,
                 };
                 self.agents.insert(key, slot);
             }
@@ -238,7 +281,7 @@ impl<E: Engine> SimLoop<E> {
                 // A monitor may be owed a message at once (the header); the engine says.
                 let mut peer = Peer::new(handle);
                 if let Some(message) = self.engine.monitor_message(id) {
-                    peer.send(message);
+                    let _ = peer.send(message);
                 }
                 self.monitors.insert(key, MonitorSlot { id, peer });
             }
@@ -256,6 +299,14 @@ impl<E: Engine> SimLoop<E> {
             self.engine.push_agent_message(slot.id, payload);
             slot.peer.held += payload.len().max(1);
             slot.replied = true;
+            if std::mem::take(&mut slot.wait_logged) {
+                tracing::info!(
+                    %key,
+                    peer = %slot.peer.handle.peer,
+                    waited_s = format_args!("{:.1}", slot.waiting_since.elapsed().as_secs_f64()),
+                    "agent spoke again: the simulation goes on"
+                );
+            }
             if slot.stalled {
                 slot.stalled = false;
                 slot.waiting_since = Instant::now();
@@ -264,6 +315,26 @@ impl<E: Engine> SimLoop<E> {
         } else if let Some(slot) = self.monitors.get_mut(&key) {
             self.engine.push_monitor_message(slot.id, payload);
             slot.peer.held += payload.len().max(1);
+        }
+    }
+
+    /// An agent stopped inside a frame: it cannot sync before the rest arrives, so it is no
+    /// longer waited for (the next complete frame makes it waited for again).
+    fn stuck_in_frame(&mut self, key: ConnKey, have: usize) {
+        let Some(slot) = self.agents.get_mut(&key) else {
+            return;
+        };
+        if !slot.stalled {
+            slot.stalled = true;
+            slot.wait_logged = false;
+            self.stats.stalls += 1;
+            tracing::warn!(
+                %key,
+                peer = %slot.peer.handle.peer,
+                have,
+                cycle = self.engine.cycle(),
+                "agent sent part of a frame and then nothing: no longer waited for until it completes a frame"
+            );
         }
     }
 
@@ -300,10 +371,10 @@ impl<E: Engine> SimLoop<E> {
         }
     }
 
-    /// Sync mode: marks every awaited agent whose wait passed the stall timeout as stalled, and
-    /// returns the earliest deadline among those still awaited (`None`: nobody is awaited).
+    /// Sync mode: marks every awaited agent whose wait passed the stall timeout (if one is set)
+    /// as stalled, logs the agents waited for long (without a stall timeout), and returns the
+    /// earliest deadline among those still awaited (`None`: nobody is awaited).
     pub fn check_sync(&mut self, now: Instant) -> Option<Instant> {
-        let timeout = self.config.stall_timeout;
         let mut earliest: Option<Instant> = None;
         for (key, slot) in &mut self.agents {
             if slot.stalled || !slot.owes_reply {
@@ -317,6 +388,26 @@ impl<E: Engine> SimLoop<E> {
                 }
                 continue;
             }
+            let Some(timeout) = self.config.stall_timeout else {
+                // As the original: wait as long as it takes, saying so now and then.
+                if slot.next_wait_log <= now {
+                    slot.wait_logged = true;
+                    self.stats.wait_logs += 1;
+                    tracing::warn!(
+                        %key,
+                        peer = %slot.peer.handle.peer,
+                        cycle = self.engine.cycle(),
+                        "agent sent no (syn) for {:.0} s: the simulation waits for it (--stall-timeout SECONDS to stop waiting after a while)",
+                        (now - slot.waiting_since).as_secs_f64()
+                    );
+                    while slot.next_wait_log <= now {
+                        slot.next_wait_log += WAIT_LOG_EVERY;
+                    }
+                }
+                let log = slot.next_wait_log;
+                earliest = Some(earliest.map_or(log, |e| e.min(log)));
+                continue;
+            };
             let deadline = slot.waiting_since + timeout;
             if deadline <= now {
                 slot.stalled = true;
@@ -395,21 +486,29 @@ impl<E: Engine> SimLoop<E> {
             slot.owes_reply = false;
             slot.replied = false;
             if let Some(percept) = self.engine.percept(slot.id) {
-                if slot.peer.send(percept) {
+                let (sent, began) = slot.peer.send(percept);
+                if sent {
                     slot.owes_reply = true;
                 } else {
                     self.stats.dropped_messages += 1;
                 }
+                self.stats.drop_episodes += u64::from(began);
             }
             slot.waiting_since = now;
+            slot.next_wait_log = now + WAIT_LOG_AFTER;
+            slot.wait_logged = false;
         }
     }
 
     fn send_monitor_messages(&mut self) {
         for slot in self.monitors.values_mut() {
             slot.peer.release();
-            let message = self.engine.monitor_message(slot.id);
-            if message.is_some_and(|m| !slot.peer.send(m)) {
+            let Some(message) = self.engine.monitor_message(slot.id) else {
+                continue;
+            };
+            let (sent, began) = slot.peer.send(message);
+            self.stats.drop_episodes += u64::from(began);
+            if !sent {
                 self.stats.dropped_messages += 1;
                 self.engine.monitor_message_dropped(slot.id);
             }
@@ -426,15 +525,23 @@ impl<E: Engine> SimLoop<E> {
     /// returns the engine.
     ///
     /// Real time: one step every 20 ms; when a step runs late the missed ticks are skipped, not
-    /// caught up (the original's lag dropping). Sync mode: steps as soon as the agents have synced;
-    /// while no agent can be waited for (none connected, none with a robot yet, all stalled) it
-    /// keeps the real-time pace instead of spinning.
+    /// caught up (the original's lag dropping). Sync mode: steps as soon as the agents have
+    /// synced (and, in real time too, the 20 ms have passed); while no agent can be waited for
+    /// (none connected, none with a robot yet, all stalled) it keeps the real-time pace instead of
+    /// spinning. Neither: steps as fast as it can while an agent is connected.
     pub async fn run(mut self, mut events: mpsc::UnboundedReceiver<Event>) -> (E, LoopStats) {
         let mut ticker = tokio::time::interval(CYCLE);
         ticker.set_missed_tick_behavior(MissedTickBehavior::Skip);
         loop {
             let flow = if self.config.sync && self.anyone_awaitable() {
-                self.wait_for_sync(&mut events).await
+                match self.wait_for_sync(&mut events).await {
+                    Flow::Continue if self.config.real_time => {
+                        self.wait_for_tick(&mut ticker, &mut events).await
+                    }
+                    flow => flow,
+                }
+            } else if !self.config.sync && !self.config.real_time && !self.agents.is_empty() {
+                Flow::Continue
             } else {
                 self.wait_for_tick(&mut ticker, &mut events).await
             };
@@ -474,8 +581,9 @@ impl<E: Engine> SimLoop<E> {
                     None => return Flow::Stop,
                 },
             }
-            // A stalled agent speaking again ends the idle pacing of sync mode.
-            if self.config.sync && self.anyone_awaitable() {
+            // A stalled agent speaking again ends the idle pacing of sync mode (not the clock's
+            // own pacing of a real-time sync mode).
+            if self.config.sync && !self.config.real_time && self.anyone_awaitable() {
                 return Flow::Continue;
             }
         }

@@ -155,7 +155,8 @@ fn sync_loop() -> SimLoop<ScriptedEngine> {
         ScriptedEngine::default(),
         LoopConfig {
             sync: true,
-            stall_timeout: STALL,
+            real_time: false,
+            stall_timeout: Some(STALL),
             busy_poll: Duration::ZERO,
             free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
@@ -278,7 +279,8 @@ async fn a_client_that_never_reads_loses_messages_but_never_blocks_the_loop() {
         ScriptedEngine::default(),
         LoopConfig {
             sync: false,
-            stall_timeout: STALL,
+            real_time: true,
+            stall_timeout: Some(STALL),
             busy_poll: Duration::ZERO,
             free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
@@ -339,7 +341,8 @@ async fn real_time_mode_steps_fifty_times_a_second_and_stops_on_killsim() {
         ScriptedEngine::default(),
         LoopConfig {
             sync: false,
-            stall_timeout: STALL,
+            real_time: true,
+            stall_timeout: Some(STALL),
             busy_poll: Duration::ZERO,
             free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
@@ -408,7 +411,8 @@ async fn busy_polling_still_waits_for_every_agent_and_for_the_stall_timeout() {
         ScriptedEngine::default(),
         LoopConfig {
             sync: true,
-            stall_timeout: STALL,
+            real_time: false,
+            stall_timeout: Some(STALL),
             busy_poll: Duration::from_millis(2),
             free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
         },
@@ -436,4 +440,87 @@ async fn busy_polling_still_waits_for_every_agent_and_for_the_stall_timeout() {
         "{waited:?}"
     );
     assert!(sim.is_stalled(b.key) && !sim.is_stalled(a.key));
+}
+
+/// Sync mode as rcssserver3d: no stall timeout.
+fn patient_sync_loop() -> SimLoop<ScriptedEngine> {
+    SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync: true,
+            real_time: false,
+            stall_timeout: None,
+            busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
+        },
+    )
+}
+
+#[tokio::test(start_paused = true)]
+async fn without_a_stall_timeout_a_silent_agent_is_waited_for_20_s_and_no_cycle_is_lost() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = patient_sync_loop();
+    let mut a = connect(&events, 1, ClientKind::Agent, 1024);
+    let mut b = connect(&events, 2, ClientKind::Agent, 1024);
+    warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
+    sim.wait_for_sync(&mut rx).await;
+    sim.step_and_send();
+    let cycle_before = sim.engine().cycle;
+
+    // B thinks for 20 s (a learner's update): the simulation must not step without it.
+    send(&events, &a, b"(syn)");
+    let wait = tokio::time::timeout(Duration::from_secs(20), sim.wait_for_sync(&mut rx)).await;
+    assert!(wait.is_err(), "stepped without the silent agent");
+    assert_eq!(sim.engine().cycle, cycle_before, "simulated time passed");
+    assert!(!sim.is_stalled(b.key));
+    assert_eq!(sim.stats().stalls, 0);
+    // Logged after 1 s and again every 10 s: at 1 s and 11 s.
+    assert_eq!(sim.stats().wait_logs, 2, "{:?}", sim.stats());
+
+    // B answers: the simulation goes on from the very cycle it paused at.
+    send(&events, &b, b"(syn)");
+    let done = tokio::time::timeout(Duration::from_millis(1), sim.wait_for_sync(&mut rx)).await;
+    assert_eq!(done.ok(), Some(Flow::Continue));
+    sim.step_and_send();
+    assert_eq!(sim.engine().cycle, cycle_before + 1);
+    // Every percept reached both agents, in order, one per cycle: none was skipped.
+    for client in [&mut a, &mut b] {
+        let mut times = Vec::new();
+        while let Ok(message) = client.outbox.try_recv() {
+            times.push(String::from_utf8_lossy(&message[4..]).into_owned());
+        }
+        let expected: Vec<String> = (1..=cycle_before + 1)
+            .map(|c| format!("(time (now {:.2}))", c as f64 * 0.02))
+            .collect();
+        assert_eq!(times, expected);
+    }
+}
+
+#[tokio::test(start_paused = true)]
+async fn without_a_stall_timeout_an_agent_stuck_inside_a_frame_is_no_longer_waited_for() {
+    let (events, mut rx) = mpsc::unbounded_channel();
+    let mut sim = patient_sync_loop();
+    let a = connect(&events, 1, ClientKind::Agent, 1024);
+    let b = connect(&events, 2, ClientKind::Agent, 1024);
+    warm_up(&mut sim, &events, &mut rx, &[&a, &b]).await;
+    sim.wait_for_sync(&mut rx).await;
+    sim.step_and_send();
+    // B's reader reports a half-received frame (as the connection does after its timeout).
+    send(&events, &a, b"(syn)");
+    events
+        .send(Event::StuckInFrame {
+            key: b.key,
+            have: 7,
+        })
+        .unwrap();
+    let done = tokio::time::timeout(Duration::from_millis(1), sim.wait_for_sync(&mut rx)).await;
+    assert_eq!(done.ok(), Some(Flow::Continue));
+    assert!(sim.is_stalled(b.key));
+    assert_eq!(sim.stats().stalls, 1);
+    // Its next complete frame makes it waited for again.
+    sim.step_and_send();
+    send(&events, &b, b"(syn)");
+    send(&events, &a, b"(syn)");
+    sim.wait_for_sync(&mut rx).await;
+    assert!(!sim.is_stalled(b.key));
 }

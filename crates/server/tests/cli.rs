@@ -1,10 +1,15 @@
-//! The command line: `--print-config`, `--config FILE`, `--seed`, and the drop-in name.
+//! The command line: `--print-config`, `--config FILE`, `--seed`, and the drop-in names.
 
 use std::process::Command;
 
+/// Runs with an empty home and share folder: no configuration files of the machine's.
 fn run(binary: &str, args: &[&str]) -> (bool, String, String) {
+    let empty = std::env::temp_dir().join(format!("spark-cli-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&empty).unwrap();
     let out = Command::new(binary)
         .args(args)
+        .env("HOME", &empty)
+        .env("SPARK_SHARE_DIR", &empty)
         .output()
         .expect("the binary runs");
     (
@@ -30,11 +35,15 @@ fn print_config_shows_the_defaults_and_applies_a_file_and_the_seed() {
     let (ok, text, _) = run(server, &["--config", path, "--print-config"]);
     assert!(ok);
     assert!(
-        text.contains("rule_half_time = 60.0") && text.contains("seed = 3\n"),
+        text.contains(&format!("rule_half_time = 60.0  # {path}"))
+            && text.contains(&format!("seed = 3  # {path}")),
         "{text}"
     );
     let (_, text, _) = run(server, &["--config", path, "--seed", "9", "--print-config"]);
-    assert!(text.contains("seed = 9\n"), "--seed overrides the file");
+    assert!(
+        text.contains("seed = 9  # --seed"),
+        "--seed overrides the file"
+    );
 
     std::fs::write(&file, "rule_halftime = 60.0\n").unwrap();
     let (ok, _, errors) = run(server, &["--config", path, "--print-config"]);
@@ -47,11 +56,33 @@ fn print_config_shows_the_defaults_and_applies_a_file_and_the_seed() {
 }
 
 #[test]
-fn rcssserver3d_is_the_same_program() {
-    let (ok, text, _) = run(env!("CARGO_BIN_EXE_rcssserver3d"), &["--print-config"]);
+fn rcssserver3d_and_simspark_are_the_same_program() {
     let (_, original, _) = run(env!("CARGO_BIN_EXE_spark-server"), &["--print-config"]);
-    assert!(ok);
-    assert_eq!(text, original);
-    let (ok, help, _) = run(env!("CARGO_BIN_EXE_rcssserver3d"), &["--help"]);
-    assert!(ok && help.contains("--agent-port") && help.contains("--server-port"));
+    for binary in [
+        env!("CARGO_BIN_EXE_rcssserver3d"),
+        env!("CARGO_BIN_EXE_simspark"),
+    ] {
+        let (ok, text, _) = run(binary, &["--print-config"]);
+        assert!(ok);
+        assert_eq!(text, original);
+        let (ok, help, _) = run(binary, &["--help"]);
+        assert!(ok && help.contains("--agent-port") && help.contains("--server-port"));
+        // The original's flags are accepted.
+        let (ok, text, errors) = run(
+            binary,
+            &[
+                "--agent-port",
+                "3999",
+                "--server-port",
+                "3998",
+                "--print-config",
+            ],
+        );
+        assert!(ok, "{errors}");
+        assert!(
+            text.contains("# agent_port = 3999  # --agent-port")
+                && text.contains("# monitor_port = 3998  # --server-port"),
+            "{text}"
+        );
+    }
 }

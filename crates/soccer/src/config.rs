@@ -1,6 +1,10 @@
 //! The rules and field as configured: every `naosoccersim.rb` variable (protocol.md section 8) with
 //! the original's default, readable from and printable as TOML.
 
+mod layers;
+
+pub use layers::{ConfigLayers, DEFAULT_SOURCE};
+
 use serde::{Deserialize, Serialize};
 
 /// A configuration file that could not be read.
@@ -9,6 +13,26 @@ pub enum ConfigError {
     /// The text is not valid TOML for this configuration (unknown keys are errors too).
     #[error("invalid configuration: {0}")]
     Parse(#[from] toml::de::Error),
+    /// A value for a key this configuration does not have.
+    #[error(
+        "{source_name}: unknown setting `{key}` (see `spark-server --print-config` for every key)"
+    )]
+    UnknownKey {
+        /// Where the value came from (a file and line, or a flag).
+        source_name: String,
+        /// The key.
+        key: String,
+    },
+    /// A value of the wrong type or out of range.
+    #[error("{source_name}: `{key}` {problem}")]
+    BadValue {
+        /// Where the value came from (a file and line, or a flag).
+        source_name: String,
+        /// The key.
+        key: String,
+        /// What is wrong with it.
+        problem: String,
+    },
 }
 
 /// Field, ball and rule settings (immutable once the simulation is built). Field names are the
@@ -182,8 +206,27 @@ pub struct SimConfig {
     pub pass_mode_retry_wait_time: f64,
     /// Players per team (a constant of the original, not a script variable).
     pub max_players_per_team: u32,
-    /// Add vision noise and calibration error (the NAO's `addNoise true`; not a script variable).
+    /// Add vision noise and calibration error (`addNoise` of the vision perceptor in
+    /// `naoneckhead.rsg`).
     pub vision_noise: bool,
+    /// `See` starts with `(mypos X Y Z)`, the head's position in the team's frame
+    /// (`setSenseMyPos` in `naoneckhead.rsg`).
+    pub sense_my_pos: bool,
+    /// `See` carries `(myorien DEG)`, the head's heading in the team's frame (`setSenseMyOrien`).
+    pub sense_my_orien: bool,
+    /// `See` carries `(ballpos X Y Z)`, the ball's position in the team's frame (`setSenseBallPos`).
+    pub sense_ball_pos: bool,
+    /// Horizontal view cone (degrees, 1 to 360; an object is seen within half of it either side),
+    /// the first number of `setViewCones`.
+    pub view_cone_horizontal: u32,
+    /// Vertical view cone (degrees, 1 to 360), the second number of `setViewCones`.
+    pub view_cone_vertical: u32,
+    /// The referee runs (`gameControlServer.initControlAspect('SoccerRuleAspect')` in
+    /// `naosoccersim.rb`); without it no play mode changes by itself and nobody is penalised.
+    pub soccer_rules: bool,
+    /// Seconds between monitor messages (`$monitorStep` of `spark.rb`): a multiple of the 0.02 s
+    /// cycle.
+    pub monitor_step: f64,
 }
 
 impl Default for SimConfig {
@@ -273,6 +316,13 @@ impl Default for SimConfig {
             pass_mode_retry_wait_time: 3.0,
             max_players_per_team: 11,
             vision_noise: true,
+            sense_my_pos: false,
+            sense_my_orien: false,
+            sense_ball_pos: false,
+            view_cone_horizontal: 120,
+            view_cone_vertical: 120,
+            soccer_rules: true,
+            monitor_step: 0.04,
         }
     }
 }
@@ -283,9 +333,14 @@ impl SimConfig {
         Ok(toml::from_str(text)?)
     }
 
-    /// The configuration as TOML (what `spark-server --print-config` prints).
+    /// The configuration as TOML.
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Cycles between monitor messages ([`SimConfig::monitor_step`] in cycles, at least 1).
+    pub fn monitor_interval(&self) -> u64 {
+        ((self.monitor_step / crate::CYCLE).round() as u64).max(1)
     }
 }
 

@@ -32,7 +32,7 @@ pub mod self_collision;
 pub mod simulation;
 pub mod trainer;
 
-pub use config::{ConfigError, SimConfig};
+pub use config::{ConfigError, ConfigLayers, SimConfig};
 pub use game::{FoulKind, FoulRecord, GameState};
 pub use ids::{AgentId, MonitorId};
 pub use play_mode::{PlayMode, Side};

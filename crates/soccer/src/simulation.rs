@@ -403,8 +403,11 @@ impl Simulation {
                 state.pass_requests.push(state.agents[index].id);
             }
         }
-        // BeforeKickOff: the ball is held at the centre once agents are on the field.
-        if state.game.play_mode == PlayMode::BeforeKickOff && !state.agents.is_empty() {
+        // BeforeKickOff: the referee holds the ball at the centre once agents are on the field.
+        if config.soccer_rules
+            && state.game.play_mode == PlayMode::BeforeKickOff
+            && !state.agents.is_empty()
+        {
             let r = config.ball_radius;
             state
                 .world
@@ -419,6 +422,11 @@ impl Simulation {
         let config = &self.model.config;
         let state = &mut self.state;
         state.game.advance_clock(CYCLE);
+        // Without the original's SoccerRuleAspect nothing referees: the modes change only when
+        // a trainer says so.
+        if !config.soccer_rules {
+            return;
+        }
         let tolerance = (config.foul_on_self_collisions
             && Referee::judges_fouls(state.game.play_mode))
         .then_some(config.self_collisions_tolerance);

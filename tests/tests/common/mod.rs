@@ -29,7 +29,8 @@ impl TestServer {
             agent_port: 0,
             monitor_port: 0,
             sync: true,
-            stall_timeout,
+            real_time: false,
+            stall_timeout: Some(stall_timeout),
             ..ServerConfig::default()
         })
     }

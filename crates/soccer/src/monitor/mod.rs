@@ -184,11 +184,12 @@ pub fn view<'a>(state: &'a SimState, config: &'a SimConfig) -> MonitorView<'a> {
     }
 }
 
-/// After a step: every monitor's message for this cycle (one every [`MONITOR_INTERVAL`] cycles;
+/// After a step: every monitor's message for this cycle (one every
+/// [`SimConfig::monitor_interval`] cycles, [`MONITOR_INTERVAL`] by default;
 /// a full state for all when a trainer sent `reqfullstate`).
 pub fn prepare_messages(state: &mut SimState, config: &SimConfig) {
     let mut monitors = std::mem::take(&mut state.monitors);
-    let due = state.cycle.is_multiple_of(MONITOR_INTERVAL);
+    let due = state.cycle.is_multiple_of(config.monitor_interval());
     let requested = due && state.full_state_requested;
     if requested {
         state.full_state_requested = false;

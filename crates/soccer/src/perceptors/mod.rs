@@ -75,7 +75,7 @@ pub fn write_percept(
         }
         joints::write(out, view.world, robot, index);
         if with_vision && Some(joint.child) == head {
-            vision::write(out, view, agent.id, body, rng);
+            vision::write(out, view, agent.id, agent.side, body, rng);
         }
     }
 }

@@ -15,8 +15,9 @@ use sexp::Writer;
 use super::WorldView;
 use crate::agent::Body;
 use crate::ids::AgentId;
+use crate::play_mode::Side;
 
-/// Half the view cone, horizontally and vertically (degrees).
+/// Half the default view cone of 120 degrees, horizontally and vertically (degrees).
 pub const HALF_VIEW_ANGLE: f64 = 60.0;
 /// Objects this close to the head are not reported (the own head among them).
 pub const MIN_DISTANCE: f64 = 0.1;
@@ -84,6 +85,9 @@ fn polar(v: Vec3) -> [f64; 3] {
 /// What the camera does with one head-frame vector: `None` if it is not seen.
 struct Camera<'r> {
     head_inverse: Iso3,
+    /// Half the horizontal and vertical view cones (degrees), as the original halves them:
+    /// an integer shift.
+    half_view: [f64; 2],
     calibration: Vec3,
     noise: Option<(Normal<f64>, Normal<f64>, Normal<f64>)>,
     rng: &'r mut ChaCha8Rng,
@@ -112,8 +116,8 @@ impl Camera<'_> {
             || horizontal2 + z2 < (0.995 * MIN_DISTANCE).powi(2)
     }
 
-    fn visible([distance, theta, phi]: [f64; 3]) -> bool {
-        distance > MIN_DISTANCE && theta.abs() <= HALF_VIEW_ANGLE && phi.abs() <= HALF_VIEW_ANGLE
+    fn visible([distance, theta, phi]: [f64; 3], [half_h, half_v]: [f64; 2]) -> bool {
+        distance > MIN_DISTANCE && theta.abs() <= half_h && phi.abs() <= half_v
     }
 
     fn measure(&mut self, local: Vec3) -> [f64; 3] {
@@ -133,28 +137,35 @@ impl Camera<'_> {
     /// The point as seen, or `None`.
     fn observe(&mut self, world_point: Vec3) -> Option<[f64; 3]> {
         let local = self.local(world_point);
-        if Self::certainly_unseen(local) {
+        // The quick cull knows only the default cones.
+        if self.half_view == [HALF_VIEW_ANGLE; 2] && Self::certainly_unseen(local) {
             return None;
         }
         let exact = polar(local);
-        Self::visible(exact).then(|| self.add_noise(exact))
+        Self::visible(exact, self.half_view).then(|| self.add_noise(exact))
     }
 }
 
-/// The normals of the four planes of the view frustum in the head frame (inside: n·p <= 0).
-fn frustum_planes() -> [Vec3; 4] {
-    let (s, c) = HALF_VIEW_ANGLE.to_radians().sin_cos();
-    [
-        Vec3::new(c, -s, 0.0),
-        Vec3::new(-c, -s, 0.0),
-        Vec3::new(0.0, -s, c),
-        Vec3::new(0.0, -s, -c),
+/// The normals of the four planes of the view frustum in the head frame (inside: n·p <= 0),
+/// for half cones below 90 degrees; wider cones are no convex frustum and clip nothing (with the
+/// full vision of `setViewCones 360 360` every line is seen whole).
+fn frustum_planes([half_h, half_v]: [f64; 2]) -> Vec<Vec3> {
+    if half_h >= 90.0 || half_v >= 90.0 {
+        return Vec::new();
+    }
+    let (sh, ch) = half_h.to_radians().sin_cos();
+    let (sv, cv) = half_v.to_radians().sin_cos();
+    vec![
+        Vec3::new(ch, -sh, 0.0),
+        Vec3::new(-ch, -sh, 0.0),
+        Vec3::new(0.0, -sv, cv),
+        Vec3::new(0.0, -sv, -cv),
     ]
 }
 
 /// Clips the segment a-b to the frustum; `None` if nothing of it is inside.
-fn clip(mut a: Vec3, mut b: Vec3) -> Option<(Vec3, Vec3)> {
-    for n in frustum_planes() {
+fn clip(mut a: Vec3, mut b: Vec3, half_view: [f64; 2]) -> Option<(Vec3, Vec3)> {
+    for n in frustum_planes(half_view) {
         let (da, db) = (n.dot(&a), n.dot(&b));
         match (da <= 0.0, db <= 0.0) {
             (true, true) => {}
@@ -174,11 +185,51 @@ fn write_pol(out: &mut Writer, [d, theta, phi]: [f64; 3]) {
         .close();
 }
 
-/// Writes the `See` predicate of the agent `me` with body `body`.
+/// A world vector as the team sees it: the right team's field is turned half round (the
+/// original's `FlipView`).
+fn team_frame(v: Vec3, side: Option<Side>) -> Vec3 {
+    match side {
+        Some(Side::Right) => Vec3::new(-v.x, -v.y, v.z),
+        _ => v,
+    }
+}
+
+/// The optional absolute readings that open `See` (`setSenseMyPos`, `setSenseMyOrien`,
+/// `setSenseBallPos`), in the original's order: `(mypos X Y Z)` the head's position,
+/// `(myorien DEG)` the heading of the head's forward axis, `(ballpos X Y Z)`, each in the
+/// team's frame.
+fn write_absolute(out: &mut Writer, view: &WorldView<'_>, head: &Iso3, side: Option<Side>) {
+    let config = view.config;
+    if config.sense_my_pos {
+        let p = team_frame(head.translation.vector, side);
+        out.child("mypos")
+            .fixed2(p.x as f32)
+            .fixed2(p.y as f32)
+            .fixed2(p.z as f32)
+            .close();
+    }
+    if config.sense_my_orien {
+        // The head looks along its local +y axis.
+        let forward = team_frame(head.rotation * Vec3::y(), side);
+        let degrees = forward.y.atan2(forward.x).to_degrees();
+        out.child("myorien").fixed2(degrees as f32).close();
+    }
+    if config.sense_ball_pos {
+        let b = team_frame(view.ball, side);
+        out.child("ballpos")
+            .fixed2(b.x as f32)
+            .fixed2(b.y as f32)
+            .fixed2(b.z as f32)
+            .close();
+    }
+}
+
+/// Writes the `See` predicate of the agent `me` (on `side`) with body `body`.
 pub fn write(
     out: &mut Writer,
     view: &WorldView<'_>,
     me: AgentId,
+    side: Option<Side>,
     body: &Body,
     rng: &mut ChaCha8Rng,
 ) {
@@ -187,8 +238,15 @@ pub fn write(
         return;
     };
     let noise = VisionNoise::default();
+    let head_pose = view.world.body_pose(robot.bodies()[head]);
+    let half = |cone: u32| f64::from(cone >> 1);
+    let half_view = [
+        half(view.config.view_cone_horizontal),
+        half(view.config.view_cone_vertical),
+    ];
     let mut camera = Camera {
-        head_inverse: view.world.body_pose(robot.bodies()[head]).inverse(),
+        head_inverse: head_pose.inverse(),
+        half_view,
         calibration: if view.config.vision_noise {
             body.calibration
         } else {
@@ -205,6 +263,7 @@ pub fn write(
     };
     let _ = me; // own parts are seen like any other player's
     out.open("See");
+    write_absolute(out, view, &head_pose, side);
     for landmark in &view.marks.landmarks {
         if let Some(pol) = camera.observe(landmark.position) {
             out.child(landmark.name);
@@ -238,7 +297,7 @@ pub fn write(
     }
     for line in &view.marks.lines {
         let (a, b) = (camera.local(line.begin), camera.local(line.end));
-        if let Some((a, b)) = clip(a, b) {
+        if let Some((a, b)) = clip(a, b, half_view) {
             let (pa, pb) = (camera.measure(a), camera.measure(b));
             out.child("L");
             write_pol(out, pa);
@@ -290,7 +349,10 @@ mod tests {
             };
             if Camera::certainly_unseen(p) {
                 culled += 1;
-                assert!(!Camera::visible(polar(p)), "culled a visible point {p:?}");
+                assert!(
+                    !Camera::visible(polar(p), [HALF_VIEW_ANGLE; 2]),
+                    "culled a visible point {p:?}"
+                );
             }
         }
         assert!(culled > 60_000, "the cull rejects too little: {culled}");
@@ -299,13 +361,22 @@ mod tests {
     #[test]
     fn lines_are_clipped_to_the_view() {
         // A line across the view from far left to far right, 5 m ahead.
-        let (a, b) = clip(Vec3::new(-100.0, 5.0, -0.5), Vec3::new(100.0, 5.0, -0.5)).unwrap();
+        let cones = [HALF_VIEW_ANGLE; 2];
+        let (a, b) = clip(
+            Vec3::new(-100.0, 5.0, -0.5),
+            Vec3::new(100.0, 5.0, -0.5),
+            cones,
+        )
+        .unwrap();
         let [_, ta, _] = polar(a);
         let [_, tb, _] = polar(b);
         assert!(
             (ta - 60.0).abs() < 1e-6 && (tb + 60.0).abs() < 1e-6,
             "{ta} {tb}"
         );
-        assert!(clip(Vec3::new(-1.0, -5.0, 0.0), Vec3::new(1.0, -5.0, 0.0)).is_none());
+        assert!(clip(Vec3::new(-1.0, -5.0, 0.0), Vec3::new(1.0, -5.0, 0.0), cones).is_none());
+        // Full vision clips nothing, even behind the head.
+        let behind = (Vec3::new(-1.0, -5.0, 0.0), Vec3::new(1.0, -5.0, 0.0));
+        assert_eq!(clip(behind.0, behind.1, [180.0; 2]), Some(behind));
     }
 }
