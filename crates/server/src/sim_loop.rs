@@ -32,8 +32,11 @@ pub const CYCLE: Duration = Duration::from_millis(20);
 /// Sync mode: how long the loop waits for the reply of an agent that counts as synced only by
 /// its free cycles (it has not answered its last message yet). Prompt agents thus get their
 /// replies realised in the next cycle, as in the original's recordings; an agent that never
-/// answers in its free cycles costs at most this much per cycle.
-pub const FREE_CYCLE_GRACE: Duration = Duration::from_millis(20);
+/// answers in its free cycles costs at most this much per cycle. One second, as the original's
+/// sync-mode wait for input: a slow agent answering its first message with an `(init)` and no
+/// `(syn)` (FCPCodebase's agents do) must get it in before its free cycles run out, or it would
+/// wait for a message while the server waits for its `(syn)`.
+pub const FREE_CYCLE_GRACE: Duration = Duration::from_secs(1);
 
 /// Sync mode: an agent the loop has waited for this long is logged (the simulation pauses for it).
 pub const WAIT_LOG_AFTER: Duration = Duration::from_secs(1);

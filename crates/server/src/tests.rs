@@ -524,3 +524,78 @@ async fn without_a_stall_timeout_an_agent_stuck_inside_a_frame_is_no_longer_wait
     sim.wait_for_sync(&mut rx).await;
     assert!(!sim.is_stalled(b.key));
 }
+
+/// Runs the loop with one agent answering every message at once until it has had `cycles`
+/// messages; returns the (paused, so exact) time that took.
+async fn time_for(sync: bool, real_time: bool, cycles: usize) -> Duration {
+    let (events, rx) = mpsc::unbounded_channel();
+    let sim = SimLoop::new(
+        ScriptedEngine::default(),
+        LoopConfig {
+            sync,
+            real_time,
+            stall_timeout: None,
+            busy_poll: Duration::ZERO,
+            free_cycle_grace: crate::sim_loop::FREE_CYCLE_GRACE,
+        },
+    );
+    let mut agent = connect(&events, 1, ClientKind::Agent, 1 << 16);
+    let start = tokio::time::Instant::now();
+    let feeder = {
+        let events = events.clone();
+        tokio::spawn(async move {
+            for _ in 0..cycles {
+                if agent.outbox.recv().await.is_none() {
+                    return;
+                }
+                send(&events, &agent, b"(syn)");
+            }
+            events.send(Event::Shutdown).unwrap();
+        })
+    };
+    let _ = sim.run(rx).await;
+    feeder.await.unwrap();
+    start.elapsed()
+}
+
+#[tokio::test(start_paused = true)]
+async fn real_time_mode_paces_sync_mode_and_neither_mode_runs_free() {
+    // enableRealTimeMode with agentSyncMode: the agent and the clock both wait: 20 ms a cycle.
+    let paced = time_for(true, true, 100).await;
+    assert!(
+        paced >= Duration::from_millis(1960) && paced <= Duration::from_millis(2040),
+        "{paced:?} for 100 cycles"
+    );
+    // Sync mode alone, and neither mode: no clock; as fast as the agent answers (at once here).
+    for sync in [true, false] {
+        let fast = time_for(sync, false, 100).await;
+        assert!(
+            fast < Duration::from_millis(100),
+            "sync {sync}: {fast:?} for 100 cycles"
+        );
+    }
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_slow_agent_answering_its_first_message_with_init_alone_gets_its_next_message() {
+    // FCPCodebase's agent: its first message, a slow first world update (300 ms), an (init)
+    // without (syn), then it waits for a message. Had its free cycles run out meanwhile, it
+    // would wait for a message while the server waits for its (syn).
+    let (events, rx) = mpsc::unbounded_channel();
+    let sim = patient_sync_loop();
+    let mut agent = connect(&events, 1, ClientKind::Agent, 1024);
+    let feeder = tokio::spawn(async move {
+        agent.outbox.recv().await.unwrap();
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        while agent.outbox.try_recv().is_ok() {}
+        send(&events, &agent, b"(init (unum 1)(teamname A))");
+        let next = tokio::time::timeout(Duration::from_secs(30), agent.outbox.recv()).await;
+        events.send(Event::Shutdown).unwrap();
+        next.is_ok_and(|m| m.is_some())
+    });
+    let _ = sim.run(rx).await;
+    assert!(
+        feeder.await.unwrap(),
+        "deadlock: the agent waits for a message, the server for its (syn)"
+    );
+}

@@ -15,51 +15,67 @@ use std::process::Command;
 /// The driver, run with FCPCodebase's folder as the working directory.
 const DRIVER: &str = r#"
 import json, os, sys, time
-sys.argv = [sys.argv[0], "-D", "0"]
-steps = int(os.environ.get("FCP_STEPS", "2048"))
-agent_port = int(os.environ["FCP_AGENT_PORT"])
-monitor_port = int(os.environ["FCP_MONITOR_PORT"])
-from scripts.commons.Script import Script
-script = Script()
-from scripts.commons.Server import Server
-from scripts.gyms.Basic_Run import Basic_Run
-from scripts.gyms.Fall import Fall
-from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecMonitor
 
-n_envs = 2
-servers = Server(agent_port, monitor_port, n_envs)       # `rcssserver3d` twice
-single = Server(agent_port + n_envs, monitor_port + n_envs, 1)  # `simspark`
-result = {}
-try:
-    def init_env(i):
-        return lambda: Basic_Run("localhost", agent_port + i, monitor_port + i, 1, False)
-    env = VecMonitor(SubprocVecEnv([init_env(i) for i in range(n_envs)]))
-    model = PPO("MlpPolicy", env=env, n_steps=1024, batch_size=64, learning_rate=3e-4,
-                device="cpu", verbose=0)
-    start = time.time()
-    model.learn(total_timesteps=steps)
-    elapsed = time.time() - start
-    lengths = [e["l"] for e in model.ep_info_buffer]
-    env.close()
-    result.update(steps=int(model.num_timesteps), seconds=elapsed,
-                  steps_per_s=model.num_timesteps / elapsed, episodes=len(lengths),
-                  mean_episode_steps=sum(lengths) / max(len(lengths), 1),
-                  max_episode_steps=max(lengths, default=0))
-    fall = Fall("localhost", agent_port + n_envs, monitor_port + n_envs, 1, False)
-    fall.reset()
-    fall_steps = 0
-    for _ in range(20):
-        _, _, done, _ = fall.step(fall.action_space.sample() * 0)
-        fall_steps += 1
-        if done:
-            break
-    fall.close()
-    result.update(fall_steps=fall_steps, fall_head_z=float(fall.player.world.robot.cheat_abs_pos[2]))
-finally:
-    servers.kill()
-    single.kill()
-print("RESULT " + json.dumps(result), flush=True)
+
+def main():
+    sys.argv = [sys.argv[0], "-D", "0"]
+    steps = int(os.environ.get("FCP_STEPS", "2048"))
+    agent_port = int(os.environ["FCP_AGENT_PORT"])
+    monitor_port = int(os.environ["FCP_MONITOR_PORT"])
+    from scripts.commons.Script import Script
+    Script()
+    from scripts.commons.Server import Server
+    from scripts.gyms.Basic_Run import Basic_Run
+    from scripts.gyms.Fall import Fall
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import SubprocVecEnv, VecMonitor
+
+    n_envs = 2
+    servers = Server(agent_port, monitor_port, n_envs)  # `rcssserver3d` twice
+    single = Server(agent_port + n_envs, monitor_port + n_envs, 1)  # `simspark`
+    result = {}
+    try:
+        def init_env(i):
+            return lambda: Basic_Run("localhost", agent_port + i, monitor_port + i, 1, False)
+        began = time.time()
+        env = VecMonitor(SubprocVecEnv([init_env(i) for i in range(n_envs)]))
+        result.update(env_start_seconds=time.time() - began)
+        model = PPO("MlpPolicy", env=env, n_steps=1024, batch_size=64, learning_rate=3e-4,
+                    device="cpu", verbose=0)
+        start = time.time()
+        model.learn(total_timesteps=steps)
+        elapsed = time.time() - start
+        lengths = [int(e["l"]) for e in model.ep_info_buffer]
+        # What the two training servers cost: CPU seconds (user + system) per env step.
+        import psutil
+        cpu = sum(sum(psutil.Process(p.pid).cpu_times()[:2]) for p in servers.rcss_processes)
+        result.update(server_cpu_ms_per_step=1000 * cpu / model.num_timesteps,
+                      load_average=os.getloadavg()[0])
+        env.close()
+        result.update(steps=int(model.num_timesteps), seconds=elapsed,
+                      steps_per_s=model.num_timesteps / elapsed, episodes=len(lengths),
+                      mean_episode_steps=sum(lengths) / max(len(lengths), 1),
+                      max_episode_steps=max(lengths, default=0))
+        fall = Fall("localhost", agent_port + n_envs, monitor_port + n_envs, 1, False)
+        fall.reset()
+        fall_steps = 0
+        for _ in range(20):
+            _, _, done, _ = fall.step(fall.action_space.sample() * 0)
+            fall_steps += 1
+            if done:
+                break
+        result.update(fall_steps=fall_steps,
+                      fall_head_z=float(fall.player.world.robot.cheat_abs_pos[2]))
+        fall.close()
+    finally:
+        servers.kill()
+        single.kill()
+    print("RESULT " + json.dumps(result), flush=True)
+
+
+# The environments' processes import this file again: only the parent runs it.
+if __name__ == "__main__":
+    main()
 "#;
 
 fn replace(path: &Path, from: &str, to: &str) {
@@ -138,6 +154,7 @@ fn fcp_basic_run_trains_and_fall_starts_on_our_servers() {
     let out = Command::new(&python)
         .arg(&driver)
         .current_dir(&fcp)
+        .env("PYTHONPATH", &fcp)
         .env("PATH", path)
         .env("HOME", &home)
         .env("SPARK_SHARE_DIR", &share)
