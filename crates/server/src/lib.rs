@@ -14,6 +14,7 @@
 //! - [`connection`]: the reader and writer tasks of one TCP connection.
 //! - [`outbox`]: direct non-blocking sends with a bounded backlog.
 //! - [`listener`]: the accept loops and friendly bind errors.
+//! - [`monitor_log`]: `--monitor-log`, the monitor stream recorded as rcssserver3d's monitor log.
 //! - [`original`]: the original's configuration files (`spark.rb`, `rcssserver3d.rb`,
 //!   `naosoccersim.rb`, `naoneckhead.rsg`), read as data, and our own copies of them.
 //!
@@ -23,6 +24,7 @@ pub mod connection;
 pub mod engine;
 pub mod event;
 pub mod listener;
+pub mod monitor_log;
 pub mod original;
 pub mod outbox;
 pub mod server;
