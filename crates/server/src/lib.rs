@@ -15,6 +15,8 @@
 //! - [`outbox`]: direct non-blocking sends with a bounded backlog.
 //! - [`listener`]: the accept loops and friendly bind errors.
 //! - [`monitor_log`]: `--monitor-log`, the monitor stream recorded as rcssserver3d's monitor log.
+//! - [`original`]: the original's configuration files (`spark.rb`, `rcssserver3d.rb`,
+//!   `naosoccersim.rb`, `naoneckhead.rsg`), read as data, and our own copies of them.
 //!
 //! The binary adds the benchmarks (`spark-server bench`).
 
@@ -23,6 +25,7 @@ pub mod engine;
 pub mod event;
 pub mod listener;
 pub mod monitor_log;
+pub mod original;
 pub mod outbox;
 pub mod server;
 pub mod sim_loop;
