@@ -176,12 +176,9 @@ pub fn kick_ppo_config(options: &TrainOptions) -> anyhow::Result<PpoConfig> {
     Ok(config)
 }
 
-/// The task source of environment `index`: a remote trainer if one is named, else uniform
-/// random tasks over the grid from the run's seed.
-///
-/// The hook for the trainer's TCP client: once `trainer::RemoteSource` is on main, the `Some`
-/// arm becomes `Ok(Box::new(trainer::RemoteSource::connect(address, &format!("kick-{index}"))?))`
-/// (one connection per environment, each a runner of the trainer).
+/// The task source of environment `index`: a remote trainer (`spark-trainer serve`, the
+/// trainer's TCP protocol) if one is named, one connection per environment, each a runner of
+/// the trainer; else uniform random tasks over the grid from the run's seed.
 pub fn task_source(
     grid: &TaskGrid,
     trainer: Option<&str>,
@@ -189,9 +186,10 @@ pub fn task_source(
     index: usize,
 ) -> anyhow::Result<Box<dyn TaskSource>> {
     match trainer {
-        Some(address) => bail!(
-            "--trainer {address}: the trainer's TCP client is not in this build yet (trainer::RemoteSource); train without --trainer for uniform tasks"
-        ),
+        Some(address) => Ok(Box::new(
+            trainer::RemoteSource::connect(address, &format!("kick-{}", index + 1))
+                .with_context(|| format!("connecting to the trainer at {address}"))?,
+        )),
         None => Ok(Box::new(UniformSource::new(
             grid.clone(),
             seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (index as u64 + 1),
