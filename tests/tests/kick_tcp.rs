@@ -34,7 +34,7 @@ fn start_server(
                 agent_port: 0,
                 monitor_port: 0,
                 sync: true,
-                stall_timeout: Duration::from_secs(5),
+                stall_timeout: Some(Duration::from_secs(5)),
                 ..ServerConfig::default()
             };
             let server = Server::bind(config).await.expect("bind on free ports");
