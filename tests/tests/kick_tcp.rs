@@ -34,6 +34,8 @@ fn start_server(
                 agent_port: 0,
                 monitor_port: 0,
                 sync: true,
+                // As fast as the robot answers: no 20 ms floor per cycle.
+                real_time: false,
                 stall_timeout: Some(Duration::from_secs(5)),
                 ..ServerConfig::default()
             };
