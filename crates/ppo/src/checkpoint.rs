@@ -3,7 +3,10 @@
 //!
 //! Layout: the magic line `SPARKRL-PPO-CHECKPOINT 1\n`, an 8-byte little-endian length, that many bytes of
 //! TOML (everything but the large vectors), then three little-endian f32 vectors of the lengths the TOML
-//! states: parameters, Adam first moments, Adam second moments.
+//! states: parameters, Adam first moments, Adam second moments. A *weights-only* checkpoint
+//! ([`save_weights_only`], header `weights_only = true`) stores the parameters alone, a third of the size, for a
+//! trained policy that is shipped to be run or evaluated; loaded, its Adam moments are zero, so training on from
+//! it restarts the optimiser's averages.
 
 use crate::config::PpoConfig;
 use crate::learner::{Counters, LearnerState, RngState};
@@ -54,10 +57,22 @@ struct Header {
     /// environments).
     #[serde(default)]
     pending: Option<crate::learner::PendingRollout>,
+    /// Only the parameters follow the header (no Adam moments).
+    #[serde(default)]
+    weights_only: bool,
 }
 
 /// Writes `state` to `path` atomically: readers see either the old file or the complete new one.
 pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
+    write(state, path, false)
+}
+
+/// Writes `state` without Adam's moments (see the module documentation), atomically.
+pub fn save_weights_only(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
+    write(state, path, true)
+}
+
+fn write(state: &LearnerState, path: &Path, weights_only: bool) -> Result<(), CheckpointError> {
     let format_err = |reason: String| CheckpointError::Format {
         path: path.to_path_buf(),
         reason,
@@ -76,6 +91,7 @@ pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
         reward_scaler: state.reward_scaler.clone(),
         config: state.config.clone(),
         pending: state.pending.clone(),
+        weights_only,
     };
     let text =
         toml::to_string(&header).map_err(|e| format_err(format!("cannot encode header: {e}")))?;
@@ -83,7 +99,12 @@ pub fn save(state: &LearnerState, path: &Path) -> Result<(), CheckpointError> {
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&(text.len() as u64).to_le_bytes());
     bytes.extend_from_slice(text.as_bytes());
-    for vector in [&state.params, &state.adam.m, &state.adam.v] {
+    let vectors: &[&Vec<f32>] = if weights_only {
+        &[&state.params]
+    } else {
+        &[&state.params, &state.adam.m, &state.adam.v]
+    };
+    for vector in vectors {
         for x in vector.iter() {
             bytes.extend_from_slice(&x.to_le_bytes());
         }
@@ -126,7 +147,10 @@ fn decode(bytes: &[u8]) -> Result<LearnerState, String> {
     let text = std::str::from_utf8(text).map_err(|_| "header is not UTF-8")?;
     let header: Header = toml::from_str(text).map_err(|e| format!("bad header: {e}"))?;
     let n = usize::try_from(header.param_count).map_err(|_| "parameter count too large")?;
-    let expected = n.checked_mul(12).ok_or("parameter count too large")?;
+    let per_param = if header.weights_only { 4 } else { 12 };
+    let expected = n
+        .checked_mul(per_param)
+        .ok_or("parameter count too large")?;
     if rest.len() != expected {
         return Err(format!(
             "expected {expected} bytes of parameters and moments, found {}",
@@ -138,8 +162,11 @@ fn decode(bytes: &[u8]) -> Result<LearnerState, String> {
         .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
         .collect();
     let params = floats[..n].to_vec();
-    let m = floats[n..2 * n].to_vec();
-    let v = floats[2 * n..].to_vec();
+    let (m, v) = if header.weights_only {
+        (vec![0.0; n], vec![0.0; n])
+    } else {
+        (floats[n..2 * n].to_vec(), floats[2 * n..].to_vec())
+    };
     if header.recent_returns.len() != header.recent_lengths.len() {
         return Err("recent returns and lengths differ in length".into());
     }

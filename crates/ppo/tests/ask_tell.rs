@@ -291,3 +291,43 @@ fn the_log_std_stays_within_its_range() {
     }
     assert_eq!(ppo.net().log_std(), &[-0.5]);
 }
+
+#[test]
+fn a_weights_only_checkpoint_acts_the_same_in_a_third_of_the_size() {
+    let config = small(2);
+    let dir = std::env::temp_dir().join(format!("ppo-weights-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (full_path, lean_path) = (dir.join("full.ckpt"), dir.join("lean.ckpt"));
+    let mut ppo = Ppo::new(config, vec![pendulum_v1(), pendulum_v1()]).unwrap();
+    ppo.iterate().unwrap();
+    ppo.iterate().unwrap();
+    let state = ppo.state();
+    assert!(
+        state.adam.m.iter().any(|&m| m != 0.0),
+        "trained: Adam has moments"
+    );
+    checkpoint::save(&state, &full_path).unwrap();
+    checkpoint::save_weights_only(&state, &lean_path).unwrap();
+    let size = |p: &std::path::Path| std::fs::metadata(p).unwrap().len() as usize;
+    let body = 4 * state.params.len();
+    // The two moment vectors go; the headers differ only in the `weights_only` flag.
+    let saved = size(&full_path) - size(&lean_path);
+    assert!(saved.abs_diff(2 * body) <= 8, "saved {saved} bytes of {}", 2 * body);
+
+    let lean = checkpoint::load(&lean_path).unwrap();
+    assert_eq!(lean.params, state.params);
+    assert!(lean.adam.m.iter().chain(&lean.adam.v).all(|&x| x == 0.0));
+    assert_eq!(lean.adam.m.len(), state.params.len());
+    let restored = Ppo::from_state(lean, vec![pendulum_v1(), pendulum_v1()]).unwrap();
+    for obs in [[1.0f32, 0.0, 0.5], [0.3, -0.9, -2.0]] {
+        assert_eq!(
+            restored.act_deterministic(&obs),
+            ppo.act_deterministic(&obs)
+        );
+    }
+    // A truncated weights-only file is an error, not a short policy.
+    let bytes = std::fs::read(&lean_path).unwrap();
+    std::fs::write(&lean_path, &bytes[..bytes.len() - 4]).unwrap();
+    assert!(checkpoint::load(&lean_path).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}
