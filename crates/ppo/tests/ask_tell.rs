@@ -312,7 +312,11 @@ fn a_weights_only_checkpoint_acts_the_same_in_a_third_of_the_size() {
     let body = 4 * state.params.len();
     // The two moment vectors go; the headers differ only in the `weights_only` flag.
     let saved = size(&full_path) - size(&lean_path);
-    assert!(saved.abs_diff(2 * body) <= 8, "saved {saved} bytes of {}", 2 * body);
+    assert!(
+        saved.abs_diff(2 * body) <= 8,
+        "saved {saved} bytes of {}",
+        2 * body
+    );
 
     let lean = checkpoint::load(&lean_path).unwrap();
     assert_eq!(lean.params, state.params);
