@@ -191,14 +191,6 @@ fn fcp_style_edits_change_every_setting_they_name() {
         "{printed}"
     );
     assert!(printed.contains("soccer_rules = false  # "), "{printed}");
-    // The setting read but not played is said so when serving (checked through its warning).
-    // (A bind that fails ends the run right after the settings are logged.)
-    let (_, _, log) = place.run(&["--bind", "203.0.113.1"]);
-    assert!(
-        log.contains("penalty shootout rules are not implemented"),
-        "{log}"
-    );
-
     // --config goes over the files, flags over both.
     let toml = place.root.join("game.toml");
     std::fs::write(&toml, "monitor_step = 0.06\nsense_ball_pos = false\n").unwrap();

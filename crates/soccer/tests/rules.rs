@@ -326,3 +326,46 @@ fn robots_arriving_together_do_not_wait_inside_each_other() {
         }
     }
 }
+
+/// `PenaltyShootout`: the right team's goalie concedes the goal by leaving its penalty area
+/// forward; the shootout ends with it. Without the setting the same walk is no goal.
+#[test]
+fn a_shootout_goalie_leaving_its_area_concedes_the_goal() {
+    for shootout in [true, false] {
+        let mut sim = Simulation::new(SimConfig {
+            penalty_shootout: shootout,
+            ..SimConfig::default()
+        });
+        let striker = join(&mut sim, 0, "Strikers", 9);
+        let goalie = join(&mut sim, 0, "Keepers", 1);
+        sim.push_agent_message(striker, b"(beam -1 0 0)(syn)");
+        // Right-team beams are in the team's own frame: (-14, 0) is in front of the right goal.
+        sim.push_agent_message(goalie, b"(beam -14 0 0)(syn)");
+        sim.step();
+        let trainer = sim.connect_monitor();
+        sim.push_monitor_message(trainer, b"(playMode PlayOn)");
+        for _ in 0..10 {
+            sim.step();
+        }
+        assert!(
+            torso(&sim, goalie).x > 13.5,
+            "the goalie stands in its area"
+        );
+        assert_eq!(sim.game().play_mode, PlayMode::PlayOn);
+        assert_eq!(sim.state().referee.penalty_shootout(), shootout);
+        sim.push_monitor_message(trainer, b"(agent (unum 1) (team Right) (pos 11 0 0.4))");
+        sim.step();
+        sim.step();
+        if shootout {
+            assert_eq!(sim.game().play_mode, PlayMode::GoalLeft);
+            assert_eq!(sim.game().score, [1, 0]);
+            assert!(
+                !sim.state().referee.penalty_shootout(),
+                "the first goal ends it"
+            );
+        } else {
+            assert_eq!(sim.game().play_mode, PlayMode::PlayOn);
+            assert_eq!(sim.game().score, [0, 0]);
+        }
+    }
+}

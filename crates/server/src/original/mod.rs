@@ -249,16 +249,6 @@ impl OriginalConfig {
         };
         self.game
             .push(("soccer_rules".into(), toml::Value::Boolean(on), source));
-        if let Some((_, toml::Value::Boolean(true), source)) = self
-            .game
-            .iter()
-            .rev()
-            .find(|(k, _, _)| k == "penalty_shootout")
-        {
-            self.warnings.push(format!(
-                "{source}: PenaltyShootout is true, but the penalty shootout rules are not implemented: the game is played as usual"
-            ));
-        }
         Ok(())
     }
 

@@ -9,6 +9,7 @@
 pub mod clearing;
 pub mod fouls;
 pub mod pass_mode;
+mod penalty_shootout;
 pub mod pitch;
 pub mod situation;
 
@@ -85,6 +86,8 @@ pub struct Referee {
     pass: PassReferee,
     /// Seconds spent in GameOver (the clock stands then).
     game_over_for: f64,
+    /// `PenaltyShootout` still in force: it ends with the first goal.
+    penalty_shootout: bool,
 }
 
 impl Referee {
@@ -108,7 +111,13 @@ impl Referee {
             fouls: FoulReferee::default(),
             pass: PassReferee::default(),
             game_over_for: 0.0,
+            penalty_shootout: config.penalty_shootout,
         }
+    }
+
+    /// Whether the penalty shootout rules are in force (`PenaltyShootout`, until the first goal).
+    pub fn penalty_shootout(&self) -> bool {
+        self.penalty_shootout
     }
 
     /// The last agent that touched the ball.
@@ -151,6 +160,9 @@ impl Referee {
         if game.play_mode != self.mode_seen {
             self.mode_set_from_outside(game, situation);
         }
+        if self.penalty_shootout && game.play_mode == PlayMode::GoalLeft {
+            self.penalty_shootout = false;
+        }
         self.record_touches(game, situation);
         if self.pitch.ball_on_field(&situation.ball) {
             self.last_in_field = situation.ball;
@@ -170,6 +182,9 @@ impl Referee {
         self.fouls
             .serve_penalties(situation, config, &self.pitch, cycle, &mut orders);
         self.pass.update(game, situation, config, &mut orders);
+        if self.penalty_shootout && !paused {
+            self.keep_the_goalie_in_its_area(game, situation);
+        }
         match game.play_mode {
             PlayMode::BeforeKickOff => self.before_kick_off(game, situation, config, &mut orders),
             PlayMode::KickOffLeft | PlayMode::KickOffRight => {
@@ -308,7 +323,7 @@ impl Referee {
         );
         if let Some(touch) = self.touched_since(game, 0.0) {
             game.set_play_mode(PlayMode::PlayOn);
-            if situation.players.len() > 2 {
+            if situation.players.len() > 2 && !self.penalty_shootout {
                 self.taker = Some(TakerWatch {
                     agent: touch.agent,
                     side: touch.side,
@@ -392,8 +407,10 @@ impl Referee {
         else {
             return false;
         };
-        let blocked =
-            self.no_direct_goal.is_some_and(|b| b.side == scorer) || self.pass.blocks_goal(scorer);
+        // A penalty may be scored straight from the kick.
+        let blocked = (!self.penalty_shootout
+            && self.no_direct_goal.is_some_and(|b| b.side == scorer))
+            || self.pass.blocks_goal(scorer);
         if blocked {
             tracing::info!(team = scorer.percept_name(), "goal not allowed: goal kick");
             let defenders = scorer.opponent();
@@ -417,6 +434,20 @@ impl Referee {
             game.set_play_mode(mode);
         }
         true
+    }
+
+    /// Penalty shootout: a goalie out of its area concedes the goal, which ends the shootout.
+    fn keep_the_goalie_in_its_area(&mut self, game: &mut GameState, situation: &Situation) {
+        if penalty_shootout::goalie_left_its_area(&self.pitch, situation) {
+            tracing::info!(
+                "penalty shootout: the goalie left its penalty area, goal for the left team"
+            );
+            self.penalty_shootout = false;
+            game.score[Side::Left.index()] += 1;
+            self.taker = None;
+            self.no_direct_goal = None;
+            game.set_play_mode(PlayMode::GoalLeft);
+        }
     }
 
     /// The ball left the field: kick-in, corner or goal kick against the last toucher's team.
