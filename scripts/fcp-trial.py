@@ -34,7 +34,7 @@ def recv_msg():
     return msg.decode("latin1")
 def send(s):
     b = s.encode(); m.sendall(struct.pack(">I", len(b)) + b)
-count = 0; t0 = None; playon = False; last_score = (0, 0); goals = []; fouls = 0; t = 0; wall0 = time.time(); start_t = None
+count = 0; playon = False; last_mode = None; goals = []; fouls = 0; t = 0; wall0 = time.time(); start_t = None
 while True:
     msg = recv_msg(); count += 1
     tm = re.search(r"\(time ([\d.]+)\)", msg)
@@ -42,9 +42,10 @@ while True:
     for f in re.finditer(r"\(foul \d+ (\d+) (\d+) (\d+)\)", msg):
         if f.group(1) == "7": fouls += 1
     pm = re.search(r"\(play_mode (\d+)\)", msg)
-    if pm and pm.group(1) in ("13", "14") and last_score != pm.group(1) and start_t is not None:
+    # play_mode 13/14 is Goal_Left/Goal_Right; a goal is the change into one of them.
+    if pm and pm.group(1) in ("13", "14") and last_mode != pm.group(1) and start_t is not None:
         goals.append(round(t - start_t, 2))
-    if pm: last_score = pm.group(1)
+    if pm: last_mode = pm.group(1)
     if not playon and count > 100:
         send("(playMode PlayOn)"); playon = True; start_t = t
     if start_t is not None and t - start_t >= secs: break

@@ -417,23 +417,29 @@ impl Referee {
             let spot = self.pitch.goal_kick_spot(defenders);
             self.start_set_piece(game, goal_kick_mode(defenders), spot, orders);
         } else {
-            game.score[scorer.index()] += 1;
-            tracing::info!(
-                team = scorer.percept_name(),
-                left = game.score[0],
-                right = game.score[1],
-                "goal"
-            );
-            self.taker = None;
-            self.no_direct_goal = None;
-            self.pass.reset_score_wait(game);
-            let mode = match scorer {
-                Side::Left => PlayMode::GoalLeft,
-                Side::Right => PlayMode::GoalRight,
-            };
-            game.set_play_mode(mode);
+            self.score_goal(game, scorer);
         }
         true
+    }
+
+    /// `scorer` scores: the score, no kick watched any more, no pass-mode wait carried over, and
+    /// Goal_Left/Right.
+    fn score_goal(&mut self, game: &mut GameState, scorer: Side) {
+        game.score[scorer.index()] += 1;
+        tracing::info!(
+            team = scorer.percept_name(),
+            left = game.score[0],
+            right = game.score[1],
+            "goal"
+        );
+        self.taker = None;
+        self.no_direct_goal = None;
+        self.pass.reset_score_wait(game);
+        let mode = match scorer {
+            Side::Left => PlayMode::GoalLeft,
+            Side::Right => PlayMode::GoalRight,
+        };
+        game.set_play_mode(mode);
     }
 
     /// Penalty shootout: a goalie out of its area concedes the goal, which ends the shootout.
@@ -443,10 +449,7 @@ impl Referee {
                 "penalty shootout: the goalie left its penalty area, goal for the left team"
             );
             self.penalty_shootout = false;
-            game.score[Side::Left.index()] += 1;
-            self.taker = None;
-            self.no_direct_goal = None;
-            game.set_play_mode(PlayMode::GoalLeft);
+            self.score_goal(game, Side::Left);
         }
     }
 
