@@ -3,58 +3,22 @@
 //! calls) give the same first observation for the same task, and the TCP door runs whole
 //! episodes (stand phase, rest prediction from the monitor stream, a fall and a re-stand).
 
+mod common;
+
 use std::sync::Arc;
 use std::time::Duration;
 
 use agent::kick::in_process::InProcessTransport;
 use agent::kick::tcp::{TcpOptions, TcpTransport};
 use agent::kick::{KickCounters, KickEnv, KickSettings, LAYOUT, OBS_SIZE};
-use server::{Server, ServerConfig};
 use trainer::{Task, TaskGrid, UniformSource};
 
 /// spark-server in sync mode on free ports with the kick's game settings, in a thread.
-fn start_server(
-    settings: &KickSettings,
-) -> (
-    std::net::SocketAddr,
-    std::net::SocketAddr,
-    tokio::sync::oneshot::Sender<()>,
-    std::thread::JoinHandle<()>,
-) {
-    let sim_config = settings.game.sim_config(42);
-    let (addrs_tx, addrs_rx) = std::sync::mpsc::channel();
-    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
-    let thread = std::thread::spawn(move || {
-        let runtime = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .expect("runtime");
-        runtime.block_on(async move {
-            let config = ServerConfig {
-                agent_port: 0,
-                monitor_port: 0,
-                sync: true,
-                // As fast as the robot answers: no 20 ms floor per cycle.
-                real_time: false,
-                stall_timeout: Some(Duration::from_secs(5)),
-                ..ServerConfig::default()
-            };
-            let server = Server::bind(config).await.expect("bind on free ports");
-            addrs_tx
-                .send((server.agent_addr(), server.monitor_addr()))
-                .unwrap();
-            let sim = soccer::Simulation::new(sim_config);
-            let _ = server
-                .run(sim, async {
-                    let _ = stop_rx.await;
-                })
-                .await;
-        })
-    });
-    let (agents, monitors) = addrs_rx
-        .recv_timeout(Duration::from_secs(10))
-        .expect("server started");
-    (agents, monitors, stop_tx, thread)
+fn start_server(settings: &KickSettings) -> common::TestServer {
+    common::TestServer::start_with(
+        common::sync_config(Duration::from_secs(5)),
+        settings.game.sim_config(42),
+    )
 }
 
 fn env(transport: Box<dyn agent::kick::KickTransport>, settings: &KickSettings) -> KickEnv {
@@ -71,7 +35,8 @@ fn both_doors_give_the_same_observation_and_the_tcp_door_runs_episodes() {
     let mut settings = KickSettings::default();
     // Vision noise is random per door; the comparison is of the state, not of the noise.
     settings.game.vision_noise = false;
-    let (agents, monitors, stop, thread) = start_server(&settings);
+    let server = start_server(&settings);
+    let (agents, monitors) = (server.agents, server.monitors);
     let options = TcpOptions {
         host: agents.ip().to_string(),
         agent_port: agents.port(),
@@ -153,6 +118,5 @@ fn both_doors_give_the_same_observation_and_the_tcp_door_runs_episodes() {
         .expect("an episode after the fall");
     assert!(!again.fell, "re-stood after the fall: {again:?}");
     drop(tcp_env);
-    let _ = stop.send(());
-    let _ = thread.join();
+    server.stop();
 }

@@ -12,6 +12,19 @@ use server::{LoopStats, Server, ServerConfig};
 use sexp::{FrameError, FrameReader};
 use soccer::{SimConfig, Simulation};
 
+/// The server on free ports in sync mode, as fast as agents answer (no real-time floor), with
+/// this stall timeout.
+pub fn sync_config(stall_timeout: Duration) -> ServerConfig {
+    ServerConfig {
+        agent_port: 0,
+        monitor_port: 0,
+        sync: true,
+        real_time: false,
+        stall_timeout: Some(stall_timeout),
+        ..ServerConfig::default()
+    }
+}
+
 /// A running server; stopped (and joined) on drop.
 pub struct TestServer {
     /// Where agents connect.
@@ -25,18 +38,23 @@ pub struct TestServer {
 impl TestServer {
     /// Starts `spark-server`'s server on free ports in sync mode with this stall timeout.
     pub fn start_sync(stall_timeout: Duration) -> TestServer {
-        Self::start(ServerConfig {
-            agent_port: 0,
-            monitor_port: 0,
-            sync: true,
-            real_time: false,
-            stall_timeout: Some(stall_timeout),
-            ..ServerConfig::default()
-        })
+        Self::start(sync_config(stall_timeout))
     }
 
-    /// Starts the server with `config` (use ports 0). `SPARK_TEST_LOG=debug` shows its log.
+    /// Starts the server with `config` (use ports 0) over the default game with seed 42.
+    /// `SPARK_TEST_LOG=debug` shows its log.
     pub fn start(config: ServerConfig) -> TestServer {
+        Self::start_with(
+            config,
+            SimConfig {
+                seed: 42,
+                ..SimConfig::default()
+            },
+        )
+    }
+
+    /// Starts the server with `config` (use ports 0) over a game configured by `game`.
+    pub fn start_with(config: ServerConfig, game: SimConfig) -> TestServer {
         if let Ok(filter) = std::env::var("SPARK_TEST_LOG") {
             let _ = tracing_subscriber::fmt()
                 .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
@@ -55,10 +73,7 @@ impl TestServer {
                 addrs_tx
                     .send((server.agent_addr(), server.monitor_addr()))
                     .unwrap();
-                let sim = Simulation::new(SimConfig {
-                    seed: 42,
-                    ..SimConfig::default()
-                });
+                let sim = Simulation::new(game);
                 let (_, stats) = server
                     .run(sim, async {
                         let _ = stop_rx.await;
