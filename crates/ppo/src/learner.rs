@@ -590,28 +590,23 @@ impl Ppo {
         }
         let full = ext.rollout.rewards.len() >= self.config.batch_size();
         let since = *ext.since.get_or_insert_with(Instant::now);
+        if full {
+            ext.since = Some(Instant::now());
+        }
+        let mut rollout = std::mem::take(&mut ext.rollout);
         self.obs = self.observe(raw_obs.to_vec());
         let update = if full {
-            let Stepper::External(ext) = &mut self.stepper else {
-                unreachable!()
-            };
-            let rollout = std::mem::take(&mut ext.rollout);
-            ext.since = Some(Instant::now());
-            Some(self.run_update(rollout, since.elapsed().as_secs_f64())?)
+            let complete = std::mem::take(&mut rollout);
+            Some(self.run_update(complete, since.elapsed().as_secs_f64())?)
         } else {
             None
         };
         let mut actions = vec![0.0f32; self.config.n_envs * self.action_space.action_len()];
-        let Stepper::External(ext) = &mut self.stepper else {
-            unreachable!()
-        };
-        let mut rollout = std::mem::take(&mut ext.rollout);
         self.sample_actions(&mut rollout, &mut actions);
-        let Stepper::External(ext) = &mut self.stepper else {
-            unreachable!()
-        };
-        ext.rollout = rollout;
-        ext.awaiting_tell = true;
+        if let Stepper::External(ext) = &mut self.stepper {
+            ext.rollout = rollout;
+            ext.awaiting_tell = true;
+        }
         Ok(Asked { actions, update })
     }
 
