@@ -1,108 +1,8 @@
 //! The typed vocabulary both doors of the kick student use instead of strings: play modes and
-//! sides as the wire names them, and the joint perceptor and effector names of each NAO type.
+//! sides (the `protocol` crate's, which the server speaks too), and the joint perceptor and
+//! effector names of each NAO type.
 
-use std::fmt;
-
-/// A play mode, with its wire name (`GS (pm ...)` and the trainer's `playMode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[allow(missing_docs)]
-pub enum PlayMode {
-    BeforeKickOff,
-    KickOffLeft,
-    KickOffRight,
-    PlayOn,
-    KickInLeft,
-    KickInRight,
-    CornerKickLeft,
-    CornerKickRight,
-    GoalKickLeft,
-    GoalKickRight,
-    OffsideLeft,
-    OffsideRight,
-    GameOver,
-    GoalLeft,
-    GoalRight,
-    FreeKickLeft,
-    FreeKickRight,
-    DirectFreeKickLeft,
-    DirectFreeKickRight,
-    PassLeft,
-    PassRight,
-}
-
-/// Every play mode with its wire name.
-const PLAY_MODES: [(PlayMode, &str); 21] = [
-    (PlayMode::BeforeKickOff, "BeforeKickOff"),
-    (PlayMode::KickOffLeft, "KickOff_Left"),
-    (PlayMode::KickOffRight, "KickOff_Right"),
-    (PlayMode::PlayOn, "PlayOn"),
-    (PlayMode::KickInLeft, "KickIn_Left"),
-    (PlayMode::KickInRight, "KickIn_Right"),
-    (PlayMode::CornerKickLeft, "corner_kick_left"),
-    (PlayMode::CornerKickRight, "corner_kick_right"),
-    (PlayMode::GoalKickLeft, "goal_kick_left"),
-    (PlayMode::GoalKickRight, "goal_kick_right"),
-    (PlayMode::OffsideLeft, "offside_left"),
-    (PlayMode::OffsideRight, "offside_right"),
-    (PlayMode::GameOver, "GameOver"),
-    (PlayMode::GoalLeft, "Goal_Left"),
-    (PlayMode::GoalRight, "Goal_Right"),
-    (PlayMode::FreeKickLeft, "free_kick_left"),
-    (PlayMode::FreeKickRight, "free_kick_right"),
-    (PlayMode::DirectFreeKickLeft, "direct_free_kick_left"),
-    (PlayMode::DirectFreeKickRight, "direct_free_kick_right"),
-    (PlayMode::PassLeft, "pass_left"),
-    (PlayMode::PassRight, "pass_right"),
-];
-
-impl PlayMode {
-    /// The wire name (case-sensitive, as the server writes and reads it).
-    pub fn name(self) -> &'static str {
-        PLAY_MODES
-            .iter()
-            .find(|(m, _)| *m == self)
-            .map_or("", |(_, n)| n)
-    }
-
-    /// The play mode of a wire name, if it is one.
-    pub fn from_name(name: &str) -> Option<PlayMode> {
-        PLAY_MODES.iter().find(|(_, n)| *n == name).map(|(m, _)| *m)
-    }
-}
-
-impl fmt::Display for PlayMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// A team side as `GS (team ...)` names it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// The left team (plays towards +x).
-    Left,
-    /// The right team.
-    Right,
-}
-
-impl Side {
-    /// `left` or `right`.
-    pub fn percept_name(self) -> &'static str {
-        match self {
-            Side::Left => "left",
-            Side::Right => "right",
-        }
-    }
-
-    /// The side of a `GS (team ...)` value.
-    pub fn from_percept_name(name: &str) -> Option<Side> {
-        match name {
-            "left" => Some(Side::Left),
-            "right" => Some(Side::Right),
-            _ => None,
-        }
-    }
-}
+pub use protocol::{PlayMode, Side};
 
 /// One hinge joint of a NAO as the wire names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -218,19 +118,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn play_mode_names_round_trip() {
-        for (mode, name) in PLAY_MODES {
-            assert_eq!(mode.name(), name);
-            assert_eq!(PlayMode::from_name(name), Some(mode));
-        }
-        assert_eq!(
-            PlayMode::from_name("playon"),
-            None,
-            "names are case-sensitive"
-        );
-    }
-
-    #[test]
     fn type_4_has_fourteen_leg_joints_with_toes() {
         let t = RobotType::TOES;
         assert_eq!(t.leg_joints().len(), 14);
@@ -238,6 +125,5 @@ mod tests {
         assert_eq!(t.leg_index(b"rlj1"), Some(7));
         assert_eq!(RobotType::new(0).unwrap().leg_joints().len(), 12);
         assert!(RobotType::new(5).is_none());
-        assert_eq!(Side::from_percept_name("right"), Some(Side::Right));
     }
 }

@@ -7,7 +7,7 @@ use physics::Vec3;
 use crate::effectors::DeferredActions;
 use crate::ids::AgentId;
 use crate::log_limit::LogLimiter;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Perceptor cycles after the TCP connect during which an agent counts as synced without `(syn)`.
 pub const FREE_SYNC_CYCLES: u64 = 5;

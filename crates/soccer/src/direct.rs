@@ -12,9 +12,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::ids::AgentId;
-use crate::play_mode::PlayMode;
 use crate::simulation::{SimState, Simulation};
 use crate::trainer;
+use protocol::PlayMode;
 
 impl Simulation {
     /// A copy of everything that moves (the model is shared, not copied).

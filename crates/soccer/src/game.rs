@@ -1,6 +1,6 @@
 //! The state of the game itself: play mode, clocks, score and teams.
 
-use crate::play_mode::{PlayMode, Side};
+use protocol::{PlayMode, Side};
 
 /// The kinds of foul, numbered as the monitor's `(foul IDX TYPE TEAM UNUM)` reports them.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]

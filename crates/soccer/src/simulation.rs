@@ -30,10 +30,10 @@ use crate::ids::{AgentId, MonitorId};
 use crate::log_limit::LogLimiter;
 use crate::monitor::{self, MonitorStream};
 use crate::perceptors::{self, Heard, PlayerView, WorldView};
-use crate::play_mode::PlayMode;
 use crate::referee::{Referee, observe, orders};
 use crate::robots::{self, ParkedRobot};
 use crate::trainer::{self, Requests, TrainerContext};
+use protocol::PlayMode;
 
 /// The length of one cycle (s): one physics step per cycle.
 pub const CYCLE: f64 = 0.02;

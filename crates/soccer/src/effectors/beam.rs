@@ -6,8 +6,8 @@ use sexp::List;
 
 use super::{Effect, EffectorContext, Rejected};
 use crate::config::SimConfig;
-use crate::play_mode::Side;
 use crate::simulation::SimState;
+use protocol::Side;
 
 /// `(beam X Y ANGLE)`.
 #[derive(Clone, Copy, Debug, PartialEq)]

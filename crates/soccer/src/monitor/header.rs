@@ -6,7 +6,7 @@ use sexp::Writer;
 
 use crate::config::SimConfig;
 use crate::game::GameState;
-use crate::play_mode::{ALL_PLAY_MODES, PlayMode};
+use protocol::{ALL_PLAY_MODES, PlayMode};
 
 /// Writes the environment predicates of a full state (without the surrounding parentheses).
 pub fn write_environment(config: &SimConfig, w: &mut Writer) {

@@ -18,8 +18,8 @@ use sexp::Writer;
 use crate::config::SimConfig;
 use crate::game::GameState;
 use crate::ids::AgentId;
-use crate::play_mode::Side;
 use crate::simulation::SimState;
+use protocol::Side;
 
 use header::GameReport;
 use scene::{Node, WriteContext};

@@ -5,7 +5,7 @@
 use physics::{BodyId, Iso3, World};
 use sexp::Writer;
 
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// A transform element changes "enough" to be re-sent when it moves by more than this.
 pub const SLT_CHANGE: f32 = 0.005;

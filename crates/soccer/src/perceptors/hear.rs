@@ -6,7 +6,7 @@ use sexp::Writer;
 use super::WorldView;
 use crate::agent::AgentSlot;
 use crate::ids::AgentId;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Listeners farther than this from the speaker's torso hear nothing (m).
 pub const AUDIO_CUT_DISTANCE: f64 = 50.0;

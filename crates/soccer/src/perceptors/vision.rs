@@ -15,7 +15,7 @@ use sexp::Writer;
 use super::WorldView;
 use crate::agent::Body;
 use crate::ids::AgentId;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Half the default view cone of 120 degrees, horizontally and vertically (degrees).
 pub const HALF_VIEW_ANGLE: f64 = 60.0;

@@ -6,7 +6,7 @@ use physics::Vec3;
 
 use super::pitch::Area;
 use super::situation::{Order, PlayerSnapshot};
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Players of `side` closer than `radius` to `centre` (on the ground) are moved radially to
 /// `move_to` from it; one standing on the centre itself steps back towards its own goal.

@@ -12,7 +12,7 @@ use crate::CYCLE;
 use crate::config::SimConfig;
 use crate::game::FoulKind;
 use crate::ids::AgentId;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Torso heights of the original's player states (m).
 const NOT_STANDING_HEIGHT: f64 = 0.25;

@@ -7,7 +7,7 @@ use physics::Vec3;
 use crate::agent::AgentSlot;
 use crate::config::SimConfig;
 use crate::game::GameState;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Where a successful `init` puts a player.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -22,7 +22,7 @@ use crate::CYCLE;
 use crate::config::SimConfig;
 use crate::game::{FoulKind, GameState};
 use crate::ids::AgentId;
-use crate::play_mode::{PlayMode, Side};
+use protocol::{PlayMode, Side};
 
 use clearing::{clear_area, clear_circle};
 use fouls::FoulReferee;

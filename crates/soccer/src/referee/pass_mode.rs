@@ -10,7 +10,7 @@ use super::situation::{Order, Situation};
 use crate::config::SimConfig;
 use crate::game::GameState;
 use crate::ids::AgentId;
-use crate::play_mode::{PlayMode, Side};
+use protocol::{PlayMode, Side};
 
 /// How far the ball must move from where the pass mode began before a goal may count (m).
 const CLEAR_TO_SCORE_DISTANCE: f64 = 1.0;

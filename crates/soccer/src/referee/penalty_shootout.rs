@@ -3,7 +3,7 @@
 
 use super::pitch::Pitch;
 use super::situation::Situation;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// Whether a right-team player's torso is outside its penalty area forward or sideways (behind
 /// the goal line does not count, as in the original, which tests only the area's front and sides).

@@ -5,7 +5,7 @@
 use physics::Vec3;
 
 use crate::config::SimConfig;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// An axis-aligned rectangle on the ground.
 #[derive(Copy, Clone, Debug, PartialEq)]

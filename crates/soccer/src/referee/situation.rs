@@ -5,7 +5,7 @@
 use physics::Vec3;
 
 use crate::ids::AgentId;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// One player on the field (an agent with a robot and a team).
 #[derive(Clone, Debug, PartialEq)]

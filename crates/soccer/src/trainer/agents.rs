@@ -6,7 +6,7 @@ use sexp::List;
 use super::{TrainerContext, numbers};
 use crate::agent::AgentSlot;
 use crate::ids::AgentId;
-use crate::play_mode::Side;
+use protocol::Side;
 
 /// The agent a command names by `(unum N)(team Left|Right)`, as far as the command says.
 #[derive(Clone, Copy, Debug, PartialEq)]

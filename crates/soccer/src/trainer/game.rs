@@ -3,7 +3,7 @@
 use sexp::List;
 
 use super::TrainerContext;
-use crate::play_mode::{PlayMode, Side};
+use protocol::{PlayMode, Side};
 
 /// `(playMode MODE)`: a play mode by its wire name (case-sensitive), or the unknown name.
 #[derive(Clone, Debug, PartialEq)]

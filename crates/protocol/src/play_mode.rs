@@ -1,54 +1,8 @@
-//! Play modes and team sides, with the names and numbers of the wire.
+//! The 21 play modes, in the original's order, with their wire names and numbers.
 
-/// A team side.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Side {
-    /// The left team (attacks +x).
-    Left,
-    /// The right team (attacks -x).
-    Right,
-}
+use std::fmt;
 
-impl Side {
-    /// The other side.
-    pub fn opponent(self) -> Side {
-        match self {
-            Side::Left => Side::Right,
-            Side::Right => Side::Left,
-        }
-    }
-
-    /// `left` / `right`, as `GS` prints it.
-    pub fn percept_name(self) -> &'static str {
-        match self {
-            Side::Left => "left",
-            Side::Right => "right",
-        }
-    }
-
-    /// Index 0 (left) or 1 (right).
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// +1 for the left team, -1 for the right: the x direction it attacks.
-    pub fn sign(self) -> f64 {
-        match self {
-            Side::Left => 1.0,
-            Side::Right => -1.0,
-        }
-    }
-
-    /// The trainer's team names: `Left`, `Right` (`None` is no side).
-    pub fn from_trainer_name(name: &str) -> Option<Option<Side>> {
-        match name {
-            "Left" => Some(Some(Side::Left)),
-            "Right" => Some(Some(Side::Right)),
-            "None" => Some(None),
-            _ => None,
-        }
-    }
-}
+use crate::Side;
 
 /// The 21 play modes in the original's order (the number is the monitor's `play_mode`).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -168,6 +122,12 @@ impl PlayMode {
     }
 }
 
+impl fmt::Display for PlayMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,5 +141,7 @@ mod tests {
         assert_eq!(PlayMode::from_name("playon"), None);
         assert_eq!(PlayMode::CornerKickLeft.name(), "corner_kick_left");
         assert_eq!(PlayMode::PassRight.number(), 20);
+        assert_eq!(PlayMode::GoalLeft.to_string(), "Goal_Left");
+        assert_eq!(PlayMode::kick_off(Side::Right), PlayMode::KickOffRight);
     }
 }
