@@ -157,6 +157,15 @@ fn falls_goals_first_contact_distance_and_fouls_from_a_monitor_stream() {
     );
     let contact = s.first_contact.as_ref().expect("a first contact");
     assert!((contact.time - 2.12).abs() < 1e-6, "{contact:?}");
+    // One touch (the foot follows the ball for a few frames): the ball rolled on to the end.
+    assert_eq!(s.touches.len(), 1, "{:?}", s.touches);
+    assert!((s.touches[0].time - contact.time).abs() < 1e-9);
+    assert!(
+        (s.touches[0].travel - 198.0 * 0.05).abs() < 1e-6,
+        "{:?}",
+        s.touches
+    );
+    assert!((s.touches[0].top_speed - 0.05 / DT).abs() < 1e-6);
     assert_eq!(contact.robot.side, Side::Left);
     assert_eq!(contact.robot.unum, 9);
     assert_eq!(s.goals.len(), 1, "{:?}", s.goals);
@@ -193,6 +202,64 @@ fn falls_goals_first_contact_distance_and_fouls_from_a_monitor_stream() {
         "walked {:.3} m",
         r.distance
     );
+}
+
+#[test]
+fn each_touch_measures_where_the_ball_went_until_the_next_touch_or_the_referee_moved_it() {
+    let mut watcher = Watcher::new();
+    let mut tracker = Tracker::new();
+    let mut ball = [0.0, 0.0, 0.042];
+    let mut foot = [-0.08, 0.0, 0.03];
+    for i in 0..=60 {
+        let t = f64::from(i) * DT;
+        match i {
+            // 11-20: the first kick, 0.1 m a frame; the foot stays behind (only frame 11 touches).
+            11..=20 => ball[0] += 0.1,
+            // 21-30: the ball slows to 0.05 m a frame, then rests at 1.5.
+            21..=30 => ball[0] += 0.05,
+            // 35: the foot comes to the resting ball; 36-40 a push of 0.02 m a frame.
+            35 => foot = [1.42, 0.0, 0.03],
+            36..=40 => ball[0] += 0.02,
+            // 45: the referee puts the ball back at the centre; the foot is far from it.
+            45 => {
+                ball[0] = 0.0;
+                foot = [5.0, 0.0, 0.03];
+            }
+            _ => {}
+        }
+        let frame = watcher
+            .apply(&message(&Shown {
+                time: t,
+                mode: 3,
+                score: [0, 0],
+                ball,
+                torso: [-5.0, 0.0, 0.35],
+                pitch: 5.0,
+                foot,
+                foul: false,
+            }))
+            .expect("the synthetic message applies");
+        tracker.observe(&frame, t);
+    }
+    let s = tracker.summary();
+    assert_eq!(s.touches.len(), 2, "{:#?}", s.touches);
+    let (kick, push) = (&s.touches[0], &s.touches[1]);
+    assert!((kick.time - 11.0 * DT).abs() < 1e-9, "{kick:?}");
+    assert_eq!(s.first_contact.as_ref().map(|c| c.time), Some(kick.time));
+    assert_eq!(kick.from, [0.0, 0.0]);
+    assert!(
+        (kick.to[0] - 1.5).abs() < 1e-9 && (kick.travel - 1.5).abs() < 1e-9,
+        "{kick:?}"
+    );
+    assert!((kick.top_speed - 0.1 / DT).abs() < 1e-9, "{kick:?}");
+    assert!((push.time - 36.0 * DT).abs() < 1e-9, "{push:?}");
+    assert!((push.from[0] - 1.5).abs() < 1e-9);
+    // The referee's move of the ball is not part of the push.
+    assert!(
+        (push.to[0] - 1.6).abs() < 1e-9 && (push.travel - 0.1).abs() < 1e-9,
+        "{push:?}"
+    );
+    assert!((push.top_speed - 0.02 / DT).abs() < 1e-9, "{push:?}");
 }
 
 #[test]

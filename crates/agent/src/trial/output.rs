@@ -7,6 +7,9 @@ use serde::Serialize;
 use super::summary::Summary;
 use super::watch::RobotId;
 
+/// A touch that sends the ball at least this far (m) is listed as a kick in the text report.
+pub const KICK_TRAVEL: f64 = 1.0;
+
 /// How the trial ended.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "reason", content = "detail", rename_all = "snake_case")]
@@ -82,6 +85,31 @@ impl Report {
             None => {
                 let _ = writeln!(out, "first ball contact: none");
             }
+        }
+        let kicks: Vec<_> = s
+            .touches
+            .iter()
+            .filter(|k| k.travel >= KICK_TRAVEL)
+            .collect();
+        let _ = writeln!(
+            out,
+            "ball touches: {} ({} sent the ball {KICK_TRAVEL} m or more)",
+            s.touches.len(),
+            kicks.len()
+        );
+        for k in kicks {
+            let _ = writeln!(
+                out,
+                "  kick: {:.2} s by {}: {:.2} m, ({:.2}, {:.2}) to ({:.2}, {:.2}), top speed {:.2} m/s",
+                k.time,
+                who(&k.robot),
+                k.travel,
+                k.from[0],
+                k.from[1],
+                k.to[0],
+                k.to[1],
+                k.top_speed
+            );
         }
         if s.goals.is_empty() {
             let _ = writeln!(out, "goals: none");

@@ -12,6 +12,11 @@
 //! - **First ball contact**: the first frame in which the ball moved more than
 //!   [`CONTACT_MOVE`] since the previous frame while some robot part's centre was within
 //!   [`CONTACT_RANGE`] of the ball's centre; the robot with the nearest part made it.
+//! - **Touches**: every run of such contact frames is a touch (a kick, or a step of a dribble),
+//!   made by the robot nearest in its first frame. Its travel is how far the ball went on the
+//!   ground from where it was before the touch to where it was when the next touch began, the
+//!   referee moved it (a jump of more than [`BEAM_JUMP`]) or the trial ended; its top speed is
+//!   the ball's fastest movement between two frames in that time.
 //! - **Distance walked**: the torso's path on the ground while the robot is not fallen, counted in
 //!   steps of at least [`STEP`] (the torso's sway within a step is not walking); a jump of more than
 //!   [`BEAM_JUMP`] between two frames is a beam or a referee's move and is not counted.
@@ -79,6 +84,23 @@ pub struct Contact {
     pub distance: f64,
 }
 
+/// One touch of the ball and where the ball went after it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Touch {
+    /// When it began (s).
+    pub time: f64,
+    /// Who (the nearest robot in its first frame).
+    pub robot: RobotId,
+    /// The ball on the ground before the touch (x, y).
+    pub from: [f64; 2],
+    /// The ball on the ground when the next touch began, the referee moved it, or the trial ended.
+    pub to: [f64; 2],
+    /// Metres from `from` to `to`.
+    pub travel: f64,
+    /// The ball's fastest movement between two frames in that time (m/s).
+    pub top_speed: f64,
+}
+
 /// One goal.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Goal {
@@ -121,6 +143,8 @@ pub struct Summary {
     pub ball: Option<[f64; 3]>,
     /// The first contact with the ball.
     pub first_contact: Option<Contact>,
+    /// Every touch of the ball in order.
+    pub touches: Vec<Touch>,
     /// The goals in order.
     pub goals: Vec<Goal>,
     /// Every robot seen, by side and number.
@@ -149,6 +173,11 @@ pub struct Tracker {
     score: [u32; 2],
     messages: u64,
     contact: Option<Contact>,
+    touches: Vec<Touch>,
+    /// Whether the previous frame was a contact frame (a touch goes on).
+    touching: bool,
+    /// Whether the last touch still follows the ball.
+    touch_open: bool,
     goals: Vec<Goal>,
     fouls: Vec<Foul>,
     robots: BTreeMap<RobotId, Track>,
@@ -190,7 +219,7 @@ impl Tracker {
             .last
             .map_or(0.0, |(last, _)| (frame.time - last).max(0.0));
         self.last = Some((frame.time, wall));
-        self.contact(frame, t);
+        self.contact(frame, t, dt);
         for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             if frame.score[i] > self.score[i] {
                 self.goals.push(Goal {
@@ -253,29 +282,54 @@ impl Tracker {
         }
     }
 
-    fn contact(&mut self, frame: &Frame, t: f64) {
+    fn contact(&mut self, frame: &Frame, t: f64, dt: f64) {
         let previous = self.ball;
         self.ball = frame.ball.or(previous);
-        if self.contact.is_some() {
-            return;
-        }
         let (Some(before), Some(now)) = (previous, frame.ball) else {
             return;
         };
-        if super::watch::distance(before, now) <= CONTACT_MOVE {
+        let moved = super::watch::distance(before, now);
+        if planar([before[0], before[1]], [now[0], now[1]]) > BEAM_JUMP {
+            // The referee put the ball somewhere: the touch before it ended where the ball was.
+            self.touch_open = false;
+            self.touching = false;
             return;
         }
         let nearest = frame
             .robots
             .iter()
             .filter_map(|r| r.ball_distance.map(|d| (r.id, d)))
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((robot, distance)) = nearest.filter(|(_, d)| *d <= CONTACT_RANGE) {
-            self.contact = Some(Contact {
-                time: t,
-                robot,
-                distance,
-            });
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|(_, d)| *d <= CONTACT_RANGE && moved > CONTACT_MOVE);
+        match nearest {
+            Some((robot, distance)) if !self.touching => {
+                if self.contact.is_none() {
+                    self.contact = Some(Contact {
+                        time: t,
+                        robot,
+                        distance,
+                    });
+                }
+                let from = [before[0], before[1]];
+                self.touches.push(Touch {
+                    time: t,
+                    robot,
+                    from,
+                    to: from,
+                    travel: 0.0,
+                    top_speed: 0.0,
+                });
+                self.touch_open = true;
+            }
+            _ => {}
+        }
+        self.touching = nearest.is_some();
+        if let Some(touch) = self.touches.last_mut().filter(|_| self.touch_open) {
+            touch.to = [now[0], now[1]];
+            touch.travel = planar(touch.from, touch.to);
+            if dt > 0.0 {
+                touch.top_speed = touch.top_speed.max(moved / dt);
+            }
         }
     }
 
@@ -299,6 +353,7 @@ impl Tracker {
             score: self.score,
             ball: self.ball,
             first_contact: self.contact.clone(),
+            touches: self.touches.clone(),
             goals: self.goals.clone(),
             robots: self
                 .robots
