@@ -233,8 +233,10 @@ impl Robot {
 
     /// Applies a hinge effector command as rcssserver3d's HingeEffector does: the velocity (rad/s) is clamped
     /// to the joint's max speed and applied only while the joint is strictly inside its stops; at or beyond a
-    /// stop the command is ignored and the previous velocity stays. A non-finite value counts as 0. Returns
-    /// whether the command took effect.
+    /// stop the command is ignored and the previous velocity stays. A non-zero command wakes the joint's
+    /// child body if it sleeps, also at a stop, and leaves an awake robot's idle count alone (so a robot
+    /// that falls asleep in this very step ignores it, as in the original). A non-finite value counts as
+    /// 0. Returns whether the command took effect.
     pub fn command_joint_velocity(
         &mut self,
         world: &mut World,
@@ -248,6 +250,12 @@ impl Robot {
         let velocity = velocity.clamp(-joint.max_speed, joint.max_speed);
         let angle = world.hinge_angle(self.joints[index]);
         if !(angle > joint.min_rad() && angle < joint.max_rad()) {
+            // The original still enables the joint's first body (the child) when it sleeps and the
+            // command is not zero, although the velocity stays as it was.
+            let child = self.bodies[joint.child];
+            if velocity != 0.0 && !world.body_enabled(child) {
+                world.enable_body(child);
+            }
             return false;
         }
         self.motor_velocity[index] = velocity;

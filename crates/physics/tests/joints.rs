@@ -187,3 +187,39 @@ fn teleporting_a_body_updates_the_angles_of_its_hinges_only() {
     );
     assert!(world.hinge_angle(untouched).abs() < 1e-12);
 }
+
+#[test]
+fn a_motor_command_wakes_a_sleeping_body_but_does_not_reset_an_awake_ones_idle_count() {
+    // ODE tests for auto-disable at the start of a step, and rcssserver3d's HingeEffector enables its
+    // body only if it is disabled: a command given in the step in which a still body falls asleep is
+    // lost, the next one wakes it.
+    let build = || {
+        let mut world = World::new(WorldParams::default());
+        let (body, j) = rod_on_hinge(&mut world, Vec3::new(0.3, 0.0, 0.0), Vec3::z(), 1.0);
+        (world, body, j)
+    };
+    let (mut world, body, _) = build();
+    let mut awake_steps = 0;
+    while world.body_enabled(body) {
+        world.step(0.02).unwrap();
+        awake_steps += 1;
+        assert!(awake_steps < 100, "a still hinged body never sleeps");
+    }
+    // The same world, commanded in the step in which it falls asleep.
+    let (mut world, body, j) = build();
+    for _ in 0..awake_steps - 1 {
+        world.step(0.02).unwrap();
+    }
+    assert!(world.body_enabled(body));
+    world.set_hinge_velocity(j, 2.0);
+    world.step(0.02).unwrap();
+    assert!(
+        !world.body_enabled(body),
+        "the command reset the idle count"
+    );
+    assert_eq!(world.hinge_angle(j), 0.0, "a sleeping body moved");
+    world.set_hinge_velocity(j, 2.0);
+    assert!(world.body_enabled(body), "a command wakes a sleeping body");
+    world.step(0.02).unwrap();
+    assert!((world.hinge_angle(j) - 0.04).abs() < 1e-3);
+}

@@ -23,9 +23,12 @@ impl World {
         Some((h, a, b))
     }
 
-    /// Set a hinge's motor target velocity (rad/s; ODE's `dParamVel`). A non-zero target wakes the
-    /// joint's bodies (an auto-disabled robot starts moving when commanded). Unknown or fixed joints are
-    /// ignored.
+    /// Set a hinge's motor target velocity (rad/s; ODE's `dParamVel`). A non-zero target wakes those of
+    /// the joint's bodies that sleep (an auto-disabled robot starts moving when commanded), as
+    /// rcssserver3d's HingeEffector enables its body only when it is disabled: an awake body keeps its
+    /// idle count, so a robot that has been still long enough still falls asleep at the start of this
+    /// step (ODE tests for auto-disable before it builds the islands) and the command first acts a step
+    /// later. Unknown or fixed joints are ignored.
     pub fn set_hinge_velocity(&mut self, j: JointId, target_rad_per_s: f64) {
         let Some(joint) = self.model.joints.get(j.index()) else {
             return;
@@ -38,7 +41,9 @@ impl World {
             if target_rad_per_s != 0.0 {
                 let (a, b) = (joint.body_a, joint.body_b);
                 for body in [Some(a), b].into_iter().flatten() {
-                    if let Some(body) = self.state.bodies.get_mut(body) {
+                    if let Some(body) = self.state.bodies.get_mut(body)
+                        && !body.enabled
+                    {
                         body.wake();
                     }
                 }

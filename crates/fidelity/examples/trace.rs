@@ -1,0 +1,89 @@
+//! Prints one fast-motion or joint scenario message by message, ours beside the original's: the worst
+//! joint error, ACC, GYR and each FRP's vertical force. A diagnostic for finding where a replay parts.
+//!
+//! `cargo run --release -p fidelity --example trace -- P4_type4_chirp_toes [--from 20] [--to 300]`
+
+use anyhow::Context;
+use clap::Parser;
+use fidelity::harness::{Replay, ReplayOptions};
+use fidelity::scenarios::recordings_dir;
+use fidelity::transcript::Transcript;
+
+/// Trace a replay against its recording.
+#[derive(Parser)]
+struct Args {
+    /// Transcript name (without `.txt`).
+    name: String,
+    /// First message to print.
+    #[arg(long, default_value_t = 0)]
+    from: u32,
+    /// Last message to print.
+    #[arg(long, default_value_t = 300)]
+    to: u32,
+    /// Also print these joints (perceptor names, comma separated).
+    #[arg(long, default_value = "")]
+    joints: String,
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let dir = recordings_dir().context("no ../shared recordings")?;
+    let t = Transcript::read(&dir.join(format!("{}.txt", args.name)), "A1")?;
+    let mut replay = Replay::new(&t, &ReplayOptions::default())?;
+    let ours = replay.run_until(args.to)?;
+    let model = replay.robot.model();
+    let extra: Vec<&str> = args.joints.split(',').filter(|s| !s.is_empty()).collect();
+    for sim in ours.iter().filter(|p| p.index >= args.from) {
+        let Some(r) = t.percept(sim.index) else {
+            continue;
+        };
+        let mut worst = ("", 0.0f64);
+        let mut cols = String::new();
+        for (j, joint) in model.joints().iter().enumerate() {
+            if let Some(a) = r.joint(&joint.perceptor) {
+                let e = sim.joints[j] - a;
+                if e.abs() > worst.1.abs() {
+                    worst = (&joint.perceptor, e);
+                }
+                if extra.contains(&joint.perceptor.as_str()) {
+                    cols.push_str(&format!(
+                        " {}={:.2}/{:.2}",
+                        joint.perceptor, sim.joints[j], a
+                    ));
+                }
+            }
+        }
+        let acc = r.acc.unwrap_or_default();
+        let gyr = r.gyr.unwrap_or_default();
+        let mut frp = String::new();
+        for (f, m) in model.frps().iter().enumerate() {
+            let o = sim.frps[f]
+                .map(|v| format!("{:.1}", v.force.z))
+                .unwrap_or("-".into());
+            let x = r
+                .frp(&m.name)
+                .map(|v| format!("{:.1}", v.force[2]))
+                .unwrap_or("-".into());
+            frp.push_str(&format!(" {}={o}/{x}", m.name));
+        }
+        println!(
+            "{:3} {}={:+.2} acc {:6.2} {:6.2} {:6.2} / {:6.2} {:6.2} {:6.2} gyr {:7.1} {:7.1} {:7.1} / {:7.1} {:7.1} {:7.1}{frp}{cols}",
+            sim.index,
+            worst.0,
+            worst.1,
+            sim.acc.x,
+            sim.acc.y,
+            sim.acc.z,
+            acc[0],
+            acc[1],
+            acc[2],
+            sim.gyr.x,
+            sim.gyr.y,
+            sim.gyr.z,
+            gyr[0],
+            gyr[1],
+            gyr[2]
+        );
+    }
+    Ok(())
+}
