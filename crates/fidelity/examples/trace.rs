@@ -23,6 +23,21 @@ struct Args {
     /// Also print these joints (perceptor names, comma separated).
     #[arg(long, default_value = "")]
     joints: String,
+    /// Print each FRP's full force and centre, not only the vertical force.
+    #[arg(long)]
+    full_frp: bool,
+}
+
+/// One FRP reading: the vertical force, or centre and force in full.
+fn show(full: bool, centre: [f64; 3], force: [f64; 3]) -> String {
+    if full {
+        format!(
+            "c({:.3},{:.3},{:.3})f({:.1},{:.1},{:.1})",
+            centre[0], centre[1], centre[2], force[0], force[1], force[2]
+        )
+    } else {
+        format!("{:.1}", force[2])
+    }
 }
 
 fn main() -> anyhow::Result<()> {
@@ -57,12 +72,19 @@ fn main() -> anyhow::Result<()> {
         let gyr = r.gyr.unwrap_or_default();
         let mut frp = String::new();
         for (f, m) in model.frps().iter().enumerate() {
+            let full = args.full_frp;
             let o = sim.frps[f]
-                .map(|v| format!("{:.1}", v.force.z))
+                .map(|v| {
+                    show(
+                        full,
+                        [v.centre.x, v.centre.y, v.centre.z],
+                        [v.force.x, v.force.y, v.force.z],
+                    )
+                })
                 .unwrap_or("-".into());
             let x = r
                 .frp(&m.name)
-                .map(|v| format!("{:.1}", v.force[2]))
+                .map(|v| show(full, v.centre, v.force))
                 .unwrap_or("-".into());
             frp.push_str(&format!(" {}={o}/{x}", m.name));
         }

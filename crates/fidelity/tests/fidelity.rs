@@ -76,9 +76,22 @@ fn d_two_teams_right_team_robot() {
 }
 
 /// The fast-motion knee chirp: within the slow scenarios' limits until the fall and within 3 degrees
-/// through it. (P2-P5 are reported by the `fidelity` example; they are outside the limits today, see
-/// docs/physics.md.)
+/// through it.
 #[test]
 fn p1_type1_chirp_knees() {
     check(Scenario::ChirpKnees);
+}
+
+/// The hip and ankle pitch chirp: the same limits, through its fall.
+#[test]
+fn p2_type2_chirp_hips() {
+    check(Scenario::ChirpHips);
+}
+
+/// The squat, whose first command comes in the step in which the robot falls asleep (and is lost, as in
+/// the original): within every limit over all 300 messages. (P3 and P4 part at knife-edge contacts and
+/// are reported by the `fidelity` example only, see docs/physics.md.)
+#[test]
+fn p5_type0_squat() {
+    check(Scenario::Squat);
 }
