@@ -4,31 +4,17 @@
 
 mod common;
 
-use std::net::TcpStream;
 use std::time::Duration;
 
-use common::{Client, TestServer, play_mode};
-use sexp::FrameWriter;
+use common::{Client, TestServer, connect_trainer, play_mode, sync_config_without_stall_timeout};
 
 const TIMEOUT: Duration = Duration::from_secs(10);
 
 #[test]
 fn a_monitor_that_never_reads_is_kept_through_10000_cycles_and_its_commands_still_work() {
-    // No stall timeout: the defaults of sync mode.
-    let server = TestServer::start(server::ServerConfig {
-        agent_port: 0,
-        monitor_port: 0,
-        sync: true,
-        real_time: false,
-        stall_timeout: None,
-        ..server::ServerConfig::default()
-    });
+    let server = TestServer::start(sync_config_without_stall_timeout());
     // The trainer: it writes commands and never reads a byte.
-    let trainer_socket = TcpStream::connect(server.monitors).unwrap();
-    // Its small writes go out at once: with Nagle's algorithm they would wait for the ACK of
-    // the one before, which a peer whose buffers are full delays (the kernel's, not ours).
-    trainer_socket.set_nodelay(true).unwrap();
-    let mut trainer = FrameWriter::new(trainer_socket.try_clone().unwrap());
+    let (trainer_socket, mut trainer) = connect_trainer(server.monitors);
     let mut agent = Client::connect(server.agents, TIMEOUT);
     agent.start_robot(0, 1, "Solo", -3.0);
     const CYCLES: u32 = 10_000;
@@ -75,17 +61,8 @@ fn a_monitor_that_never_reads_is_kept_through_10000_cycles_and_its_commands_stil
 fn a_trainer_command_sent_before_an_agents_syn_is_realised_by_that_step() {
     // FCPCodebase's gyms beam through the monitor port and then sync the agent: the command
     // must be taken before the step that the (syn) releases, every time.
-    let server = TestServer::start(server::ServerConfig {
-        agent_port: 0,
-        monitor_port: 0,
-        sync: true,
-        real_time: false,
-        stall_timeout: None,
-        ..server::ServerConfig::default()
-    });
-    let trainer_socket = TcpStream::connect(server.monitors).unwrap();
-    trainer_socket.set_nodelay(true).unwrap();
-    let mut trainer = FrameWriter::new(trainer_socket.try_clone().unwrap());
+    let server = TestServer::start(sync_config_without_stall_timeout());
+    let (trainer_socket, mut trainer) = connect_trainer(server.monitors);
     let mut agent = Client::connect(server.agents, TIMEOUT);
     agent.start_robot(0, 1, "Solo", -3.0);
     // Each cycle a different mode, then the (syn): the modes the messages report must be the

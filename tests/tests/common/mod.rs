@@ -25,6 +25,26 @@ pub fn sync_config(stall_timeout: Duration) -> ServerConfig {
     }
 }
 
+/// The server on free ports in sync mode with sync mode's defaults: no stall timeout, so the
+/// simulation waits for a silent agent however long.
+pub fn sync_config_without_stall_timeout() -> ServerConfig {
+    ServerConfig {
+        stall_timeout: None,
+        ..sync_config(Duration::ZERO)
+    }
+}
+
+/// A trainer on the monitor port that only writes: the socket (to drop or read later) and a
+/// framed writer on it. Its small writes go out at once: with Nagle's algorithm each would wait
+/// for the ACK of the one before, which a peer whose buffers are full delays (the kernel's, not
+/// ours).
+pub fn connect_trainer(monitors: SocketAddr) -> (TcpStream, sexp::FrameWriter<TcpStream>) {
+    let socket = TcpStream::connect(monitors).expect("the monitor port accepts");
+    socket.set_nodelay(true).expect("TCP_NODELAY");
+    let writer = sexp::FrameWriter::new(socket.try_clone().expect("a second handle"));
+    (socket, writer)
+}
+
 /// A running server; stopped (and joined) on drop.
 pub struct TestServer {
     /// Where agents connect.
