@@ -100,6 +100,11 @@ struct TrialArgs {
     /// The server's seed (ours: --seed; a --server command: {seed}).
     #[arg(long, default_value_t = 42)]
     seed: u64,
+    /// Run our server in real time as well as sync mode (a cycle takes at least 20 ms, as in
+    /// competitions): for agents whose loop misses a percept that arrives too soon after their
+    /// (syn), such as magmaRelease's (docs/dropin.md).
+    #[arg(long, conflicts_with_all = ["server", "connect"])]
+    real_time: bool,
     /// Robots that must stand before PlayOn (default: one per agent).
     #[arg(long)]
     robots: Option<usize>,
@@ -490,7 +495,9 @@ fn trial(args: TrialArgs) -> anyhow::Result<()> {
             })
         }
         (None, Some(command)) => ServerChoice::Command(command),
-        (None, None) => ServerChoice::Ours,
+        (None, None) => ServerChoice::Ours {
+            real_time: args.real_time,
+        },
     };
     let options = TrialOptions {
         agents: args.agents,

@@ -182,9 +182,9 @@ fn two_standing_demo_agents_on_a_running_server_stand_for_the_whole_trial() {
     println!("trial took {:.1} s", start.elapsed().as_secs_f64());
 }
 
-#[test]
-fn with_our_server_by_default_the_text_report_names_the_robot() {
-    // Our server is looked for beside spark-agent (a workspace build puts both there).
+/// Whether our server is beside spark-agent, where the trial looks for it (a workspace build puts
+/// both there); says why a test skips, and fails with CI=true.
+fn our_server_is_built() -> bool {
     let beside = std::path::Path::new(EXE).with_file_name("spark-server");
     if !beside.is_file() {
         assert!(
@@ -195,6 +195,42 @@ fn with_our_server_by_default_the_text_report_names_the_robot() {
             "skipped: {} not built (cargo build --release -p server)",
             beside.display()
         );
+        return false;
+    }
+    true
+}
+
+#[test]
+fn with_real_time_our_server_takes_at_least_20_ms_a_cycle() {
+    if !our_server_is_built() {
+        return;
+    }
+    let out = trial(&[
+        "--seconds",
+        "2",
+        "--real-time",
+        "--json",
+        "--agent",
+        &watcher("Delta", 0.0),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = json(&out);
+    check_standing_report(&report, 1, 2.0);
+    let command = report["server"]["command"].as_str().unwrap();
+    assert!(command.contains("--sync --real-time true"), "{command}");
+    // A standing watcher alone makes hundreds of cycles a second in sync mode; real time holds
+    // it to 50 (the frames' wall times are when the trial read them: a little slack).
+    let rate = report["summary"]["cycles_per_second"].as_f64().unwrap();
+    assert!(rate <= 55.0, "{rate} cycles/s in real time");
+}
+
+#[test]
+fn with_our_server_by_default_the_text_report_names_the_robot() {
+    if !our_server_is_built() {
         return;
     }
     let out = trial(&[

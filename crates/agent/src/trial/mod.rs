@@ -30,7 +30,10 @@ use watch::{Frame, Watcher};
 #[derive(Clone, Debug, PartialEq)]
 pub enum ServerChoice {
     /// Our spark-server (beside this executable, else on `PATH`) in sync mode on free ports.
-    Ours,
+    Ours {
+        /// Also in real time: a cycle takes at least 20 ms.
+        real_time: bool,
+    },
     /// Any command (run with `sh -c`; `{port}`, `{monitor_port}`, `{seed}`, `{host}` replaced by
     /// free ports on 127.0.0.1 and the seed).
     Command(String),
@@ -77,21 +80,8 @@ pub fn run(options: &TrialOptions, interrupt: &Interrupt) -> anyhow::Result<Repo
         .with_context(|| format!("creating the log folder {}", log_dir.display()))?;
     let (ports, server_command) = match &options.server {
         ServerChoice::Connect(ports) => (ports.clone(), None),
-        choice => {
-            let ports = Ports {
-                host: "127.0.0.1".into(),
-                agent: free_port()?,
-                monitor: free_port()?,
-            };
-            let template = match choice {
-                ServerChoice::Command(c) => c.clone(),
-                _ => our_server()?,
-            };
-            (
-                ports.clone(),
-                Some(substitute(&template, &ports, options.seed)),
-            )
-        }
+        ServerChoice::Command(template) => on_free_ports(template, options.seed)?,
+        ServerChoice::Ours { real_time } => on_free_ports(&our_server(*real_time), options.seed)?,
     };
     let mut server = match &server_command {
         Some(command) => Some(Launched::spawn(
@@ -224,8 +214,9 @@ pub fn run(options: &TrialOptions, interrupt: &Interrupt) -> anyhow::Result<Repo
     })
 }
 
-/// The command line of our server: spark-server beside this executable, else on `PATH`.
-fn our_server() -> anyhow::Result<String> {
+/// The command line of our server: spark-server beside this executable, else on `PATH`, in sync
+/// mode and, if asked, real time.
+fn our_server(real_time: bool) -> String {
     let beside = std::env::current_exe()
         .ok()
         .and_then(|exe| exe.parent().map(|d| d.join("spark-server")))
@@ -234,9 +225,20 @@ fn our_server() -> anyhow::Result<String> {
         Some(path) => format!("'{}'", path.display().to_string().replace('\'', r"'\''")),
         None => "spark-server".to_string(),
     };
-    Ok(format!(
-        "{program} --sync --real-time false --seed {{seed}} --agent-port {{port}} --server-port {{monitor_port}}"
-    ))
+    format!(
+        "{program} --sync --real-time {real_time} --seed {{seed}} --agent-port {{port}} --server-port {{monitor_port}}"
+    )
+}
+
+/// Free ports on 127.0.0.1 and the server command `template` for them and `seed`.
+fn on_free_ports(template: &str, seed: u64) -> anyhow::Result<(Ports, Option<String>)> {
+    let ports = Ports {
+        host: "127.0.0.1".into(),
+        agent: free_port()?,
+        monitor: free_port()?,
+    };
+    let command = substitute(template, &ports, seed);
+    Ok((ports, Some(command)))
 }
 
 /// A port free on 127.0.0.1 now (the system's pick for port 0).
