@@ -46,6 +46,11 @@ struct Cli {
     /// With --log: start playing at once (otherwise paused at the start).
     #[arg(long, requires = "log")]
     autoplay: bool,
+    /// Serve the page's files (index.html, viewer.js, vendor/three/...) from this directory
+    /// where it has them, instead of the ones built in: for working on the page, or measuring
+    /// another version of it, without rebuilding.
+    #[arg(long, value_name = "DIR")]
+    page_dir: Option<PathBuf>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -100,7 +105,15 @@ fn main() -> anyhow::Result<()> {
             (None, format!("server {}", cli.server))
         }
     };
-    let web = WebServer::bind(SocketAddr::new(cli.bind, cli.port), slot, controls)?;
+    let mut web = WebServer::bind(SocketAddr::new(cli.bind, cli.port), slot, controls)?;
+    if let Some(dir) = cli.page_dir {
+        anyhow::ensure!(
+            dir.is_dir(),
+            "--page-dir {} is not a directory",
+            dir.display()
+        );
+        web = web.with_page_dir(dir);
+    }
     let addr = web.addr().context("the web server has no IP address")?;
     println!("spark-viewer serving http://{addr}/ ({source})");
     tracing::info!(%addr, "page ready");

@@ -10,6 +10,7 @@
 
 use std::io::Read;
 use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::Sender;
@@ -85,6 +86,8 @@ struct Handler {
     controls: Option<Sender<Control>>,
     tabs: AtomicUsize,
     reports: Reports,
+    /// Where to read the page's files first (`--page-dir`), if anywhere.
+    page_dir: Option<PathBuf>,
 }
 
 impl WebServer {
@@ -104,8 +107,20 @@ impl WebServer {
                 controls,
                 tabs: AtomicUsize::new(0),
                 reports: Reports::new(),
+                page_dir: None,
             }),
         })
+    }
+
+    /// Serves the page's files from `dir` where it has them (same names: `index.html`,
+    /// `viewer.js`, `vendor/three/...`), else the built-in ones: to work on the page, or to
+    /// measure another version of it, without rebuilding. Only the page's own file names are
+    /// looked up, so nothing else in `dir` is reachable.
+    pub fn with_page_dir(mut self, dir: PathBuf) -> WebServer {
+        if let Some(handler) = Arc::get_mut(&mut self.handler) {
+            handler.page_dir = Some(dir);
+        }
+        self
     }
 
     /// The address it listens on (useful with port 0).
@@ -192,8 +207,9 @@ impl Handler {
                 .iter()
                 .find(|(p, _, _)| *p == path || (path == "/index.html" && *p == "/"))
             {
-                Some((_, content_type, body)) => {
-                    request.respond(with_type(Response::from_data(body.to_vec()), content_type))
+                Some((name, content_type, body)) => {
+                    let body = self.page_file(name).unwrap_or_else(|| body.to_vec());
+                    request.respond(with_type(Response::from_data(body), content_type))
                 }
                 None => request.respond(Response::from_string("not found").with_status_code(404)),
             },
@@ -202,6 +218,17 @@ impl Handler {
         if let Err(e) = result {
             tracing::debug!("a browser went away before its answer was sent: {e}");
         }
+    }
+
+    /// The page file `name` (a path of [`FILES`]) from `--page-dir`, if it is there.
+    fn page_file(&self, name: &str) -> Option<Vec<u8>> {
+        let dir = self.page_dir.as_ref()?;
+        let relative = if name == "/" {
+            "index.html"
+        } else {
+            &name[1..]
+        };
+        std::fs::read(dir.join(relative)).ok()
     }
 
     fn upgrade(&self, request: Request) {

@@ -27,6 +27,10 @@ const TEAM_COLOUR = { left: 0x3b6cff, right: 0xe8392e, none: 0x9a9a9a };
 const FIXED_COLOUR = { yellow: 0xf2d21b, red: 0xd01010, grey: 0x4a4a4a };
 
 // ---------------------------------------------------------------- renderer, camera, lights
+// What a frame costs is mostly per draw call and per object (three.js's work, and in software
+// WebGL the browser's and the rasteriser's), so the page keeps both few: the static field is
+// five meshes, all robots' parts are one instanced mesh per primitive (team colours as instance
+// colours) and all number labels one instanced quad; no shadows, nothing allocated per frame.
 const container = document.getElementById('view');
 
 // The GPU's name; software renderers (SwiftShader, llvmpipe: headless browsers, machines
@@ -45,7 +49,7 @@ function glRenderer() {
 }
 const gpu = glRenderer();
 const software = /swiftshader|llvmpipe|software/i.test(gpu);
-const renderer = new THREE.WebGLRenderer({ antialias: !software });
+const renderer = new THREE.WebGLRenderer({ antialias: !software, stencil: false, powerPreference: 'high-performance' });
 renderer.setPixelRatio(software ? 1 : Math.min(window.devicePixelRatio, 2));
 container.appendChild(renderer.domElement);
 
@@ -57,10 +61,24 @@ const controls = new OrbitControls(camera, renderer.domElement);
 controls.enableDamping = true;
 controls.maxPolarAngle = Math.PI * 0.495;
 
-scene.add(new THREE.HemisphereLight(0xffffff, 0x335533, 1.6));
+const sky = new THREE.HemisphereLight(0xffffff, 0x335533, 1.6);
+scene.add(sky);
 const sun = new THREE.DirectionalLight(0xffffff, 1.6);
 sun.position.set(-8, -12, 20);
 scene.add(sun);
+
+// The colour MeshLambertMaterial gives a flat surface of colour `hex` facing `normal` under the
+// two lights above (three's Lambert: irradiance times colour over pi; the hemisphere light's
+// direction is its position, the sun's from its target to it). The grass and the lines on it
+// are drawn with this colour and MeshBasicMaterial: the same pixels for a much cheaper shader
+// on the surface that covers most of the screen.
+function litColour(hex, normal) {
+  const toSun = sun.position.clone().sub(sun.target.position).normalize();
+  const up = sky.position.clone().normalize();
+  const hemi = sky.groundColor.clone().lerp(sky.color, 0.5 * normal.dot(up) + 0.5).multiplyScalar(sky.intensity);
+  const direct = sun.color.clone().multiplyScalar(sun.intensity * Math.max(normal.dot(toSun), 0));
+  return new THREE.Color(hex).multiply(hemi.add(direct)).multiplyScalar(1 / Math.PI);
+}
 
 function resize() {
   const w = container.clientWidth || window.innerWidth;
@@ -74,238 +92,322 @@ function resize() {
 window.addEventListener('resize', resize);
 resize();
 
+// An object that never moves: its matrix is computed once, not every frame.
+function fixed(object) {
+  object.updateMatrix();
+  object.matrixAutoUpdate = false;
+  return object;
+}
+
 // ---------------------------------------------------------------- the field
 let field = { length: 30, width: 20, goal_width: 2.1, goal_depth: 0.6, goal_height: 0.8, ball_radius: 0.042 };
 let fieldGroup = null;
 let fieldKey = '';
 
-const lineMaterial = new THREE.MeshBasicMaterial({ color: 0xffffff });
-
-// Every line is also drawn as a one-pixel GL line: far away a 5 cm strip is thinner than a
-// pixel and, without multisampling, would break up or vanish.
-let linePoints = [];
-
-function lineStrip(group, x1, y1, x2, y2) {
-  linePoints.push(x1, y1, 0.004, x2, y2, 0.004);
-  const dx = x2 - x1, dy = y2 - y1;
-  const length = Math.hypot(dx, dy);
-  const strip = new THREE.Mesh(new THREE.PlaneGeometry(length + 0.05, 0.05), lineMaterial);
-  strip.position.set((x1 + x2) / 2, (y1 + y2) / 2, 0.003);
-  strip.rotation.z = Math.atan2(dy, dx);
-  group.add(strip);
+// Pieces placed with a matrix and merged into one geometry (position, normal and a colour per
+// vertex), so that a whole family of static pieces is one draw call.
+class Merger {
+  constructor() { this.pieces = []; }
+  add(geometry, matrix, hex) {
+    const g = (geometry.index ? geometry.toNonIndexed() : geometry.clone()).applyMatrix4(matrix);
+    this.pieces.push({ g, colour: new THREE.Color(hex) });
+  }
+  geometry() {
+    const n = this.pieces.reduce((sum, p) => sum + p.g.attributes.position.count, 0);
+    const position = new Float32Array(3 * n), normal = new Float32Array(3 * n), colour = new Float32Array(3 * n);
+    let at = 0;
+    for (const { g, colour: c } of this.pieces) {
+      position.set(g.attributes.position.array, 3 * at);
+      normal.set(g.attributes.normal.array, 3 * at);
+      for (let i = 0; i < g.attributes.position.count; i++) colour.set([c.r, c.g, c.b], 3 * (at + i));
+      at += g.attributes.position.count;
+      g.dispose();
+    }
+    const merged = new THREE.BufferGeometry();
+    merged.setAttribute('position', new THREE.BufferAttribute(position, 3));
+    merged.setAttribute('normal', new THREE.BufferAttribute(normal, 3));
+    merged.setAttribute('color', new THREE.BufferAttribute(colour, 3));
+    return merged;
+  }
 }
+const place = (x, y, z, rz = 0) =>
+  new THREE.Matrix4().compose(new THREE.Vector3(x, y, z), new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 0, 1), rz), new THREE.Vector3(1, 1, 1));
 
 function buildField(f) {
   const key = JSON.stringify(f);
   if (key === fieldKey) return;
   fieldKey = key;
   field = f;
-  if (fieldGroup) scene.remove(fieldGroup);
+  if (fieldGroup) {
+    scene.remove(fieldGroup);
+    fieldGroup.traverse((o) => o.geometry?.dispose());
+  }
   const g = new THREE.Group();
   const L = f.length, W = f.width, hl = L / 2, hw = W / 2;
-  linePoints = [];
+  const upward = new THREE.Vector3(0, 0, 1);
   const grass = new THREE.Mesh(new THREE.PlaneGeometry(L + 4, W + 4),
-    new THREE.MeshLambertMaterial({ color: 0x2f7a32 }));
-  g.add(grass);
+    new THREE.MeshBasicMaterial({ color: litColour(0x2f7a32, upward) }));
+  g.add(fixed(grass));
+
+  // The white lines: 5 cm strips, and each also as a one-pixel GL line, since far away a strip
+  // is thinner than a pixel and, without multisampling, would break up or vanish.
+  const strips = new Merger();
+  const linePoints = [];
+  const lineStrip = (x1, y1, x2, y2) => {
+    linePoints.push(x1, y1, 0.004, x2, y2, 0.004);
+    const dx = x2 - x1, dy = y2 - y1;
+    strips.add(new THREE.PlaneGeometry(Math.hypot(dx, dy) + 0.05, 0.05), place((x1 + x2) / 2, (y1 + y2) / 2, 0.003, Math.atan2(dy, dx)), 0xffffff);
+  };
   // Outline, halfway line, centre circle and spot, penalty areas (1.8 m by 3.9 m as in the
   // rules of the 3D league's 30 x 20 field).
-  lineStrip(g, -hl, -hw, hl, -hw); lineStrip(g, -hl, hw, hl, hw);
-  lineStrip(g, -hl, -hw, -hl, hw); lineStrip(g, hl, -hw, hl, hw);
-  lineStrip(g, 0, -hw, 0, hw);
-  const circle = new THREE.Mesh(new THREE.RingGeometry(1.975, 2.025, 96), lineMaterial);
-  circle.position.z = 0.003;
-  g.add(circle);
+  lineStrip(-hl, -hw, hl, -hw); lineStrip(-hl, hw, hl, hw);
+  lineStrip(-hl, -hw, -hl, hw); lineStrip(hl, -hw, hl, hw);
+  lineStrip(0, -hw, 0, hw);
+  strips.add(new THREE.RingGeometry(1.975, 2.025, 96), place(0, 0, 0.003), 0xffffff);
   for (let i = 0; i < 96; i++) {
     const a = (i / 96) * 2 * Math.PI, b = ((i + 1) / 96) * 2 * Math.PI;
     linePoints.push(2 * Math.cos(a), 2 * Math.sin(a), 0.004, 2 * Math.cos(b), 2 * Math.sin(b), 0.004);
   }
-  const spot = new THREE.Mesh(new THREE.CircleGeometry(0.06, 24), lineMaterial);
-  spot.position.z = 0.003;
-  g.add(spot);
+  strips.add(new THREE.CircleGeometry(0.06, 24), place(0, 0, 0.003), 0xffffff);
   const pa = 1.8, pw = 3.9 / 2;
   for (const s of [-1, 1]) {
     const x = s * hl, xi = s * (hl - pa);
-    lineStrip(g, xi, -pw, xi, pw);
-    lineStrip(g, x, -pw, xi, -pw);
-    lineStrip(g, x, pw, xi, pw);
+    lineStrip(xi, -pw, xi, pw);
+    lineStrip(x, -pw, xi, -pw);
+    lineStrip(x, pw, xi, pw);
   }
+  g.add(fixed(new THREE.Mesh(strips.geometry(), new THREE.MeshBasicMaterial({ color: 0xffffff }))));
   const thinLines = new THREE.BufferGeometry();
   thinLines.setAttribute('position', new THREE.Float32BufferAttribute(linePoints, 3));
-  g.add(new THREE.LineSegments(thinLines, new THREE.LineBasicMaterial({ color: 0xffffff })));
-  // Goals: posts and crossbar in the team's colour (left team defends -x), a see-through net.
+  g.add(fixed(new THREE.LineSegments(thinLines, new THREE.LineBasicMaterial({ color: 0xffffff }))));
+
+  // Goals (posts and crossbar in the team's colour; the left team defends -x) and corner flags
+  // (grey poles, cloth in the colour of the team whose half it is in): one lit mesh coloured
+  // per vertex. The nets, see-through, are one more.
+  const solid = new Merger();
+  const nets = new Merger();
   const r = 0.05;
-  const postGeometry = new THREE.CylinderGeometry(r, r, f.goal_height, 16);
-  postGeometry.rotateX(Math.PI / 2);
+  const postGeometry = new THREE.CylinderGeometry(r, r, f.goal_height, 16).rotateX(Math.PI / 2);
   const barGeometry = new THREE.CylinderGeometry(r, r, f.goal_width + 2 * r, 16);
-  const netMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide });
+  const netGeometry = new THREE.BoxGeometry(f.goal_depth, f.goal_width, f.goal_height);
   for (const [s, team] of [[-1, 'left'], [1, 'right']]) {
-    const goalMaterial = new THREE.MeshLambertMaterial({ color: TEAM_COLOUR[team] });
     const x = s * (hl + r);
-    for (const y of [-f.goal_width / 2 - r, f.goal_width / 2 + r]) {
-      const post = new THREE.Mesh(postGeometry, goalMaterial);
-      post.position.set(x, y, f.goal_height / 2);
-      g.add(post);
-    }
-    const bar = new THREE.Mesh(barGeometry, goalMaterial);
-    bar.position.set(x, 0, f.goal_height);
-    g.add(bar);
-    const net = new THREE.Mesh(new THREE.BoxGeometry(f.goal_depth, f.goal_width, f.goal_height), netMaterial);
-    net.position.set(s * (hl + f.goal_depth / 2), 0, f.goal_height / 2);
-    g.add(net);
+    for (const y of [-f.goal_width / 2 - r, f.goal_width / 2 + r]) solid.add(postGeometry, place(x, y, f.goal_height / 2), TEAM_COLOUR[team]);
+    solid.add(barGeometry, place(x, 0, f.goal_height), TEAM_COLOUR[team]);
+    nets.add(netGeometry, place(s * (hl + f.goal_depth / 2), 0, f.goal_height / 2), 0xffffff);
   }
-  // Corner flags.
-  const flagPole = new THREE.CylinderGeometry(0.02, 0.02, 0.6, 8);
-  flagPole.rotateX(Math.PI / 2);
+  const flagPole = new THREE.CylinderGeometry(0.02, 0.02, 0.6, 8).rotateX(Math.PI / 2);
   const flagCloth = new THREE.BoxGeometry(0.02, 0.2, 0.12);
   for (const [sx, team] of [[-1, 'left'], [1, 'right']]) {
-    const cloth = new THREE.MeshLambertMaterial({ color: TEAM_COLOUR[team] });
     for (const sy of [-1, 1]) {
-      const pole = new THREE.Mesh(flagPole, new THREE.MeshLambertMaterial({ color: 0xdddddd }));
-      pole.position.set(sx * hl, sy * hw, 0.3);
-      g.add(pole);
-      const flag = new THREE.Mesh(flagCloth, cloth);
-      flag.position.set(sx * hl, sy * (hw - 0.1), 0.54);
-      g.add(flag);
+      solid.add(flagPole, place(sx * hl, sy * hw, 0.3), 0xdddddd);
+      solid.add(flagCloth, place(sx * hl, sy * (hw - 0.1), 0.54), TEAM_COLOUR[team]);
     }
   }
+  g.add(fixed(new THREE.Mesh(solid.geometry(), new THREE.MeshLambertMaterial({ vertexColors: true }))));
+  g.add(fixed(new THREE.Mesh(nets.geometry(),
+    new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide, depthWrite: false }))));
+  for (const geometry of [postGeometry, barGeometry, netGeometry, flagPole, flagCloth]) geometry.dispose();
+  fixed(g);
   scene.add(g);
   fieldGroup = g;
 }
 buildField(field);
 
 // ---------------------------------------------------------------- ball and robots
-const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 24, 16),
+const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 20, 14),
   new THREE.MeshLambertMaterial({ color: 0xfafafa, emissive: 0x222222 }));
 ball.visible = false;
 scene.add(ball);
 
+// Robot parts are drawn as instances, one InstancedMesh per primitive (a box, a sphere, a
+// capsule of each size) with the colour per instance: a handful of draw calls for 22 robots
+// instead of hundreds. Parts are small on screen, so the primitives are coarse.
 const unitBox = new THREE.BoxGeometry(1, 1, 1);
-const unitSphere = new THREE.SphereGeometry(1, 16, 12);
+const unitSphere = new THREE.SphereGeometry(1, 12, 8); // the head
+const smallSphere = new THREE.SphereGeometry(1, 8, 6); // joints, a few centimetres across
 const capsules = new Map();
 function capsuleGeometry(radius, length) {
   const key = `${radius}:${length}`;
   let geometry = capsules.get(key);
   if (!geometry) {
-    geometry = new THREE.CapsuleGeometry(radius, length, 4, 12);
+    geometry = new THREE.CapsuleGeometry(radius, length, 3, 10);
     geometry.rotateX(Math.PI / 2); // three's capsule runs along y, the server's along z
     capsules.set(key, geometry);
   }
   return geometry;
 }
-const materials = new Map();
-function material(part, team) {
-  const colour = part.colour ? FIXED_COLOUR[part.colour] ?? 0x888888 : TEAM_COLOUR[team] ?? TEAM_COLOUR.none;
-  let m = materials.get(colour);
-  if (!m) {
-    m = new THREE.MeshLambertMaterial({ color: colour });
-    materials.set(colour, m);
+const partMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff });
+const colours = new Map();
+function partColour(part, team) {
+  const hex = part.colour ? FIXED_COLOUR[part.colour] ?? 0x888888 : TEAM_COLOUR[team] ?? TEAM_COLOUR.none;
+  let c = colours.get(hex);
+  if (!c) {
+    c = new THREE.Color(hex);
+    colours.set(hex, c);
   }
-  return m;
-}
-const labels = new Map();
-function labelMaterial(team, unum) {
-  const key = `${team}${unum}`;
-  let m = labels.get(key);
-  if (!m) {
-    const canvas = document.createElement('canvas');
-    canvas.width = canvas.height = 64;
-    const c = canvas.getContext('2d');
-    c.fillStyle = '#' + (TEAM_COLOUR[team] ?? TEAM_COLOUR.none).toString(16).padStart(6, '0');
-    c.beginPath(); c.arc(32, 32, 30, 0, 2 * Math.PI); c.fill();
-    c.fillStyle = '#fff';
-    c.font = 'bold 36px sans-serif';
-    c.textAlign = 'center'; c.textBaseline = 'middle';
-    c.fillText(unum == null ? '?' : String(unum), 32, 34);
-    m = new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false });
-    labels.set(key, m);
-  }
-  return m;
+  return c;
 }
 
-// Robot parts are drawn as instances, one InstancedMesh per (primitive, colour): a few draw
-// calls for 22 robots instead of hundreds, which keeps software WebGL (and laptops) fluid.
 const batches = new Map();
 const drawnParts = []; // parts drawn per robot, for the probe
 const partMatrix = new THREE.Matrix4();
 const partPosition = new THREE.Vector3();
 const partQuaternion = new THREE.Quaternion();
 const partScale = new THREE.Vector3();
+const partColourOf = new THREE.Color();
 
-function batch(key, geometry, colourMaterial) {
+function batch(key, geometry) {
   let b = batches.get(key);
   if (!b || b.used >= b.capacity) {
     // First use, or full: (re)make it with twice the room.
     const capacity = b ? b.capacity * 2 : 64;
-    const mesh = new THREE.InstancedMesh(geometry, colourMaterial, capacity);
+    const mesh = fixed(new THREE.InstancedMesh(geometry, partMaterial, capacity));
     mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+    mesh.setColorAt(0, partColourOf.set(0xffffff));
+    mesh.instanceColor.setUsage(THREE.DynamicDrawUsage);
     mesh.frustumCulled = false;
     if (b) {
       for (let i = 0; i < b.used; i++) {
         b.mesh.getMatrixAt(i, partMatrix);
         mesh.setMatrixAt(i, partMatrix);
+        b.mesh.getColorAt(i, partColourOf);
+        mesh.setColorAt(i, partColourOf);
       }
       scene.remove(b.mesh);
       b.mesh.dispose();
     }
     scene.add(mesh);
     b = { mesh, capacity, used: b ? b.used : 0 };
-    mesh.count = capacity;
     batches.set(key, b);
   }
   return b;
 }
 
-const labelSprites = [];
-function labelSprite(i) {
-  while (labelSprites.length <= i) {
-    const sprite = new THREE.Sprite(labelMaterial('none', null));
-    sprite.scale.set(0.25, 0.25, 1);
-    sprite.renderOrder = 1;
-    sprite.userData.key = '';
-    scene.add(sprite);
-    labelSprites.push(sprite);
+// The number labels: one instanced quad that faces the camera (in the vertex shader), each
+// instance showing its cell of a texture atlas of numbered discs (drawn once per team and
+// number), instead of a sprite per robot.
+const ATLAS = 8; // cells a side, 64 px each
+const atlasCanvas = document.createElement('canvas');
+atlasCanvas.width = atlasCanvas.height = ATLAS * 64;
+const atlas = atlasCanvas.getContext('2d');
+const atlasTexture = new THREE.CanvasTexture(atlasCanvas);
+const atlasCells = new Map();
+function labelCell(team, unum) {
+  const key = `${team}${unum}`;
+  let cell = atlasCells.get(key);
+  if (cell === undefined) {
+    if (atlasCells.size === ATLAS * ATLAS) {
+      // Full (more kinds of label than any game has): start over.
+      atlasCells.clear();
+      atlas.clearRect(0, 0, atlasCanvas.width, atlasCanvas.height);
+    }
+    cell = atlasCells.size;
+    atlasCells.set(key, cell);
+    const x = (cell % ATLAS) * 64, y = Math.floor(cell / ATLAS) * 64;
+    atlas.fillStyle = '#' + (TEAM_COLOUR[team] ?? TEAM_COLOUR.none).toString(16).padStart(6, '0');
+    atlas.beginPath(); atlas.arc(x + 32, y + 32, 30, 0, 2 * Math.PI); atlas.fill();
+    atlas.fillStyle = '#fff';
+    atlas.font = 'bold 36px sans-serif';
+    atlas.textAlign = 'center'; atlas.textBaseline = 'middle';
+    atlas.fillText(unum == null ? '?' : String(unum), x + 32, y + 34);
+    atlasTexture.needsUpdate = true;
   }
-  return labelSprites[i];
+  return cell;
 }
+const labelMaterial = new THREE.ShaderMaterial({
+  uniforms: { map: { value: atlasTexture }, size: { value: 0.25 }, cells: { value: ATLAS } },
+  vertexShader: `
+    attribute vec3 labelAt;
+    attribute float labelCell;
+    uniform float size, cells;
+    varying vec2 vUv;
+    void main() {
+      vec4 at = modelViewMatrix * vec4(labelAt, 1.0);
+      at.xy += position.xy * size;
+      gl_Position = projectionMatrix * at;
+      vec2 corner = vec2(mod(labelCell, cells), cells - 1.0 - floor(labelCell / cells));
+      vUv = (corner + uv) / cells;
+    }`,
+  fragmentShader: `
+    uniform sampler2D map;
+    varying vec2 vUv;
+    void main() {
+      gl_FragColor = texture2D(map, vUv);
+      #include <colorspace_fragment>
+    }`,
+  transparent: true,
+  depthTest: false,
+  depthWrite: false,
+});
+let labels = null; // { mesh, offsets, cells, capacity }
+function labelBatch(count) {
+  if (labels && count <= labels.capacity) return labels;
+  const capacity = Math.max(32, 2 * count);
+  const quad = new THREE.PlaneGeometry(1, 1);
+  const geometry = new THREE.InstancedBufferGeometry();
+  geometry.index = quad.index;
+  geometry.setAttribute('position', quad.attributes.position);
+  geometry.setAttribute('uv', quad.attributes.uv);
+  const offsets = new THREE.InstancedBufferAttribute(new Float32Array(3 * capacity), 3).setUsage(THREE.DynamicDrawUsage);
+  const cells = new THREE.InstancedBufferAttribute(new Float32Array(capacity), 1).setUsage(THREE.DynamicDrawUsage);
+  geometry.setAttribute('labelAt', offsets);
+  geometry.setAttribute('labelCell', cells);
+  const mesh = fixed(new THREE.Mesh(geometry, labelMaterial));
+  mesh.frustumCulled = false;
+  mesh.renderOrder = 1;
+  if (labels) {
+    offsets.array.set(labels.offsets.array);
+    cells.array.set(labels.cells.array);
+    scene.remove(labels.mesh);
+    labels.mesh.geometry.dispose();
+  }
+  scene.add(mesh);
+  labels = { mesh, offsets, cells, capacity };
+  return labels;
+}
+labelBatch(0).mesh.geometry.instanceCount = 0;
 
 function drawRobots(robots) {
   for (const b of batches.values()) b.used = 0;
   drawnParts.length = 0;
-  robots.forEach((robot, i) => {
+  const l = labelBatch(robots.length);
+  for (let i = 0; i < robots.length; i++) {
+    const robot = robots[i];
     for (const part of robot.parts) {
       let geometry, key;
       if (part.shape === 'box') {
         geometry = unitBox; key = 'box';
         partScale.set(part.size[0], part.size[1], part.size[2]);
       } else if (part.shape === 'sphere') {
-        geometry = unitSphere; key = 'sphere';
+        const small = part.size[0] < 0.03;
+        geometry = small ? smallSphere : unitSphere; key = small ? 'joint' : 'sphere';
         partScale.setScalar(part.size[0]);
       } else {
-        geometry = capsuleGeometry(part.size[0], part.size[1]); key = `capsule${part.size[0]}:${part.size[1]}`;
+        key = `capsule${part.size[0]}:${part.size[1]}`;
+        geometry = capsuleGeometry(part.size[0], part.size[1]);
         partScale.setScalar(1);
       }
-      const m = material(part, robot.team);
-      const b = batch(`${key}|${m.id}`, geometry, m);
+      const b = batch(key, geometry);
       partPosition.set(part.pos[0], part.pos[1], part.pos[2]);
       partQuaternion.set(part.quat[0], part.quat[1], part.quat[2], part.quat[3]);
       partMatrix.compose(partPosition, partQuaternion, partScale);
-      b.mesh.setMatrixAt(b.used++, partMatrix);
+      b.mesh.setMatrixAt(b.used, partMatrix);
+      b.mesh.setColorAt(b.used, partColour(part, robot.team));
+      b.used++;
     }
     drawnParts.push(robot.parts.length);
-    const label = labelSprite(i);
-    label.visible = true;
-    const key = `${robot.team}${robot.unum}`;
-    if (key !== label.userData.key) {
-      label.material = labelMaterial(robot.team, robot.unum);
-      label.userData.key = key;
-    }
-    label.position.set(robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
-  });
+    l.offsets.setXYZ(i, robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
+    l.cells.setX(i, labelCell(robot.team, robot.unum));
+  }
   for (const b of batches.values()) {
     b.mesh.count = b.used;
     b.mesh.instanceMatrix.needsUpdate = true;
+    b.mesh.instanceColor.needsUpdate = true;
   }
-  for (let i = robots.length; i < labelSprites.length; i++) labelSprites[i].visible = false;
+  l.mesh.geometry.instanceCount = robots.length;
+  l.offsets.needsUpdate = true;
+  l.cells.needsUpdate = true;
 }
 
 // ---------------------------------------------------------------- cameras
@@ -346,14 +448,16 @@ robotPick.addEventListener('change', () => {
   }
 });
 
+const followAt = new THREE.Vector3();
+// Where the followed thing is (a vector reused every frame), or null.
 function followTarget() {
   if (!latest?.scene || !follow) return null;
   if (follow === 'ball') {
     const b = latest.scene.ball;
-    return b ? new THREE.Vector3(...b.pos) : null;
+    return b ? followAt.fromArray(b.pos) : null;
   }
   const robot = latest.scene.robots.find((r) => `${r.team}${r.unum}` === follow);
-  return robot ? new THREE.Vector3(...robot.torso) : null;
+  return robot ? followAt.fromArray(robot.torso) : null;
 }
 
 let robotListKey = '';
@@ -498,7 +602,7 @@ function animate(now) {
   if (follow) {
     const at = followTarget();
     if (at) {
-      camera.position.add(at.clone().sub(controls.target));
+      camera.position.add(at).sub(controls.target);
       controls.target.copy(at);
     }
   }
@@ -548,6 +652,13 @@ function samplePixels() {
 let windowStart = { at: performance.now(), frames: 0, drawMs: 0 };
 let workPerFrameMs = 0;
 
+// Objects in the scene graph (what three.js walks every frame).
+function objectCount() {
+  let n = 0;
+  scene.traverse(() => { n++; });
+  return n;
+}
+
 function drawnSummary(now) {
   if (now - windowStart.at >= 1000) {
     workPerFrameMs = (drawMs - windowStart.drawMs) / Math.max(frames - windowStart.frames, 1);
@@ -557,15 +668,15 @@ function drawnSummary(now) {
   return {
     t: now, frames, fps, workPerFrameMs, drawMs, renderMs, parseMs, received, socketOpen,
     gpu, webgl2: renderer.capabilities.isWebGL2, drawCalls: renderer.info.render.calls,
+    triangles: renderer.info.render.triangles, objects: objectCount(),
     size: [renderer.domElement.width, renderer.domElement.height],
     userAgent: navigator.userAgent,
     camera: camera.position.toArray(), target: controls.target.toArray(), follow,
     ball: ball.visible ? ball.position.toArray() : null,
     // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.
     robots: robots.map((r, i) => {
-      const torso = labelSprites[i].position.clone();
-      torso.z -= 0.4;
-      return { team: r.team, unum: r.unum, torso: torso.toArray(), parts: drawnParts[i] };
+      const o = labels.offsets;
+      return { team: r.team, unum: r.unum, torso: [o.getX(i), o.getY(i), o.getZ(i) - 0.4], parts: drawnParts[i] };
     }),
   };
 }

@@ -201,7 +201,14 @@ fn frame_rate_with_22_robots() {
         game.join("Blue", unum, unum % 5, x, y);
         game.join("Red", unum, (unum + 2) % 5, x, y);
     }
-    let viewer = ViewerProcess::start(&["--server", &game.monitors.to_string()]);
+    // `$VIEWER_PAGE_DIR`: measure another version of the page (`spark-viewer --page-dir`).
+    let monitors = game.monitors.to_string();
+    let mut args = vec!["--server", &monitors];
+    let page_dir = std::env::var("VIEWER_PAGE_DIR").unwrap_or_default();
+    if !page_dir.is_empty() {
+        args.extend(["--page-dir", &page_dir]);
+    }
+    let viewer = ViewerProcess::start(&args);
     let (width, height) = fps_window();
     let mut browser = Browser::open(
         &chromium,
@@ -236,21 +243,27 @@ fn frame_rate_with_22_robots() {
             / (after - before).max(1) as f64
     };
     println!(
-        "renderer {}; canvas {}; {} draw calls a frame; the page's work per frame {:.1} ms (rendering {:.1} ms, reading JSON {:.1} ms); one frame of JSON {} bytes",
+        "renderer {}; canvas {}; {} draw calls and {} triangles a frame; the page's work per frame {:.1} ms (rendering {:.1} ms, reading JSON {:.1} ms); one frame of JSON {} bytes",
         probe["gpu"],
         probe["size"],
         probe["drawCalls"],
+        probe["triangles"],
         per_frame("drawMs"),
         per_frame("renderMs"),
         per_frame("parseMs"),
         get(viewer.addr, "/state").1.len()
     );
-    let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-22-robots.png");
-    std::fs::write(&shot, browser.screenshot()).unwrap();
     println!(
-        "page frame rate with 22 robots: {fps:.1} frames/s (headless Chromium, software WebGL); screenshot {}",
-        shot.display()
+        "page frame rate with 22 robots: {fps:.1} frames/s (headless Chromium, software WebGL)"
     );
+    // `FPS_SCREENSHOT=0` leaves it out: without vsync pacing (`CHROMIUM_FLAGS=
+    // "--disable-gpu-vsync --disable-frame-rate-limit"`) the page may draw too often for a
+    // screenshot to be taken in time.
+    if std::env::var("FPS_SCREENSHOT").as_deref() != Ok("0") {
+        let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-22-robots.png");
+        std::fs::write(&shot, browser.screenshot()).unwrap();
+        println!("screenshot {}", shot.display());
+    }
     // Software rendering on a loaded build machine is far from a desktop GPU: this only
     // guards against a page that stalls; the measured rate is what the docs report.
     assert!(fps > 1.0, "{fps:.1} frames/s");
