@@ -206,7 +206,7 @@ function buildField(f) {
   }
   g.add(fixed(new THREE.Mesh(solid.geometry(), new THREE.MeshLambertMaterial({ vertexColors: true }))));
   g.add(fixed(new THREE.Mesh(nets.geometry(),
-    new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide, depthWrite: false }))));
+    new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide, depthWrite: false, forceSinglePass: true }))));
   for (const geometry of [postGeometry, barGeometry, netGeometry, flagPole, flagCloth]) geometry.dispose();
   fixed(g);
   scene.add(g);
@@ -215,29 +215,48 @@ function buildField(f) {
 buildField(field);
 
 // ---------------------------------------------------------------- ball and robots
-const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 20, 14),
+const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 16, 10),
   new THREE.MeshLambertMaterial({ color: 0xfafafa, emissive: 0x222222 }));
 ball.visible = false;
 scene.add(ball);
 
-// Robot parts are drawn as instances, one InstancedMesh per primitive (a box, a sphere, a
-// capsule of each size) with the colour per instance: a handful of draw calls for 22 robots
-// instead of hundreds. Parts are small on screen, so the primitives are coarse.
-const unitBox = new THREE.BoxGeometry(1, 1, 1);
-const unitSphere = new THREE.SphereGeometry(1, 12, 8); // the head
-const smallSphere = new THREE.SphereGeometry(1, 8, 6); // joints, a few centimetres across
-const capsules = new Map();
-function capsuleGeometry(radius, length) {
-  const key = `${radius}:${length}`;
-  let geometry = capsules.get(key);
-  if (!geometry) {
-    geometry = new THREE.CapsuleGeometry(radius, length, 3, 10);
-    geometry.rotateX(Math.PI / 2); // three's capsule runs along y, the server's along z
-    capsules.set(key, geometry);
-  }
-  return geometry;
+// All robots' parts are one mesh, and all number labels another: two draw calls for any number
+// of robots. Their vertices are placed in world coordinates here, once per frame from the
+// viewer (about 10 000 vertices for 22 robots, well under a millisecond). Instancing would
+// make fewer bytes to upload, but software WebGL (SwiftShader, in headless Chromium and on
+// machines without a GPU) runs every instance as a draw of its own, with a draw's whole fixed
+// cost: 500 instances cost it about as much as 500 draw calls. The primitives are coarse
+// (parts are a few pixels on screen) and share their vertices; the faces' normals come from
+// the fragment shader (flat shading), so no normals are uploaded and a box is 8 vertices.
+
+// A primitive's vertices (x, y, z flat) and triangles, from a three.js geometry.
+function template(geometry) {
+  const positions = Float32Array.from(geometry.attributes.position.array);
+  const count = geometry.attributes.position.count;
+  const index = geometry.index ? Uint32Array.from(geometry.index.array) : Uint32Array.from({ length: count }, (_, i) => i);
+  geometry.dispose();
+  return { positions, count, index };
 }
-const partMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff });
+const unitBox = (() => {
+  const corners = [];
+  for (let i = 0; i < 8; i++) corners.push(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+  // Two triangles a face, counter-clockwise seen from outside.
+  const index = [0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5];
+  return { positions: Float32Array.from(corners), count: 8, index: Uint32Array.from(index) };
+})();
+const unitSphere = template(new THREE.SphereGeometry(1, 10, 7)); // the head
+const smallSphere = template(new THREE.SphereGeometry(1, 5, 3)); // joints, a few centimetres across
+const capsules = new Map();
+function capsuleTemplate(radius, length) {
+  const key = `${radius}:${length}`;
+  let t = capsules.get(key);
+  if (!t) {
+    // three's capsule runs along y, the server's along z.
+    t = template(new THREE.CapsuleGeometry(radius, length, 2, 6).rotateX(Math.PI / 2));
+    capsules.set(key, t);
+  }
+  return t;
+}
 const colours = new Map();
 function partColour(part, team) {
   const hex = part.colour ? FIXED_COLOUR[part.colour] ?? 0x888888 : TEAM_COLOUR[team] ?? TEAM_COLOUR.none;
@@ -249,44 +268,74 @@ function partColour(part, team) {
   return c;
 }
 
-const batches = new Map();
+// A growable dynamic geometry: attributes of `sizes` floats per vertex, and an index.
+class Dynamic {
+  constructor(sizes, material, renderOrder = 0) {
+    this.sizes = sizes;
+    this.material = material;
+    this.renderOrder = renderOrder;
+    this.vertices = 0;
+    this.indices = 0;
+    this.mesh = null;
+    this.reserve(1024, 2048);
+  }
+  // Room for `vertices` and `indices` (doubling, keeping what is there).
+  reserve(vertices, indices) {
+    if (this.mesh && vertices <= this.vertexRoom && indices <= this.indexRoom) return;
+    this.vertexRoom = Math.max(vertices, 2 * (this.vertexRoom ?? 0));
+    this.indexRoom = Math.max(indices, 2 * (this.indexRoom ?? 0));
+    const geometry = new THREE.BufferGeometry();
+    for (const [name, size] of Object.entries(this.sizes)) {
+      const array = new Float32Array(size * this.vertexRoom);
+      if (this.mesh) array.set(this.mesh.geometry.attributes[name].array);
+      geometry.setAttribute(name, new THREE.BufferAttribute(array, size).setUsage(THREE.DynamicDrawUsage));
+    }
+    const index = new Uint32Array(this.indexRoom);
+    if (this.mesh) {
+      index.set(this.mesh.geometry.index.array);
+      scene.remove(this.mesh);
+      this.mesh.geometry.dispose();
+    }
+    geometry.setIndex(new THREE.BufferAttribute(index, 1).setUsage(THREE.DynamicDrawUsage));
+    geometry.setDrawRange(0, this.indices);
+    this.mesh = fixed(new THREE.Mesh(geometry, this.material));
+    this.mesh.frustumCulled = false;
+    this.mesh.renderOrder = this.renderOrder;
+    scene.add(this.mesh);
+    this.structureChanged = true;
+  }
+  attribute(name) { return this.mesh.geometry.attributes[name]; }
+  // The frame's vertices and indices are written: draw that many, upload what changed.
+  finish(names, structureChanged) {
+    const geometry = this.mesh.geometry;
+    geometry.setDrawRange(0, this.indices);
+    for (const name of names) {
+      const a = geometry.attributes[name];
+      a.clearUpdateRanges();
+      a.addUpdateRange(0, this.vertices * a.itemSize);
+      a.needsUpdate = true;
+    }
+    if (structureChanged || this.structureChanged) {
+      geometry.index.clearUpdateRanges();
+      geometry.index.addUpdateRange(0, this.indices);
+      geometry.index.needsUpdate = true;
+      this.structureChanged = false;
+    }
+  }
+}
+
+const partMaterial = new THREE.MeshLambertMaterial({ vertexColors: true, flatShading: true });
+const parts = new Dynamic({ position: 3, color: 3 }, partMaterial);
 const drawnParts = []; // parts drawn per robot, for the probe
+let partKinds = new Array(0); // the template and colour of each part last frame
 const partMatrix = new THREE.Matrix4();
 const partPosition = new THREE.Vector3();
 const partQuaternion = new THREE.Quaternion();
 const partScale = new THREE.Vector3();
-const partColourOf = new THREE.Color();
 
-function batch(key, geometry) {
-  let b = batches.get(key);
-  if (!b || b.used >= b.capacity) {
-    // First use, or full: (re)make it with twice the room.
-    const capacity = b ? b.capacity * 2 : 64;
-    const mesh = fixed(new THREE.InstancedMesh(geometry, partMaterial, capacity));
-    mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    mesh.setColorAt(0, partColourOf.set(0xffffff));
-    mesh.instanceColor.setUsage(THREE.DynamicDrawUsage);
-    mesh.frustumCulled = false;
-    if (b) {
-      for (let i = 0; i < b.used; i++) {
-        b.mesh.getMatrixAt(i, partMatrix);
-        mesh.setMatrixAt(i, partMatrix);
-        b.mesh.getColorAt(i, partColourOf);
-        mesh.setColorAt(i, partColourOf);
-      }
-      scene.remove(b.mesh);
-      b.mesh.dispose();
-    }
-    scene.add(mesh);
-    b = { mesh, capacity, used: b ? b.used : 0 };
-    batches.set(key, b);
-  }
-  return b;
-}
-
-// The number labels: one instanced quad that faces the camera (in the vertex shader), each
-// instance showing its cell of a texture atlas of numbered discs (drawn once per team and
-// number), instead of a sprite per robot.
+// The number labels: a quad per robot that faces the camera (in the vertex shader, from its
+// centre and corner), showing its cell of a texture atlas of numbered discs drawn once per
+// team and number.
 const ATLAS = 8; // cells a side, 64 px each
 const atlasCanvas = document.createElement('canvas');
 atlasCanvas.width = atlasCanvas.height = ATLAS * 64;
@@ -319,15 +368,16 @@ const labelMaterial = new THREE.ShaderMaterial({
   uniforms: { map: { value: atlasTexture }, size: { value: 0.25 }, cells: { value: ATLAS } },
   vertexShader: `
     attribute vec3 labelAt;
-    attribute float labelCell;
+    attribute vec3 labelCorner; // x, y in -0.5..0.5; z the atlas cell
     uniform float size, cells;
     varying vec2 vUv;
     void main() {
       vec4 at = modelViewMatrix * vec4(labelAt, 1.0);
-      at.xy += position.xy * size;
+      at.xy += labelCorner.xy * size;
       gl_Position = projectionMatrix * at;
-      vec2 corner = vec2(mod(labelCell, cells), cells - 1.0 - floor(labelCell / cells));
-      vUv = (corner + uv) / cells;
+      float cell = labelCorner.z;
+      vec2 origin = vec2(mod(cell, cells), cells - 1.0 - floor(cell / cells));
+      vUv = (origin + labelCorner.xy + 0.5) / cells;
     }`,
   fragmentShader: `
     uniform sampler2D map;
@@ -340,74 +390,96 @@ const labelMaterial = new THREE.ShaderMaterial({
   depthTest: false,
   depthWrite: false,
 });
-let labels = null; // { mesh, offsets, cells, capacity }
-function labelBatch(count) {
-  if (labels && count <= labels.capacity) return labels;
-  const capacity = Math.max(32, 2 * count);
-  const quad = new THREE.PlaneGeometry(1, 1);
-  const geometry = new THREE.InstancedBufferGeometry();
-  geometry.index = quad.index;
-  geometry.setAttribute('position', quad.attributes.position);
-  geometry.setAttribute('uv', quad.attributes.uv);
-  const offsets = new THREE.InstancedBufferAttribute(new Float32Array(3 * capacity), 3).setUsage(THREE.DynamicDrawUsage);
-  const cells = new THREE.InstancedBufferAttribute(new Float32Array(capacity), 1).setUsage(THREE.DynamicDrawUsage);
-  geometry.setAttribute('labelAt', offsets);
-  geometry.setAttribute('labelCell', cells);
-  const mesh = fixed(new THREE.Mesh(geometry, labelMaterial));
-  mesh.frustumCulled = false;
-  mesh.renderOrder = 1;
-  if (labels) {
-    offsets.array.set(labels.offsets.array);
-    cells.array.set(labels.cells.array);
-    scene.remove(labels.mesh);
-    labels.mesh.geometry.dispose();
-  }
-  scene.add(mesh);
-  labels = { mesh, offsets, cells, capacity };
-  return labels;
-}
-labelBatch(0).mesh.geometry.instanceCount = 0;
+// three.js needs a position attribute to draw; the labels' is their centre.
+const labels = new Dynamic({ position: 3, labelAt: 3, labelCorner: 3 }, labelMaterial, 1);
+const CORNERS = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]];
 
 function drawRobots(robots) {
-  for (const b of batches.values()) b.used = 0;
-  drawnParts.length = 0;
-  const l = labelBatch(robots.length);
-  for (let i = 0; i < robots.length; i++) {
-    const robot = robots[i];
+  let partCount = 0, vertexCount = 0, indexCount = 0;
+  for (const robot of robots) {
     for (const part of robot.parts) {
-      let geometry, key;
+      const t = part.shape === 'box' ? unitBox : part.shape === 'sphere' ? (part.size[0] < 0.03 ? smallSphere : unitSphere) : capsuleTemplate(part.size[0], part.size[1]);
+      vertexCount += t.count;
+      indexCount += t.index.length;
+      partCount++;
+    }
+  }
+  parts.reserve(vertexCount, indexCount);
+  if (partKinds.length < partCount) partKinds = new Array(2 * partCount);
+  const position = parts.attribute('position').array, colour = parts.attribute('color').array;
+  const index = parts.mesh.geometry.index.array;
+  let v = 0, n = 0, k = 0, structureChanged = false;
+  drawnParts.length = 0;
+  for (const robot of robots) {
+    for (const part of robot.parts) {
+      let t;
       if (part.shape === 'box') {
-        geometry = unitBox; key = 'box';
+        t = unitBox;
         partScale.set(part.size[0], part.size[1], part.size[2]);
       } else if (part.shape === 'sphere') {
-        const small = part.size[0] < 0.03;
-        geometry = small ? smallSphere : unitSphere; key = small ? 'joint' : 'sphere';
+        t = part.size[0] < 0.03 ? smallSphere : unitSphere;
         partScale.setScalar(part.size[0]);
       } else {
-        key = `capsule${part.size[0]}:${part.size[1]}`;
-        geometry = capsuleGeometry(part.size[0], part.size[1]);
+        t = capsuleTemplate(part.size[0], part.size[1]);
         partScale.setScalar(1);
       }
-      const b = batch(key, geometry);
+      const c = partColour(part, robot.team);
       partPosition.set(part.pos[0], part.pos[1], part.pos[2]);
       partQuaternion.set(part.quat[0], part.quat[1], part.quat[2], part.quat[3]);
-      partMatrix.compose(partPosition, partQuaternion, partScale);
-      b.mesh.setMatrixAt(b.used, partMatrix);
-      b.mesh.setColorAt(b.used, partColour(part, robot.team));
-      b.used++;
+      const e = partMatrix.compose(partPosition, partQuaternion, partScale).elements;
+      const src = t.positions;
+      for (let i = 0; i < t.count; i++) {
+        const x = src[3 * i], y = src[3 * i + 1], z = src[3 * i + 2], o = 3 * (v + i);
+        position[o] = e[0] * x + e[4] * y + e[8] * z + e[12];
+        position[o + 1] = e[1] * x + e[5] * y + e[9] * z + e[13];
+        position[o + 2] = e[2] * x + e[6] * y + e[10] * z + e[14];
+      }
+      // Indices and colours only change with the parts' kinds (a robot joins, leaves, or
+      // changes team): compare with last frame's.
+      if (partKinds[k] !== t || partKinds[k + 1] !== c) {
+        structureChanged = true;
+        partKinds[k] = t;
+        partKinds[k + 1] = c;
+      }
+      if (structureChanged) {
+        for (let i = 0; i < t.count; i++) {
+          const o = 3 * (v + i);
+          colour[o] = c.r; colour[o + 1] = c.g; colour[o + 2] = c.b;
+        }
+        for (let i = 0; i < t.index.length; i++) index[n + i] = v + t.index[i];
+      }
+      v += t.count;
+      n += t.index.length;
+      k += 2;
     }
     drawnParts.push(robot.parts.length);
-    l.offsets.setXYZ(i, robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
-    l.cells.setX(i, labelCell(robot.team, robot.unum));
   }
-  for (const b of batches.values()) {
-    b.mesh.count = b.used;
-    b.mesh.instanceMatrix.needsUpdate = true;
-    b.mesh.instanceColor.needsUpdate = true;
+  if (partKinds[k] !== undefined) {
+    // Fewer parts than last frame.
+    structureChanged = true;
+    partKinds[k] = undefined;
   }
-  l.mesh.geometry.instanceCount = robots.length;
-  l.offsets.needsUpdate = true;
-  l.cells.needsUpdate = true;
+  parts.vertices = v;
+  parts.indices = n;
+  parts.finish(structureChanged ? ['position', 'color'] : ['position'], structureChanged);
+
+  labels.reserve(4 * robots.length, 6 * robots.length);
+  const at = labels.attribute('labelAt').array, corner = labels.attribute('labelCorner').array;
+  const centre = labels.attribute('position').array, quads = labels.mesh.geometry.index.array;
+  for (let r = 0; r < robots.length; r++) {
+    const robot = robots[r], cell = labelCell(robot.team, robot.unum);
+    for (let j = 0; j < 4; j++) {
+      const o = 3 * (4 * r + j);
+      at[o] = centre[o] = robot.torso[0];
+      at[o + 1] = centre[o + 1] = robot.torso[1];
+      at[o + 2] = centre[o + 2] = robot.torso[2] + 0.4;
+      corner[o] = CORNERS[j][0]; corner[o + 1] = CORNERS[j][1]; corner[o + 2] = cell;
+    }
+    quads.set([0, 1, 2, 0, 2, 3].map((i) => 4 * r + i), 6 * r);
+  }
+  labels.vertices = 4 * robots.length;
+  labels.indices = 6 * robots.length;
+  labels.finish(['position', 'labelAt', 'labelCorner'], true);
 }
 
 // ---------------------------------------------------------------- cameras
@@ -675,8 +747,8 @@ function drawnSummary(now) {
     ball: ball.visible ? ball.position.toArray() : null,
     // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.
     robots: robots.map((r, i) => {
-      const o = labels.offsets;
-      return { team: r.team, unum: r.unum, torso: [o.getX(i), o.getY(i), o.getZ(i) - 0.4], parts: drawnParts[i] };
+      const o = labels.attribute('labelAt');
+      return { team: r.team, unum: r.unum, torso: [o.getX(4 * i), o.getY(4 * i), o.getZ(4 * i) - 0.4], parts: drawnParts[i] };
     }),
   };
 }

@@ -226,9 +226,11 @@ fn frame_rate_with_22_robots() {
     let first = browser.probe();
     let before = first["frames"].as_u64().unwrap();
     let cpu_before = viewer.cpu_seconds();
+    let chromium_before = browser.cpu_seconds();
     let start = Instant::now();
     std::thread::sleep(Duration::from_secs(3));
     let probe = browser.probe();
+    let chromium_after = browser.cpu_seconds();
     if let (Some(a), Some(b)) = (cpu_before, viewer.cpu_seconds()) {
         println!(
             "spark-viewer used {:.1}% of a core (22 robots, real-time server, one tab)",
@@ -253,6 +255,14 @@ fn frame_rate_with_22_robots() {
         per_frame("parseMs"),
         get(viewer.addr, "/state").1.len()
     );
+    // CPU time per frame, all of Chromium's processes together: unlike the rate, this hardly
+    // depends on how busy the machine is, so it compares two pages on a shared machine.
+    if let (Some(a), Some(b)) = (chromium_before, chromium_after) {
+        println!(
+            "Chromium's CPU time per frame (all its processes): {:.1} ms",
+            1000.0 * (b - a) / (after - before).max(1) as f64
+        );
+    }
     println!(
         "page frame rate with 22 robots: {fps:.1} frames/s (headless Chromium, software WebGL)"
     );

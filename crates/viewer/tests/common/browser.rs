@@ -158,6 +158,48 @@ impl Browser {
         serde_json::from_str(text.as_str().unwrap_or("{}")).unwrap_or_default()
     }
 
+    /// CPU seconds used so far by Chromium and all its descendant processes (the renderer, the
+    /// GPU process with its software rasteriser, the utility processes), from Linux's `/proc`
+    /// (user and system time in clock ticks of 1/100 s); `None` elsewhere. Processes that have
+    /// already ended are not counted.
+    pub fn cpu_seconds(&self) -> Option<f64> {
+        let mut stats = Vec::new(); // (pid, parent, ticks)
+        for entry in std::fs::read_dir("/proc").ok()?.flatten() {
+            let Some(pid) = entry
+                .file_name()
+                .to_str()
+                .and_then(|n| n.parse::<u32>().ok())
+            else {
+                continue;
+            };
+            let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+                continue;
+            };
+            // Fields after the command name, which is in parentheses and may hold spaces.
+            let Some((_, rest)) = stat.rsplit_once(')') else {
+                continue;
+            };
+            let fields: Vec<&str> = rest.split_whitespace().collect();
+            let number = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
+            if let (Some(parent), Some(user), Some(system)) = (number(1), number(11), number(12)) {
+                stats.push((pid, parent as u32, user + system));
+            }
+        }
+        let mut tree = vec![self.child.id()];
+        let mut ticks = 0.0;
+        while let Some(pid) = tree.pop() {
+            for &(child, parent, t) in &stats {
+                if child == pid {
+                    ticks += t;
+                }
+                if parent == pid {
+                    tree.push(child);
+                }
+            }
+        }
+        Some(ticks / 100.0)
+    }
+
     /// A PNG of the page.
     pub fn screenshot(&mut self) -> Vec<u8> {
         let result = self.call(
