@@ -27,10 +27,11 @@ const TEAM_COLOUR = { left: 0x3b6cff, right: 0xe8392e, none: 0x9a9a9a };
 const FIXED_COLOUR = { yellow: 0xf2d21b, red: 0xd01010, grey: 0x4a4a4a };
 
 // ---------------------------------------------------------------- renderer, camera, lights
-// What a frame costs is mostly per draw call and per object (three.js's work, and in software
-// WebGL the browser's and the rasteriser's), so the page keeps both few: the static field is
-// five meshes, all robots' parts are one instanced mesh per primitive (team colours as instance
-// colours) and all number labels one instanced quad; no shadows, nothing allocated per frame.
+// What a frame costs is mostly per draw (three.js's work, and in software WebGL the browser's
+// and the rasteriser's fixed cost of each draw, which it pays per instance of an instanced
+// draw), not per pixel, so the page keeps draws few: the static field is four meshes, the ball
+// one, all robots' parts one and all their number labels one: seven draw calls whatever the
+// number of robots. No shadows; nothing allocated per frame but the frame's JSON.
 const container = document.getElementById('view');
 
 // The GPU's name; software renderers (SwiftShader, llvmpipe: headless browsers, machines
@@ -108,9 +109,9 @@ let fieldKey = '';
 // vertex), so that a whole family of static pieces is one draw call.
 class Merger {
   constructor() { this.pieces = []; }
-  add(geometry, matrix, hex) {
+  add(geometry, matrix, colour) {
     const g = (geometry.index ? geometry.toNonIndexed() : geometry.clone()).applyMatrix4(matrix);
-    this.pieces.push({ g, colour: new THREE.Color(hex) });
+    this.pieces.push({ g, colour: new THREE.Color(colour) });
   }
   geometry() {
     const n = this.pieces.reduce((sum, p) => sum + p.g.attributes.position.count, 0);
@@ -145,13 +146,11 @@ function buildField(f) {
   const g = new THREE.Group();
   const L = f.length, W = f.width, hl = L / 2, hw = W / 2;
   const upward = new THREE.Vector3(0, 0, 1);
-  const grass = new THREE.Mesh(new THREE.PlaneGeometry(L + 4, W + 4),
-    new THREE.MeshBasicMaterial({ color: litColour(0x2f7a32, upward) }));
-  g.add(fixed(grass));
-
-  // The white lines: 5 cm strips, and each also as a one-pixel GL line, since far away a strip
-  // is thinner than a pixel and, without multisampling, would break up or vanish.
+  // The grass and the white lines on it (5 cm strips, drawn after it, 3 mm above): one unlit
+  // mesh. Each line is also a one-pixel GL line, since far away a strip is thinner than a
+  // pixel and, without multisampling, would break up or vanish.
   const strips = new Merger();
+  strips.add(new THREE.PlaneGeometry(L + 4, W + 4), new THREE.Matrix4(), litColour(0x2f7a32, upward));
   const linePoints = [];
   const lineStrip = (x1, y1, x2, y2) => {
     linePoints.push(x1, y1, 0.004, x2, y2, 0.004);
@@ -176,7 +175,7 @@ function buildField(f) {
     lineStrip(x, -pw, xi, -pw);
     lineStrip(x, pw, xi, pw);
   }
-  g.add(fixed(new THREE.Mesh(strips.geometry(), new THREE.MeshBasicMaterial({ color: 0xffffff }))));
+  g.add(fixed(new THREE.Mesh(strips.geometry(), new THREE.MeshBasicMaterial({ vertexColors: true }))));
   const thinLines = new THREE.BufferGeometry();
   thinLines.setAttribute('position', new THREE.Float32BufferAttribute(linePoints, 3));
   g.add(fixed(new THREE.LineSegments(thinLines, new THREE.LineBasicMaterial({ color: 0xffffff }))));
@@ -393,6 +392,7 @@ const labelMaterial = new THREE.ShaderMaterial({
 // three.js needs a position attribute to draw; the labels' is their centre.
 const labels = new Dynamic({ position: 3, labelAt: 3, labelCorner: 3 }, labelMaterial, 1);
 const CORNERS = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]];
+const QUAD = [0, 1, 2, 0, 2, 3]; // a label's two triangles
 
 function drawRobots(robots) {
   let partCount = 0, vertexCount = 0, indexCount = 0;
@@ -475,7 +475,7 @@ function drawRobots(robots) {
       at[o + 2] = centre[o + 2] = robot.torso[2] + 0.4;
       corner[o] = CORNERS[j][0]; corner[o + 1] = CORNERS[j][1]; corner[o + 2] = cell;
     }
-    quads.set([0, 1, 2, 0, 2, 3].map((i) => 4 * r + i), 6 * r);
+    for (let j = 0; j < 6; j++) quads[6 * r + j] = 4 * r + QUAD[j];
   }
   labels.vertices = 4 * robots.length;
   labels.indices = 6 * robots.length;

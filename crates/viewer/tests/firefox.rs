@@ -81,8 +81,8 @@ fn firefox_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
             .is_some_and(|g| !g.is_empty() && g != "unknown"),
         "{report}"
     );
-    // Eight: the field's five meshes, the ball, all robots' parts, all their labels.
-    assert!(report["drawCalls"].as_u64() >= Some(8), "{report}");
+    // Seven: the field's four meshes, the ball, all robots' parts, all their labels.
+    assert!(report["drawCalls"].as_u64() >= Some(7), "{report}");
     // And it drew: the overview shows the grass (green well above red and blue) where the page
     // read the canvas back; the page's background is grey-blue, a canvas that failed is black.
     assert!(
