@@ -243,8 +243,22 @@ const unitBox = (() => {
   const index = [0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5];
   return { positions: Float32Array.from(corners), count: 8, index: Uint32Array.from(index) };
 })();
-const unitSphere = template(new THREE.SphereGeometry(1, 10, 7)); // the head
-const smallSphere = template(new THREE.SphereGeometry(1, 5, 3)); // joints, a few centimetres across
+const unitSphere = template(new THREE.SphereGeometry(1, 8, 6)); // the head
+// Joints, a few centimetres across (a pixel or two in the overview): an octahedron.
+const smallSphere = (() => {
+  const positions = Float32Array.from([1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1]);
+  const index = [];
+  for (const sx of [0, 1]) {
+    for (const sy of [2, 3]) {
+      for (const sz of [4, 5]) {
+        // Counter-clockwise seen from outside: x, y, z when an even number of them point down.
+        const odd = (sx + sy + sz - 6) % 2 === 1;
+        index.push(...(odd ? [sx, sz, sy] : [sx, sy, sz]));
+      }
+    }
+  }
+  return { positions, count: 6, index: Uint32Array.from(index) };
+})();
 const capsules = new Map();
 function capsuleTemplate(radius, length) {
   const key = `${radius}:${length}`;

@@ -143,7 +143,8 @@ fn prefs_from_env() -> String {
 }
 
 /// Slow (a minute or more): `cargo test -p viewer --release --test firefox -- --ignored --nocapture`;
-/// `$FIREFOX_PREFS` adds preferences (`layout.frame_rate=0`). The window is headless Firefox's
+/// `$FIREFOX_PREFS` adds preferences (`layout.frame_rate=0`), `$VIEWER_PAGE_DIR` serves another
+/// version of the page (`spark-viewer --page-dir`). The window is headless Firefox's
 /// own, 1366x768 (its `--window-size` only applies to `--screenshot`).
 #[test]
 #[ignore = "measures Firefox's frame rate with 22 robots (a minute or more); run with --ignored"]
@@ -158,7 +159,14 @@ fn firefox_frame_rate_with_22_robots() {
         game.join("Blue", unum, unum % 5, x, y);
         game.join("Red", unum, (unum + 2) % 5, x, y);
     }
-    let viewer = ViewerProcess::start(&["--server", &game.monitors.to_string()]);
+    // `$VIEWER_PAGE_DIR`: measure another version of the page (`spark-viewer --page-dir`).
+    let monitors = game.monitors.to_string();
+    let mut args = vec!["--server", &monitors];
+    let page_dir = std::env::var("VIEWER_PAGE_DIR").unwrap_or_default();
+    if !page_dir.is_empty() {
+        args.extend(["--page-dir", &page_dir]);
+    }
+    let viewer = ViewerProcess::start(&args);
     let url = format!("http://{}/?report=1", viewer.addr);
     let mut browser = Firefox::open_with(&firefox, &url, &prefs_from_env());
     let first = wait_report(

@@ -11,6 +11,27 @@ use common::*;
 use tungstenite::Utf8Bytes;
 use viewer::feed::frame_slot;
 
+/// `--page-dir`: the page's files come from the directory where it has them, the built-in ones
+/// otherwise, and nothing else in the directory is served.
+#[test]
+fn a_page_dir_overrides_the_files_it_has_and_only_those() {
+    let dir = temp_dir("page-dir");
+    std::fs::write(dir.join("viewer.js"), "// another page").unwrap();
+    std::fs::write(dir.join("secret.txt"), "not for the web").unwrap();
+    let web = viewer::web::WebServer::bind("127.0.0.1:0".parse().unwrap(), frame_slot(), None)
+        .unwrap()
+        .with_page_dir(dir.clone());
+    let addr = web.addr().unwrap();
+    std::thread::spawn(move || web.serve());
+    assert_eq!(get(addr, "/viewer.js"), (200, b"// another page".to_vec()));
+    let (status, page) = get(addr, "/");
+    assert_eq!(status, 200);
+    assert!(String::from_utf8_lossy(&page).contains("importmap"));
+    assert_eq!(get(addr, "/secret.txt").0, 404);
+    assert_eq!(get(addr, "/../secret.txt").0, 404);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn serves_the_page_its_scripts_and_three_js_from_the_binary() {
     let addr = start_web(frame_slot(), None);
