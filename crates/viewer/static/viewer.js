@@ -221,7 +221,7 @@ scene.add(ball);
 
 // All robots' parts are one mesh, and all number labels another: two draw calls for any number
 // of robots. Their vertices are placed in world coordinates here, once per frame from the
-// viewer (about 10 000 vertices for 22 robots, well under a millisecond). Instancing would
+// viewer (about 5 500 vertices for 22 robots). Instancing would
 // make fewer bytes to upload, but software WebGL (SwiftShader, in headless Chromium and on
 // machines without a GPU) runs every instance as a draw of its own, with a draw's whole fixed
 // cost: 500 instances cost it about as much as 500 draw calls. The primitives are coarse
@@ -340,6 +340,7 @@ class Dynamic {
 const partMaterial = new THREE.MeshLambertMaterial({ vertexColors: true, flatShading: true });
 const parts = new Dynamic({ position: 3, color: 3 }, partMaterial);
 const drawnParts = []; // parts drawn per robot, for the probe
+const drawnBoxes = []; // per robot, [its first box part, where that box's vertex 7 is], for the probe
 let partKinds = new Array(0); // the template and colour of each part last frame
 const partMatrix = new THREE.Matrix4();
 const partPosition = new THREE.Vector3();
@@ -419,13 +420,16 @@ function drawRobots(robots) {
     }
   }
   parts.reserve(vertexCount, indexCount);
-  if (partKinds.length < partCount) partKinds = new Array(2 * partCount);
+  if (partKinds.length < 2 * partCount) partKinds = new Array(4 * partCount); // two entries a part
   const position = parts.attribute('position').array, colour = parts.attribute('color').array;
   const index = parts.mesh.geometry.index.array;
   let v = 0, n = 0, k = 0, structureChanged = false;
   drawnParts.length = 0;
+  drawnBoxes.length = 0;
   for (const robot of robots) {
-    for (const part of robot.parts) {
+    let box = null;
+    for (let p = 0; p < robot.parts.length; p++) {
+      const part = robot.parts[p];
       let t;
       if (part.shape === 'box') {
         t = unitBox;
@@ -462,11 +466,14 @@ function drawRobots(robots) {
         }
         for (let i = 0; i < t.index.length; i++) index[n + i] = v + t.index[i];
       }
+      // The corner (+x, +y, +z) of the first box, read back from the mesh by the probe.
+      if (!box && t === unitBox) box = [p, 3 * (v + 7)];
       v += t.count;
       n += t.index.length;
       k += 2;
     }
     drawnParts.push(robot.parts.length);
+    drawnBoxes.push(box);
   }
   if (partKinds[k] !== undefined) {
     // Fewer parts than last frame.
@@ -762,7 +769,11 @@ function drawnSummary(now) {
     // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.
     robots: robots.map((r, i) => {
       const o = labels.attribute('labelAt');
-      return { team: r.team, unum: r.unum, torso: [o.getX(4 * i), o.getY(4 * i), o.getZ(4 * i) - 0.4], parts: drawnParts[i] };
+      const box = drawnBoxes[i], at = parts.attribute('position').array;
+      return {
+        team: r.team, unum: r.unum, torso: [o.getX(4 * i), o.getY(4 * i), o.getZ(4 * i) - 0.4], parts: drawnParts[i],
+        boxCorner: box && { part: box[0], at: [at[box[1]], at[box[1] + 1], at[box[1] + 2]] },
+      };
     }),
   };
 }

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use browser::{Browser, chromium};
 use common::*;
-use game::{Game, close, two_robots_watched};
+use game::{Game, assert_box_corner, close, two_robots_watched};
 
 /// Polls the page's probe until `done` holds (or panics after `timeout`).
 fn wait_probe(
@@ -76,6 +76,7 @@ fn the_page_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
             drawn["parts"].as_u64().unwrap() as usize,
             robot["parts"].as_array().unwrap().len()
         );
+        assert_box_corner(drawn, robot);
     }
     // The page's report (`?report=1`, what the Firefox test reads) says the same as its probe.
     wait_state_report(viewer.addr, &probe);

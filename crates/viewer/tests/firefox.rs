@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use common::*;
 use firefox::{Firefox, firefox};
-use game::{Game, close, two_robots_watched};
+use game::{Game, assert_box_corner, close, two_robots_watched};
 
 /// Polls `/report` until `done` holds for a report (or panics after `timeout`, or when Firefox
 /// exits or the page reports an error).
@@ -119,6 +119,7 @@ fn firefox_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
             drawn["parts"].as_u64().unwrap() as usize,
             robot["parts"].as_array().unwrap().len()
         );
+        assert_box_corner(drawn, robot);
     }
     // The page keeps drawing: a later report has more frames.
     let frames = report["frames"].as_u64().unwrap();

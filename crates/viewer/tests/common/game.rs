@@ -137,3 +137,39 @@ pub fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
         _ => false,
     })
 }
+
+/// Checks that the page placed `robot`'s parts (from the stream) as the stream says: the corner
+/// (+x, +y, +z) of the robot's first box, read back from the page's mesh (`boxCorner` of the
+/// page's robot `drawn`), is that part's position plus its half size turned by its rotation
+/// (`quat` as x, y, z, w), to a millimetre. This checks the page's own placing of vertices.
+#[allow(dead_code)]
+pub fn assert_box_corner(drawn: &serde_json::Value, robot: &serde_json::Value) {
+    let corner = &drawn["boxCorner"];
+    let index = corner["part"]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no box corner in {drawn}")) as usize;
+    let part = &robot["parts"][index];
+    assert_eq!(part["shape"], "box", "{part}");
+    let f = |v: &serde_json::Value, i: usize| v[i].as_f64().unwrap();
+    let half = [0, 1, 2].map(|i| f(&part["size"], i) / 2.0);
+    let q = [0, 1, 2].map(|i| f(&part["quat"], i));
+    let w = f(&part["quat"], 3);
+    // v + 2w (q x v) + 2 q x (q x v)
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let t = cross(q, half);
+    let u = cross(q, t);
+    let expected: Vec<f64> = (0..3)
+        .map(|i| f(&part["pos"], i) + half[i] + 2.0 * w * t[i] + 2.0 * u[i])
+        .collect();
+    assert!(
+        close(&corner["at"], &serde_json::json!(expected)),
+        "the page put the box corner at {}, the stream at {expected:?} (part {part})",
+        corner["at"]
+    );
+}
