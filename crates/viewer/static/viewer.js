@@ -27,6 +27,11 @@ const TEAM_COLOUR = { left: 0x3b6cff, right: 0xe8392e, none: 0x9a9a9a };
 const FIXED_COLOUR = { yellow: 0xf2d21b, red: 0xd01010, grey: 0x4a4a4a };
 
 // ---------------------------------------------------------------- renderer, camera, lights
+// What a frame costs is mostly per draw (three.js's work, and in software WebGL the browser's
+// and the rasteriser's fixed cost of each draw, which it pays per instance of an instanced
+// draw), not per pixel, so the page keeps draws few: the static field is four meshes, the ball
+// one, all robots' parts one and all their number labels one: seven draw calls whatever the
+// number of robots. No shadows; nothing allocated per frame but the frame's JSON.
 const container = document.getElementById('view');
 
 // The GPU's name; software renderers (SwiftShader, llvmpipe: headless browsers, machines
@@ -45,7 +50,7 @@ function glRenderer() {
 }
 const gpu = glRenderer();
 const software = /swiftshader|llvmpipe|software/i.test(gpu);
-const renderer = new THREE.WebGLRenderer({ antialias: !software });
+const renderer = new THREE.WebGLRenderer({ antialias: !software, stencil: false, powerPreference: 'high-performance' });
 renderer.setPixelRatio(software ? 1 : Math.min(window.devicePixelRatio, 2));
 container.appendChild(renderer.domElement);
 
@@ -57,10 +62,24 @@ const controls = new OrbitControls(camera, renderer.domElement);
 controls.enableDamping = true;
 controls.maxPolarAngle = Math.PI * 0.495;
 
-scene.add(new THREE.HemisphereLight(0xffffff, 0x335533, 1.6));
+const sky = new THREE.HemisphereLight(0xffffff, 0x335533, 1.6);
+scene.add(sky);
 const sun = new THREE.DirectionalLight(0xffffff, 1.6);
 sun.position.set(-8, -12, 20);
 scene.add(sun);
+
+// The colour MeshLambertMaterial gives a flat surface of colour `hex` facing `normal` under the
+// two lights above (three's Lambert: irradiance times colour over pi; the hemisphere light's
+// direction is its position, the sun's from its target to it). The grass and the lines on it
+// are drawn with this colour and MeshBasicMaterial: the same pixels for a much cheaper shader
+// on the surface that covers most of the screen.
+function litColour(hex, normal) {
+  const toSun = sun.position.clone().sub(sun.target.position).normalize();
+  const up = sky.position.clone().normalize();
+  const hemi = sky.groundColor.clone().lerp(sky.color, 0.5 * normal.dot(up) + 0.5).multiplyScalar(sky.intensity);
+  const direct = sun.color.clone().multiplyScalar(sun.intensity * Math.max(normal.dot(toSun), 0));
+  return new THREE.Color(hex).multiply(hemi.add(direct)).multiplyScalar(1 / Math.PI);
+}
 
 function resize() {
   const w = container.clientWidth || window.innerWidth;
@@ -74,238 +93,414 @@ function resize() {
 window.addEventListener('resize', resize);
 resize();
 
+// An object that never moves: its matrix is computed once, not every frame.
+function fixed(object) {
+  object.updateMatrix();
+  object.matrixAutoUpdate = false;
+  return object;
+}
+
 // ---------------------------------------------------------------- the field
 let field = { length: 30, width: 20, goal_width: 2.1, goal_depth: 0.6, goal_height: 0.8, ball_radius: 0.042 };
 let fieldGroup = null;
 let fieldKey = '';
 
-const lineMaterial = new THREE.MeshBasicMaterial({ color: 0xffffff });
-
-// Every line is also drawn as a one-pixel GL line: far away a 5 cm strip is thinner than a
-// pixel and, without multisampling, would break up or vanish.
-let linePoints = [];
-
-function lineStrip(group, x1, y1, x2, y2) {
-  linePoints.push(x1, y1, 0.004, x2, y2, 0.004);
-  const dx = x2 - x1, dy = y2 - y1;
-  const length = Math.hypot(dx, dy);
-  const strip = new THREE.Mesh(new THREE.PlaneGeometry(length + 0.05, 0.05), lineMaterial);
-  strip.position.set((x1 + x2) / 2, (y1 + y2) / 2, 0.003);
-  strip.rotation.z = Math.atan2(dy, dx);
-  group.add(strip);
+// Pieces placed with a matrix and merged into one geometry (position, normal and a colour per
+// vertex), so that a whole family of static pieces is one draw call.
+class Merger {
+  constructor() { this.pieces = []; }
+  add(geometry, matrix, colour) {
+    const g = (geometry.index ? geometry.toNonIndexed() : geometry.clone()).applyMatrix4(matrix);
+    this.pieces.push({ g, colour: new THREE.Color(colour) });
+  }
+  geometry() {
+    const n = this.pieces.reduce((sum, p) => sum + p.g.attributes.position.count, 0);
+    const position = new Float32Array(3 * n), normal = new Float32Array(3 * n), colour = new Float32Array(3 * n);
+    let at = 0;
+    for (const { g, colour: c } of this.pieces) {
+      position.set(g.attributes.position.array, 3 * at);
+      normal.set(g.attributes.normal.array, 3 * at);
+      for (let i = 0; i < g.attributes.position.count; i++) colour.set([c.r, c.g, c.b], 3 * (at + i));
+      at += g.attributes.position.count;
+      g.dispose();
+    }
+    const merged = new THREE.BufferGeometry();
+    merged.setAttribute('position', new THREE.BufferAttribute(position, 3));
+    merged.setAttribute('normal', new THREE.BufferAttribute(normal, 3));
+    merged.setAttribute('color', new THREE.BufferAttribute(colour, 3));
+    return merged;
+  }
 }
+const place = (x, y, z, rz = 0) =>
+  new THREE.Matrix4().compose(new THREE.Vector3(x, y, z), new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 0, 1), rz), new THREE.Vector3(1, 1, 1));
 
 function buildField(f) {
   const key = JSON.stringify(f);
   if (key === fieldKey) return;
   fieldKey = key;
   field = f;
-  if (fieldGroup) scene.remove(fieldGroup);
+  if (fieldGroup) {
+    scene.remove(fieldGroup);
+    fieldGroup.traverse((o) => o.geometry?.dispose());
+  }
   const g = new THREE.Group();
   const L = f.length, W = f.width, hl = L / 2, hw = W / 2;
-  linePoints = [];
-  const grass = new THREE.Mesh(new THREE.PlaneGeometry(L + 4, W + 4),
-    new THREE.MeshLambertMaterial({ color: 0x2f7a32 }));
-  g.add(grass);
+  const upward = new THREE.Vector3(0, 0, 1);
+  // The grass and the white lines on it (5 cm strips, drawn after it, 3 mm above): one unlit
+  // mesh. Each line is also a one-pixel GL line, since far away a strip is thinner than a
+  // pixel and, without multisampling, would break up or vanish.
+  const strips = new Merger();
+  strips.add(new THREE.PlaneGeometry(L + 4, W + 4), new THREE.Matrix4(), litColour(0x2f7a32, upward));
+  const linePoints = [];
+  const lineStrip = (x1, y1, x2, y2) => {
+    linePoints.push(x1, y1, 0.004, x2, y2, 0.004);
+    const dx = x2 - x1, dy = y2 - y1;
+    strips.add(new THREE.PlaneGeometry(Math.hypot(dx, dy) + 0.05, 0.05), place((x1 + x2) / 2, (y1 + y2) / 2, 0.003, Math.atan2(dy, dx)), 0xffffff);
+  };
   // Outline, halfway line, centre circle and spot, penalty areas (1.8 m by 3.9 m as in the
   // rules of the 3D league's 30 x 20 field).
-  lineStrip(g, -hl, -hw, hl, -hw); lineStrip(g, -hl, hw, hl, hw);
-  lineStrip(g, -hl, -hw, -hl, hw); lineStrip(g, hl, -hw, hl, hw);
-  lineStrip(g, 0, -hw, 0, hw);
-  const circle = new THREE.Mesh(new THREE.RingGeometry(1.975, 2.025, 96), lineMaterial);
-  circle.position.z = 0.003;
-  g.add(circle);
+  lineStrip(-hl, -hw, hl, -hw); lineStrip(-hl, hw, hl, hw);
+  lineStrip(-hl, -hw, -hl, hw); lineStrip(hl, -hw, hl, hw);
+  lineStrip(0, -hw, 0, hw);
+  strips.add(new THREE.RingGeometry(1.975, 2.025, 96), place(0, 0, 0.003), 0xffffff);
   for (let i = 0; i < 96; i++) {
     const a = (i / 96) * 2 * Math.PI, b = ((i + 1) / 96) * 2 * Math.PI;
     linePoints.push(2 * Math.cos(a), 2 * Math.sin(a), 0.004, 2 * Math.cos(b), 2 * Math.sin(b), 0.004);
   }
-  const spot = new THREE.Mesh(new THREE.CircleGeometry(0.06, 24), lineMaterial);
-  spot.position.z = 0.003;
-  g.add(spot);
+  strips.add(new THREE.CircleGeometry(0.06, 24), place(0, 0, 0.003), 0xffffff);
   const pa = 1.8, pw = 3.9 / 2;
   for (const s of [-1, 1]) {
     const x = s * hl, xi = s * (hl - pa);
-    lineStrip(g, xi, -pw, xi, pw);
-    lineStrip(g, x, -pw, xi, -pw);
-    lineStrip(g, x, pw, xi, pw);
+    lineStrip(xi, -pw, xi, pw);
+    lineStrip(x, -pw, xi, -pw);
+    lineStrip(x, pw, xi, pw);
   }
+  g.add(fixed(new THREE.Mesh(strips.geometry(), new THREE.MeshBasicMaterial({ vertexColors: true }))));
   const thinLines = new THREE.BufferGeometry();
   thinLines.setAttribute('position', new THREE.Float32BufferAttribute(linePoints, 3));
-  g.add(new THREE.LineSegments(thinLines, new THREE.LineBasicMaterial({ color: 0xffffff })));
-  // Goals: posts and crossbar in the team's colour (left team defends -x), a see-through net.
+  g.add(fixed(new THREE.LineSegments(thinLines, new THREE.LineBasicMaterial({ color: 0xffffff }))));
+
+  // Goals (posts and crossbar in the team's colour; the left team defends -x) and corner flags
+  // (grey poles, cloth in the colour of the team whose half it is in): one lit mesh coloured
+  // per vertex. The nets, see-through, are one more.
+  const solid = new Merger();
+  const nets = new Merger();
   const r = 0.05;
-  const postGeometry = new THREE.CylinderGeometry(r, r, f.goal_height, 16);
-  postGeometry.rotateX(Math.PI / 2);
+  const postGeometry = new THREE.CylinderGeometry(r, r, f.goal_height, 16).rotateX(Math.PI / 2);
   const barGeometry = new THREE.CylinderGeometry(r, r, f.goal_width + 2 * r, 16);
-  const netMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide });
+  const netGeometry = new THREE.BoxGeometry(f.goal_depth, f.goal_width, f.goal_height);
   for (const [s, team] of [[-1, 'left'], [1, 'right']]) {
-    const goalMaterial = new THREE.MeshLambertMaterial({ color: TEAM_COLOUR[team] });
     const x = s * (hl + r);
-    for (const y of [-f.goal_width / 2 - r, f.goal_width / 2 + r]) {
-      const post = new THREE.Mesh(postGeometry, goalMaterial);
-      post.position.set(x, y, f.goal_height / 2);
-      g.add(post);
-    }
-    const bar = new THREE.Mesh(barGeometry, goalMaterial);
-    bar.position.set(x, 0, f.goal_height);
-    g.add(bar);
-    const net = new THREE.Mesh(new THREE.BoxGeometry(f.goal_depth, f.goal_width, f.goal_height), netMaterial);
-    net.position.set(s * (hl + f.goal_depth / 2), 0, f.goal_height / 2);
-    g.add(net);
+    for (const y of [-f.goal_width / 2 - r, f.goal_width / 2 + r]) solid.add(postGeometry, place(x, y, f.goal_height / 2), TEAM_COLOUR[team]);
+    solid.add(barGeometry, place(x, 0, f.goal_height), TEAM_COLOUR[team]);
+    nets.add(netGeometry, place(s * (hl + f.goal_depth / 2), 0, f.goal_height / 2), 0xffffff);
   }
-  // Corner flags.
-  const flagPole = new THREE.CylinderGeometry(0.02, 0.02, 0.6, 8);
-  flagPole.rotateX(Math.PI / 2);
+  const flagPole = new THREE.CylinderGeometry(0.02, 0.02, 0.6, 8).rotateX(Math.PI / 2);
   const flagCloth = new THREE.BoxGeometry(0.02, 0.2, 0.12);
   for (const [sx, team] of [[-1, 'left'], [1, 'right']]) {
-    const cloth = new THREE.MeshLambertMaterial({ color: TEAM_COLOUR[team] });
     for (const sy of [-1, 1]) {
-      const pole = new THREE.Mesh(flagPole, new THREE.MeshLambertMaterial({ color: 0xdddddd }));
-      pole.position.set(sx * hl, sy * hw, 0.3);
-      g.add(pole);
-      const flag = new THREE.Mesh(flagCloth, cloth);
-      flag.position.set(sx * hl, sy * (hw - 0.1), 0.54);
-      g.add(flag);
+      solid.add(flagPole, place(sx * hl, sy * hw, 0.3), 0xdddddd);
+      solid.add(flagCloth, place(sx * hl, sy * (hw - 0.1), 0.54), TEAM_COLOUR[team]);
     }
   }
+  g.add(fixed(new THREE.Mesh(solid.geometry(), new THREE.MeshLambertMaterial({ vertexColors: true }))));
+  g.add(fixed(new THREE.Mesh(nets.geometry(),
+    new THREE.MeshLambertMaterial({ color: 0xffffff, transparent: true, opacity: 0.25, side: THREE.DoubleSide, depthWrite: false, forceSinglePass: true }))));
+  for (const geometry of [postGeometry, barGeometry, netGeometry, flagPole, flagCloth]) geometry.dispose();
+  fixed(g);
   scene.add(g);
   fieldGroup = g;
 }
 buildField(field);
 
 // ---------------------------------------------------------------- ball and robots
-const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 24, 16),
+const ball = new THREE.Mesh(new THREE.SphereGeometry(1, 16, 10),
   new THREE.MeshLambertMaterial({ color: 0xfafafa, emissive: 0x222222 }));
 ball.visible = false;
 scene.add(ball);
 
-const unitBox = new THREE.BoxGeometry(1, 1, 1);
-const unitSphere = new THREE.SphereGeometry(1, 16, 12);
+// All robots' parts are one mesh, and all number labels another: two draw calls for any number
+// of robots. Their vertices are placed in world coordinates here, once per frame from the
+// viewer (about 5 500 vertices for 22 robots). Instancing would
+// make fewer bytes to upload, but software WebGL (SwiftShader, in headless Chromium and on
+// machines without a GPU) runs every instance as a draw of its own, with a draw's whole fixed
+// cost: 500 instances cost it about as much as 500 draw calls. The primitives are coarse
+// (parts are a few pixels on screen) and share their vertices; the faces' normals come from
+// the fragment shader (flat shading), so no normals are uploaded and a box is 8 vertices.
+
+// A primitive's vertices (x, y, z flat) and triangles, from a three.js geometry.
+function template(geometry) {
+  const positions = Float32Array.from(geometry.attributes.position.array);
+  const count = geometry.attributes.position.count;
+  const index = geometry.index ? Uint32Array.from(geometry.index.array) : Uint32Array.from({ length: count }, (_, i) => i);
+  geometry.dispose();
+  return { positions, count, index };
+}
+const unitBox = (() => {
+  const corners = [];
+  for (let i = 0; i < 8; i++) corners.push(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+  // Two triangles a face, counter-clockwise seen from outside.
+  const index = [0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5];
+  return { positions: Float32Array.from(corners), count: 8, index: Uint32Array.from(index) };
+})();
+const unitSphere = template(new THREE.SphereGeometry(1, 8, 6)); // the head
+// Joints, a few centimetres across (a pixel or two in the overview): an octahedron.
+const smallSphere = (() => {
+  const positions = Float32Array.from([1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1]);
+  const index = [];
+  for (const sx of [0, 1]) {
+    for (const sy of [2, 3]) {
+      for (const sz of [4, 5]) {
+        // Counter-clockwise seen from outside: x, y, z when an even number of them point down.
+        const odd = (sx + sy + sz - 6) % 2 === 1;
+        index.push(...(odd ? [sx, sz, sy] : [sx, sy, sz]));
+      }
+    }
+  }
+  return { positions, count: 6, index: Uint32Array.from(index) };
+})();
 const capsules = new Map();
-function capsuleGeometry(radius, length) {
+function capsuleTemplate(radius, length) {
   const key = `${radius}:${length}`;
-  let geometry = capsules.get(key);
-  if (!geometry) {
-    geometry = new THREE.CapsuleGeometry(radius, length, 4, 12);
-    geometry.rotateX(Math.PI / 2); // three's capsule runs along y, the server's along z
-    capsules.set(key, geometry);
+  let t = capsules.get(key);
+  if (!t) {
+    // three's capsule runs along y, the server's along z.
+    t = template(new THREE.CapsuleGeometry(radius, length, 2, 6).rotateX(Math.PI / 2));
+    capsules.set(key, t);
   }
-  return geometry;
+  return t;
 }
-const materials = new Map();
-function material(part, team) {
-  const colour = part.colour ? FIXED_COLOUR[part.colour] ?? 0x888888 : TEAM_COLOUR[team] ?? TEAM_COLOUR.none;
-  let m = materials.get(colour);
-  if (!m) {
-    m = new THREE.MeshLambertMaterial({ color: colour });
-    materials.set(colour, m);
+const colours = new Map();
+function partColour(part, team) {
+  const hex = part.colour ? FIXED_COLOUR[part.colour] ?? 0x888888 : TEAM_COLOUR[team] ?? TEAM_COLOUR.none;
+  let c = colours.get(hex);
+  if (!c) {
+    c = new THREE.Color(hex);
+    colours.set(hex, c);
   }
-  return m;
-}
-const labels = new Map();
-function labelMaterial(team, unum) {
-  const key = `${team}${unum}`;
-  let m = labels.get(key);
-  if (!m) {
-    const canvas = document.createElement('canvas');
-    canvas.width = canvas.height = 64;
-    const c = canvas.getContext('2d');
-    c.fillStyle = '#' + (TEAM_COLOUR[team] ?? TEAM_COLOUR.none).toString(16).padStart(6, '0');
-    c.beginPath(); c.arc(32, 32, 30, 0, 2 * Math.PI); c.fill();
-    c.fillStyle = '#fff';
-    c.font = 'bold 36px sans-serif';
-    c.textAlign = 'center'; c.textBaseline = 'middle';
-    c.fillText(unum == null ? '?' : String(unum), 32, 34);
-    m = new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false });
-    labels.set(key, m);
-  }
-  return m;
+  return c;
 }
 
-// Robot parts are drawn as instances, one InstancedMesh per (primitive, colour): a few draw
-// calls for 22 robots instead of hundreds, which keeps software WebGL (and laptops) fluid.
-const batches = new Map();
+// A growable dynamic geometry: attributes of `sizes` floats per vertex, and an index.
+class Dynamic {
+  constructor(sizes, material, renderOrder = 0) {
+    this.sizes = sizes;
+    this.material = material;
+    this.renderOrder = renderOrder;
+    this.vertices = 0;
+    this.indices = 0;
+    this.mesh = null;
+    this.reserve(1024, 2048);
+  }
+  // Room for `vertices` and `indices` (doubling, keeping what is there).
+  reserve(vertices, indices) {
+    if (this.mesh && vertices <= this.vertexRoom && indices <= this.indexRoom) return;
+    this.vertexRoom = Math.max(vertices, 2 * (this.vertexRoom ?? 0));
+    this.indexRoom = Math.max(indices, 2 * (this.indexRoom ?? 0));
+    const geometry = new THREE.BufferGeometry();
+    for (const [name, size] of Object.entries(this.sizes)) {
+      const array = new Float32Array(size * this.vertexRoom);
+      if (this.mesh) array.set(this.mesh.geometry.attributes[name].array);
+      geometry.setAttribute(name, new THREE.BufferAttribute(array, size).setUsage(THREE.DynamicDrawUsage));
+    }
+    const index = new Uint32Array(this.indexRoom);
+    if (this.mesh) {
+      index.set(this.mesh.geometry.index.array);
+      scene.remove(this.mesh);
+      this.mesh.geometry.dispose();
+    }
+    geometry.setIndex(new THREE.BufferAttribute(index, 1).setUsage(THREE.DynamicDrawUsage));
+    geometry.setDrawRange(0, this.indices);
+    this.mesh = fixed(new THREE.Mesh(geometry, this.material));
+    this.mesh.frustumCulled = false;
+    this.mesh.renderOrder = this.renderOrder;
+    scene.add(this.mesh);
+    this.structureChanged = true;
+  }
+  attribute(name) { return this.mesh.geometry.attributes[name]; }
+  // The frame's vertices and indices are written: draw that many, upload what changed.
+  finish(names, structureChanged) {
+    const geometry = this.mesh.geometry;
+    geometry.setDrawRange(0, this.indices);
+    for (const name of names) {
+      const a = geometry.attributes[name];
+      a.clearUpdateRanges();
+      a.addUpdateRange(0, this.vertices * a.itemSize);
+      a.needsUpdate = true;
+    }
+    if (structureChanged || this.structureChanged) {
+      geometry.index.clearUpdateRanges();
+      geometry.index.addUpdateRange(0, this.indices);
+      geometry.index.needsUpdate = true;
+      this.structureChanged = false;
+    }
+  }
+}
+
+const partMaterial = new THREE.MeshLambertMaterial({ vertexColors: true, flatShading: true });
+const parts = new Dynamic({ position: 3, color: 3 }, partMaterial);
 const drawnParts = []; // parts drawn per robot, for the probe
+const drawnBoxes = []; // per robot, [its first box part, where that box's vertex 7 is], for the probe
+let partKinds = new Array(0); // the template and colour of each part last frame
 const partMatrix = new THREE.Matrix4();
 const partPosition = new THREE.Vector3();
 const partQuaternion = new THREE.Quaternion();
 const partScale = new THREE.Vector3();
 
-function batch(key, geometry, colourMaterial) {
-  let b = batches.get(key);
-  if (!b || b.used >= b.capacity) {
-    // First use, or full: (re)make it with twice the room.
-    const capacity = b ? b.capacity * 2 : 64;
-    const mesh = new THREE.InstancedMesh(geometry, colourMaterial, capacity);
-    mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    mesh.frustumCulled = false;
-    if (b) {
-      for (let i = 0; i < b.used; i++) {
-        b.mesh.getMatrixAt(i, partMatrix);
-        mesh.setMatrixAt(i, partMatrix);
-      }
-      scene.remove(b.mesh);
-      b.mesh.dispose();
+// The number labels: a quad per robot that faces the camera (in the vertex shader, from its
+// centre and corner), showing its cell of a texture atlas of numbered discs drawn once per
+// team and number.
+const ATLAS = 8; // cells a side, 64 px each
+const atlasCanvas = document.createElement('canvas');
+atlasCanvas.width = atlasCanvas.height = ATLAS * 64;
+const atlas = atlasCanvas.getContext('2d');
+const atlasTexture = new THREE.CanvasTexture(atlasCanvas);
+const atlasCells = new Map();
+function labelCell(team, unum) {
+  const key = `${team}${unum}`;
+  let cell = atlasCells.get(key);
+  if (cell === undefined) {
+    if (atlasCells.size === ATLAS * ATLAS) {
+      // Full (more kinds of label than any game has): start over.
+      atlasCells.clear();
+      atlas.clearRect(0, 0, atlasCanvas.width, atlasCanvas.height);
     }
-    scene.add(mesh);
-    b = { mesh, capacity, used: b ? b.used : 0 };
-    mesh.count = capacity;
-    batches.set(key, b);
+    cell = atlasCells.size;
+    atlasCells.set(key, cell);
+    const x = (cell % ATLAS) * 64, y = Math.floor(cell / ATLAS) * 64;
+    atlas.fillStyle = '#' + (TEAM_COLOUR[team] ?? TEAM_COLOUR.none).toString(16).padStart(6, '0');
+    atlas.beginPath(); atlas.arc(x + 32, y + 32, 30, 0, 2 * Math.PI); atlas.fill();
+    atlas.fillStyle = '#fff';
+    atlas.font = 'bold 36px sans-serif';
+    atlas.textAlign = 'center'; atlas.textBaseline = 'middle';
+    atlas.fillText(unum == null ? '?' : String(unum), x + 32, y + 34);
+    atlasTexture.needsUpdate = true;
   }
-  return b;
+  return cell;
 }
-
-const labelSprites = [];
-function labelSprite(i) {
-  while (labelSprites.length <= i) {
-    const sprite = new THREE.Sprite(labelMaterial('none', null));
-    sprite.scale.set(0.25, 0.25, 1);
-    sprite.renderOrder = 1;
-    sprite.userData.key = '';
-    scene.add(sprite);
-    labelSprites.push(sprite);
-  }
-  return labelSprites[i];
-}
+const labelMaterial = new THREE.ShaderMaterial({
+  uniforms: { map: { value: atlasTexture }, size: { value: 0.25 }, cells: { value: ATLAS } },
+  vertexShader: `
+    attribute vec3 labelAt;
+    attribute vec3 labelCorner; // x, y in -0.5..0.5; z the atlas cell
+    uniform float size, cells;
+    varying vec2 vUv;
+    void main() {
+      vec4 at = modelViewMatrix * vec4(labelAt, 1.0);
+      at.xy += labelCorner.xy * size;
+      gl_Position = projectionMatrix * at;
+      float cell = labelCorner.z;
+      vec2 origin = vec2(mod(cell, cells), cells - 1.0 - floor(cell / cells));
+      vUv = (origin + labelCorner.xy + 0.5) / cells;
+    }`,
+  fragmentShader: `
+    uniform sampler2D map;
+    varying vec2 vUv;
+    void main() {
+      gl_FragColor = texture2D(map, vUv);
+      #include <colorspace_fragment>
+    }`,
+  transparent: true,
+  depthTest: false,
+  depthWrite: false,
+});
+// three.js needs a position attribute to draw; the labels' is their centre.
+const labels = new Dynamic({ position: 3, labelAt: 3, labelCorner: 3 }, labelMaterial, 1);
+const CORNERS = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]];
+const QUAD = [0, 1, 2, 0, 2, 3]; // a label's two triangles
 
 function drawRobots(robots) {
-  for (const b of batches.values()) b.used = 0;
-  drawnParts.length = 0;
-  robots.forEach((robot, i) => {
+  let partCount = 0, vertexCount = 0, indexCount = 0;
+  for (const robot of robots) {
     for (const part of robot.parts) {
-      let geometry, key;
+      const t = part.shape === 'box' ? unitBox : part.shape === 'sphere' ? (part.size[0] < 0.03 ? smallSphere : unitSphere) : capsuleTemplate(part.size[0], part.size[1]);
+      vertexCount += t.count;
+      indexCount += t.index.length;
+      partCount++;
+    }
+  }
+  parts.reserve(vertexCount, indexCount);
+  if (partKinds.length < 2 * partCount) partKinds = new Array(4 * partCount); // two entries a part
+  const position = parts.attribute('position').array, colour = parts.attribute('color').array;
+  const index = parts.mesh.geometry.index.array;
+  let v = 0, n = 0, k = 0, structureChanged = false;
+  drawnParts.length = 0;
+  drawnBoxes.length = 0;
+  for (const robot of robots) {
+    let box = null;
+    for (let p = 0; p < robot.parts.length; p++) {
+      const part = robot.parts[p];
+      let t;
       if (part.shape === 'box') {
-        geometry = unitBox; key = 'box';
+        t = unitBox;
         partScale.set(part.size[0], part.size[1], part.size[2]);
       } else if (part.shape === 'sphere') {
-        geometry = unitSphere; key = 'sphere';
+        t = part.size[0] < 0.03 ? smallSphere : unitSphere;
         partScale.setScalar(part.size[0]);
       } else {
-        geometry = capsuleGeometry(part.size[0], part.size[1]); key = `capsule${part.size[0]}:${part.size[1]}`;
+        t = capsuleTemplate(part.size[0], part.size[1]);
         partScale.setScalar(1);
       }
-      const m = material(part, robot.team);
-      const b = batch(`${key}|${m.id}`, geometry, m);
+      const c = partColour(part, robot.team);
       partPosition.set(part.pos[0], part.pos[1], part.pos[2]);
       partQuaternion.set(part.quat[0], part.quat[1], part.quat[2], part.quat[3]);
-      partMatrix.compose(partPosition, partQuaternion, partScale);
-      b.mesh.setMatrixAt(b.used++, partMatrix);
+      const e = partMatrix.compose(partPosition, partQuaternion, partScale).elements;
+      const src = t.positions;
+      for (let i = 0; i < t.count; i++) {
+        const x = src[3 * i], y = src[3 * i + 1], z = src[3 * i + 2], o = 3 * (v + i);
+        position[o] = e[0] * x + e[4] * y + e[8] * z + e[12];
+        position[o + 1] = e[1] * x + e[5] * y + e[9] * z + e[13];
+        position[o + 2] = e[2] * x + e[6] * y + e[10] * z + e[14];
+      }
+      // Indices and colours only change with the parts' kinds (a robot joins, leaves, or
+      // changes team): compare with last frame's.
+      if (partKinds[k] !== t || partKinds[k + 1] !== c) {
+        structureChanged = true;
+        partKinds[k] = t;
+        partKinds[k + 1] = c;
+      }
+      if (structureChanged) {
+        for (let i = 0; i < t.count; i++) {
+          const o = 3 * (v + i);
+          colour[o] = c.r; colour[o + 1] = c.g; colour[o + 2] = c.b;
+        }
+        for (let i = 0; i < t.index.length; i++) index[n + i] = v + t.index[i];
+      }
+      // The corner (+x, +y, +z) of the first box, read back from the mesh by the probe.
+      if (!box && t === unitBox) box = [p, 3 * (v + 7)];
+      v += t.count;
+      n += t.index.length;
+      k += 2;
     }
     drawnParts.push(robot.parts.length);
-    const label = labelSprite(i);
-    label.visible = true;
-    const key = `${robot.team}${robot.unum}`;
-    if (key !== label.userData.key) {
-      label.material = labelMaterial(robot.team, robot.unum);
-      label.userData.key = key;
-    }
-    label.position.set(robot.torso[0], robot.torso[1], robot.torso[2] + 0.4);
-  });
-  for (const b of batches.values()) {
-    b.mesh.count = b.used;
-    b.mesh.instanceMatrix.needsUpdate = true;
+    drawnBoxes.push(box);
   }
-  for (let i = robots.length; i < labelSprites.length; i++) labelSprites[i].visible = false;
+  if (partKinds[k] !== undefined) {
+    // Fewer parts than last frame.
+    structureChanged = true;
+    partKinds[k] = undefined;
+  }
+  parts.vertices = v;
+  parts.indices = n;
+  parts.finish(structureChanged ? ['position', 'color'] : ['position'], structureChanged);
+
+  labels.reserve(4 * robots.length, 6 * robots.length);
+  const at = labels.attribute('labelAt').array, corner = labels.attribute('labelCorner').array;
+  const centre = labels.attribute('position').array, quads = labels.mesh.geometry.index.array;
+  for (let r = 0; r < robots.length; r++) {
+    const robot = robots[r], cell = labelCell(robot.team, robot.unum);
+    for (let j = 0; j < 4; j++) {
+      const o = 3 * (4 * r + j);
+      at[o] = centre[o] = robot.torso[0];
+      at[o + 1] = centre[o + 1] = robot.torso[1];
+      at[o + 2] = centre[o + 2] = robot.torso[2] + 0.4;
+      corner[o] = CORNERS[j][0]; corner[o + 1] = CORNERS[j][1]; corner[o + 2] = cell;
+    }
+    for (let j = 0; j < 6; j++) quads[6 * r + j] = 4 * r + QUAD[j];
+  }
+  labels.vertices = 4 * robots.length;
+  labels.indices = 6 * robots.length;
+  labels.finish(['position', 'labelAt', 'labelCorner'], true);
 }
 
 // ---------------------------------------------------------------- cameras
@@ -346,14 +541,16 @@ robotPick.addEventListener('change', () => {
   }
 });
 
+const followAt = new THREE.Vector3();
+// Where the followed thing is (a vector reused every frame), or null.
 function followTarget() {
   if (!latest?.scene || !follow) return null;
   if (follow === 'ball') {
     const b = latest.scene.ball;
-    return b ? new THREE.Vector3(...b.pos) : null;
+    return b ? followAt.fromArray(b.pos) : null;
   }
   const robot = latest.scene.robots.find((r) => `${r.team}${r.unum}` === follow);
-  return robot ? new THREE.Vector3(...robot.torso) : null;
+  return robot ? followAt.fromArray(robot.torso) : null;
 }
 
 let robotListKey = '';
@@ -498,7 +695,7 @@ function animate(now) {
   if (follow) {
     const at = followTarget();
     if (at) {
-      camera.position.add(at.clone().sub(controls.target));
+      camera.position.add(at).sub(controls.target);
       controls.target.copy(at);
     }
   }
@@ -548,6 +745,13 @@ function samplePixels() {
 let windowStart = { at: performance.now(), frames: 0, drawMs: 0 };
 let workPerFrameMs = 0;
 
+// Objects in the scene graph (what three.js walks every frame).
+function objectCount() {
+  let n = 0;
+  scene.traverse(() => { n++; });
+  return n;
+}
+
 function drawnSummary(now) {
   if (now - windowStart.at >= 1000) {
     workPerFrameMs = (drawMs - windowStart.drawMs) / Math.max(frames - windowStart.frames, 1);
@@ -557,15 +761,19 @@ function drawnSummary(now) {
   return {
     t: now, frames, fps, workPerFrameMs, drawMs, renderMs, parseMs, received, socketOpen,
     gpu, webgl2: renderer.capabilities.isWebGL2, drawCalls: renderer.info.render.calls,
+    triangles: renderer.info.render.triangles, objects: objectCount(),
     size: [renderer.domElement.width, renderer.domElement.height],
     userAgent: navigator.userAgent,
     camera: camera.position.toArray(), target: controls.target.toArray(), follow,
     ball: ball.visible ? ball.position.toArray() : null,
     // Each robot's torso as placed (its label sits 0.4 m above it) and its parts drawn.
     robots: robots.map((r, i) => {
-      const torso = labelSprites[i].position.clone();
-      torso.z -= 0.4;
-      return { team: r.team, unum: r.unum, torso: torso.toArray(), parts: drawnParts[i] };
+      const o = labels.attribute('labelAt');
+      const box = drawnBoxes[i], at = parts.attribute('position').array;
+      return {
+        team: r.team, unum: r.unum, torso: [o.getX(4 * i), o.getY(4 * i), o.getZ(4 * i) - 0.4], parts: drawnParts[i],
+        boxCorner: box && { part: box[0], at: [at[box[1]], at[box[1] + 1], at[box[1] + 2]] },
+      };
     }),
   };
 }

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use common::*;
 use firefox::{Firefox, firefox};
-use game::{Game, close, two_robots_watched};
+use game::{Game, assert_box_corner, close, two_robots_watched};
 
 /// Polls `/report` until `done` holds for a report (or panics after `timeout`, or when Firefox
 /// exits or the page reports an error).
@@ -81,7 +81,8 @@ fn firefox_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
             .is_some_and(|g| !g.is_empty() && g != "unknown"),
         "{report}"
     );
-    assert!(report["drawCalls"].as_u64() > Some(10), "{report}");
+    // Seven: the field's four meshes, the ball, all robots' parts, all their labels.
+    assert!(report["drawCalls"].as_u64() >= Some(7), "{report}");
     // And it drew: the overview shows the grass (green well above red and blue) where the page
     // read the canvas back; the page's background is grey-blue, a canvas that failed is black.
     assert!(
@@ -118,6 +119,7 @@ fn firefox_draws_the_ball_and_robots_where_the_monitor_stream_puts_them() {
             drawn["parts"].as_u64().unwrap() as usize,
             robot["parts"].as_array().unwrap().len()
         );
+        assert_box_corner(drawn, robot);
     }
     // The page keeps drawing: a later report has more frames.
     let frames = report["frames"].as_u64().unwrap();
@@ -142,7 +144,8 @@ fn prefs_from_env() -> String {
 }
 
 /// Slow (a minute or more): `cargo test -p viewer --release --test firefox -- --ignored --nocapture`;
-/// `$FIREFOX_PREFS` adds preferences (`layout.frame_rate=0`). The window is headless Firefox's
+/// `$FIREFOX_PREFS` adds preferences (`layout.frame_rate=0`), `$VIEWER_PAGE_DIR` serves another
+/// version of the page (`spark-viewer --page-dir`). The window is headless Firefox's
 /// own, 1366x768 (its `--window-size` only applies to `--screenshot`).
 #[test]
 #[ignore = "measures Firefox's frame rate with 22 robots (a minute or more); run with --ignored"]
@@ -157,7 +160,14 @@ fn firefox_frame_rate_with_22_robots() {
         game.join("Blue", unum, unum % 5, x, y);
         game.join("Red", unum, (unum + 2) % 5, x, y);
     }
-    let viewer = ViewerProcess::start(&["--server", &game.monitors.to_string()]);
+    // `$VIEWER_PAGE_DIR`: measure another version of the page (`spark-viewer --page-dir`).
+    let monitors = game.monitors.to_string();
+    let mut args = vec!["--server", &monitors];
+    let page_dir = std::env::var("VIEWER_PAGE_DIR").unwrap_or_default();
+    if !page_dir.is_empty() {
+        args.extend(["--page-dir", &page_dir]);
+    }
+    let viewer = ViewerProcess::start(&args);
     let url = format!("http://{}/?report=1", viewer.addr);
     let mut browser = Firefox::open_with(&firefox, &url, &prefs_from_env());
     let first = wait_report(
