@@ -401,7 +401,21 @@ fn eval_kick(args: EvalKickArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Sets `RAYON_NUM_THREADS=1` unless the user set it. candle reads that variable at every matrix
+/// product and, when it is unset, counts the physical cores by parsing `/proc/cpuinfo` each time: a
+/// third of the kick's PPO update went there. The learner keeps every product on one thread anyway
+/// (`compute_threads = 1`), so the value changes no result (same checkpoint, byte for byte).
+#[allow(unsafe_code)]
+fn pin_candle_threads() {
+    if std::env::var_os(ppo::threads::THREADS_VAR).is_none() {
+        // SAFETY: called first thing in `main`, before any thread exists, so nothing can read or
+        // write the environment concurrently (the reason `set_var` is unsafe).
+        unsafe { std::env::set_var(ppo::threads::THREADS_VAR, "1") };
+    }
+}
+
 fn main() -> anyhow::Result<()> {
+    pin_candle_threads();
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()

@@ -12,7 +12,7 @@ use crate::normalize::{ObsNormalizer, RewardScaler};
 use crate::optim::{Adam, clip_grad_norm, l2_norm};
 use crate::policy::{ActorCritic, Head, HostActor, NetSpec};
 use crate::vec_env::{EpisodeSummary, VecEnv, VecEnvError};
-use candle_core::{DType, Device, Tensor};
+use candle_core::{Device, Tensor};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -385,8 +385,17 @@ impl Ppo {
             // the calling thread. This setting is process-wide.
             gemm_common::gemm::set_threading_threshold(usize::MAX);
         }
+        // The exact update computes the policy's and the value network's halves of each minibatch side by
+        // side (they share no weights), so its pool has a second thread even with one compute thread: the
+        // environment threads are idle meanwhile. The overlapped update runs beside the environments and
+        // keeps to `compute_threads`.
+        let update_threads = if config.overlap_update {
+            config.compute_threads
+        } else {
+            config.compute_threads.max(2)
+        };
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(config.compute_threads)
+            .num_threads(update_threads)
             .thread_name(|i| format!("ppo-compute-{i}"))
             .build()
             .map_err(|e| PpoError::ThreadPool(e.to_string()))?;
@@ -1081,20 +1090,29 @@ impl Learning<'_> {
         // Values and log-probabilities of the rollout under the policy that collected it, computed by the
         // same candle graph as the minibatches so that the first ratio is exactly 1.
         let obs_t = Tensor::from_slice(&r.obs, (batch, obs_dim), &dev)?;
-        let values = self.net.critic_forward(&obs_t)?.to_vec1::<f32>()?;
-        let old_log_prob = self
-            .log_prob_and_entropy(&obs_t, &r.actions)?
-            .0
-            .to_vec1::<f32>()?;
         let mut extra = next_obs.to_vec();
         for (_, f) in &r.final_obs {
             extra.extend_from_slice(f);
         }
         let extra_rows = extra.len() / obs_dim;
-        let extra_values = self
-            .net
-            .critic_forward(&Tensor::from_vec(extra, (extra_rows, obs_dim), &dev)?)?
-            .to_vec1::<f32>()?;
+        let extra_t = Tensor::from_vec(extra, (extra_rows, obs_dim), &dev)?;
+        // The two networks are independent: the value network's passes run beside the policy's (on the
+        // update pool's second thread when it has one; the numbers are the same either way).
+        let (old_log_prob, critic_out) = rayon::join(
+            || -> candle_core::Result<Vec<f32>> {
+                self.log_prob_and_entropy(&obs_t, &r.actions)?
+                    .0
+                    .to_vec1::<f32>()
+            },
+            || -> candle_core::Result<(Vec<f32>, Vec<f32>)> {
+                Ok((
+                    self.net.critic_forward(&obs_t)?.to_vec1::<f32>()?,
+                    self.net.critic_forward(&extra_t)?.to_vec1::<f32>()?,
+                ))
+            },
+        );
+        let old_log_prob = old_log_prob?;
+        let (values, extra_values) = critic_out?;
         let mut next_values = vec![0.0f32; batch];
         for i in 0..batch {
             if i + n_envs < batch {
@@ -1165,6 +1183,65 @@ impl Learning<'_> {
         Ok(stats)
     }
 
+    /// The policy's half of a minibatch: the clipped surrogate minus the entropy bonus, and its gradients
+    /// (the policy network's and the log-std's).
+    fn policy_half(
+        &self,
+        mb_obs: &Tensor,
+        mb_actions: &[f32],
+        mb_adv: Vec<f32>,
+        mb_old_lp: Vec<f32>,
+    ) -> candle_core::Result<PolicyHalf> {
+        let dev = Device::Cpu;
+        let m = mb_adv.len();
+        let clip = self.config.clip_range;
+        let mb_adv = Tensor::from_vec(mb_adv, m, &dev)?;
+        let mb_old_lp = Tensor::from_vec(mb_old_lp, m, &dev)?;
+        let (new_lp, entropy) = self.log_prob_and_entropy(mb_obs, mb_actions)?;
+        let log_ratio = (&new_lp - &mb_old_lp)?;
+        let ratio = log_ratio.exp()?;
+        let surrogate = (&mb_adv * &ratio)?;
+        let surrogate_clipped = (&mb_adv * ratio.clamp(1.0 - clip, 1.0 + clip)?)?;
+        let policy_loss = surrogate.minimum(&surrogate_clipped)?.mean_all()?.neg()?;
+        let loss = (&policy_loss - (&entropy * self.config.ent_coef)?)?;
+        Ok(PolicyHalf {
+            grads: loss.backward()?,
+            policy_loss: f64::from(policy_loss.to_scalar::<f32>()?),
+            entropy: f64::from(entropy.to_scalar::<f32>()?),
+            ratio: ratio.to_vec1::<f32>()?,
+            log_ratio: log_ratio.to_vec1::<f32>()?,
+        })
+    }
+
+    /// The value network's half of a minibatch: `vf_coef` times the (optionally clipped) value loss, and
+    /// its gradients.
+    fn value_half(
+        &self,
+        mb_obs: &Tensor,
+        mb_ret: Vec<f32>,
+        mb_old_v: Vec<f32>,
+    ) -> candle_core::Result<ValueHalf> {
+        let dev = Device::Cpu;
+        let m = mb_ret.len();
+        let clip = self.config.clip_range;
+        let mb_ret = Tensor::from_vec(mb_ret, m, &dev)?;
+        let mb_old_v = Tensor::from_vec(mb_old_v, m, &dev)?;
+        let new_v = self.net.critic_forward(mb_obs)?;
+        let unclipped = (&new_v - &mb_ret)?.sqr()?;
+        let value_loss = if self.config.clip_value_loss {
+            let v_clipped = (&mb_old_v + (&new_v - &mb_old_v)?.clamp(-clip, clip)?)?;
+            let clipped = (v_clipped - &mb_ret)?.sqr()?;
+            (unclipped.maximum(&clipped)?.mean_all()? * 0.5)?
+        } else {
+            (unclipped.mean_all()? * 0.5)?
+        };
+        let loss = (&value_loss * self.config.vf_coef)?;
+        Ok(ValueHalf {
+            grads: loss.backward()?,
+            value_loss: f64::from(value_loss.to_scalar::<f32>()?),
+        })
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn minibatch_step(
         &mut self,
@@ -1205,37 +1282,27 @@ impl Learning<'_> {
                 *a = ((f64::from(*a) - mean) / std) as f32;
             }
         }
-        let mb_adv = Tensor::from_vec(mb_adv, m, &dev)?;
-        let mb_old_lp = Tensor::from_vec(gather(old_log_prob, 1), m, &dev)?;
-        let mb_ret = Tensor::from_vec(gather(returns, 1), m, &dev)?;
-        let mb_old_v = Tensor::from_vec(gather(values, 1), m, &dev)?;
+        let mb_old_lp = gather(old_log_prob, 1);
+        let mb_ret = gather(returns, 1);
+        let mb_old_v = gather(values, 1);
+
+        // The loss is (policy loss - ent_coef * entropy) + vf_coef * value loss, and the two terms share no
+        // weights, so each half's gradients are those of the whole loss: the halves run side by side.
+        let (policy, value) = rayon::join(
+            || self.policy_half(&mb_obs, &mb_actions, mb_adv, mb_old_lp),
+            || self.value_half(&mb_obs, mb_ret, mb_old_v),
+        );
+        let (policy, value) = (policy?, value?);
         let clip = cfg.clip_range;
 
-        // Clipped surrogate.
-        let (new_lp, entropy) = self.log_prob_and_entropy(&mb_obs, &mb_actions)?;
-        let log_ratio = (&new_lp - &mb_old_lp)?;
-        let ratio = log_ratio.exp()?;
-        let surrogate = (&mb_adv * &ratio)?;
-        let surrogate_clipped = (&mb_adv * ratio.clamp(1.0 - clip, 1.0 + clip)?)?;
-        let policy_loss = surrogate.minimum(&surrogate_clipped)?.mean_all()?.neg()?;
-
-        // Value loss, optionally clipped around the rollout's values.
-        let new_v = self.net.critic_forward(&mb_obs)?;
-        let unclipped = (&new_v - &mb_ret)?.sqr()?;
-        let value_loss = if cfg.clip_value_loss {
-            let v_clipped = (&mb_old_v + (&new_v - &mb_old_v)?.clamp(-clip, clip)?)?;
-            let clipped = (v_clipped - &mb_ret)?.sqr()?;
-            (unclipped.maximum(&clipped)?.mean_all()? * 0.5)?
-        } else {
-            (unclipped.mean_all()? * 0.5)?
-        };
-        let loss = ((&policy_loss - (&entropy * cfg.ent_coef)?)? + (&value_loss * cfg.vf_coef)?)?;
-
         // Gradients to the host, global-norm clipping, Adam.
-        let grad_store = loss.backward()?;
         for (b, var) in self.net.blocks().iter().zip(self.net.vars()) {
             let slot = &mut grads[b.offset..b.offset + b.len()];
-            match grad_store.get(var.as_tensor()) {
+            match policy
+                .grads
+                .get(var.as_tensor())
+                .or_else(|| value.grads.get(var.as_tensor()))
+            {
                 Some(g) => slot.copy_from_slice(&g.flatten_all()?.to_vec1::<f32>()?),
                 None => slot.fill(0.0),
             }
@@ -1248,12 +1315,10 @@ impl Learning<'_> {
         }
         self.net.sync_vars()?;
 
-        let ratio_host = ratio.to_vec1::<f32>()?;
-        let log_ratio_host = log_ratio.to_vec1::<f32>()?;
         let mut kl = 0.0f64;
         let mut clipped = 0usize;
         let mut max_dev = 0.0f64;
-        for (&q, &lq) in ratio_host.iter().zip(&log_ratio_host) {
+        for (&q, &lq) in policy.ratio.iter().zip(&policy.log_ratio) {
             let dev = f64::from(q) - 1.0;
             kl += dev - f64::from(lq);
             if dev.abs() > clip {
@@ -1261,18 +1326,30 @@ impl Learning<'_> {
             }
             max_dev = max_dev.max(dev.abs());
         }
-        let scalars = Tensor::stack(&[policy_loss, value_loss, entropy], 0)?
-            .to_dtype(DType::F64)?
-            .to_vec1::<f64>()?;
         Ok(MinibatchStats {
-            policy_loss: scalars[0],
-            value_loss: scalars[1],
-            entropy: scalars[2],
+            policy_loss: policy.policy_loss,
+            value_loss: value.value_loss,
+            entropy: policy.entropy,
             approx_kl: kl / m as f64,
             clip_fraction: clipped as f64 / m as f64,
             max_ratio_deviation: max_dev,
         })
     }
+}
+
+/// What the policy's half of a minibatch step computed.
+struct PolicyHalf {
+    grads: candle_core::backprop::GradStore,
+    policy_loss: f64,
+    entropy: f64,
+    ratio: Vec<f32>,
+    log_ratio: Vec<f32>,
+}
+
+/// What the value network's half of a minibatch step computed.
+struct ValueHalf {
+    grads: candle_core::backprop::GradStore,
+    value_loss: f64,
 }
 
 /// `1 - Var(returns - values) / Var(returns)`; NaN when the returns do not vary.
