@@ -189,3 +189,47 @@ fn the_committed_checkpoint_kicks_4_m_ahead() {
     // eval-kick --reps 100 measured 84 for this cell; the baselines score at most 1.
     assert!(total / 5.0 > 40.0, "mean reward {}", total / 5.0);
 }
+
+/// `KickEnv::defer_endings`: the stand phase and reward of an episode run later on the simulation
+/// it ran in, while the environment goes on with its next episode on a spare one; the rewards and
+/// observations are those of endings in place, bit for bit.
+#[test]
+fn deferred_endings_give_the_rewards_and_observations_of_endings_in_place() {
+    use ppo::vec_env::VecEnv;
+    let settings = KickSettings {
+        residual_kick: true,
+        ..KickSettings::default()
+    };
+    let run = |defer: bool| {
+        let envs = (0..2)
+            .map(|i| {
+                let (mut e, _) = env(&settings, 3 + i);
+                e.defer_endings(defer);
+                e
+            })
+            .collect();
+        let (mut v, first) = VecEnv::new(envs, 2, 11).unwrap();
+        let (mut rewards, mut observations, mut deferred) = (Vec::new(), first, 0);
+        for _ in 0..40 {
+            // The scripted kick alone: it moves the ball and often falls.
+            let s = v.step(&[0.0f32; 28]).unwrap();
+            rewards.push(s.rewards.clone());
+            observations.extend(s.obs);
+            deferred += s.deferred.iter().filter(|d| **d).count();
+        }
+        for s in v.settle().unwrap() {
+            rewards[s.step][s.env] = s.reward;
+        }
+        (rewards, observations, deferred)
+    };
+    let (in_place, obs_in_place, none) = run(false);
+    let (later, obs_later, some) = run(true);
+    assert_eq!(none, 0);
+    assert!(some >= 2, "two environments end episodes within 40 steps");
+    assert_eq!(in_place, later);
+    assert_eq!(obs_in_place, obs_later);
+    assert!(
+        in_place.iter().flatten().any(|r| r.abs() > 1.0),
+        "the scripted kick earns rewards: {in_place:?}"
+    );
+}

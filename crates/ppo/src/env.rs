@@ -92,6 +92,35 @@ pub trait Env: Send {
     fn next_step_cost(&self) -> f64 {
         1.0
     }
+    /// Right after a step that ended the episode: the rest of that step, if the environment left it
+    /// for later ([`Deferred`]). The step's outcome then says only how the episode ended; its reward is
+    /// replaced by the deferred one, and the final observation too. [`crate::vec_env::VecEnv`] runs the
+    /// work on a worker thread whenever one has nothing else to do (while the environment goes on with
+    /// its next episode, and while the learner computes actions), and all of it before a rollout
+    /// ends, so results do not change, only when the work happens. The learner normalises a deferred
+    /// final observation with the statistics at the end of the rollout, so defer only steps that
+    /// terminate (nothing is bootstrapped from their final observation), not truncated ones. Default:
+    /// nothing deferred.
+    fn take_deferred(&mut self) -> Option<Box<dyn Deferred>> {
+        None
+    }
+}
+
+/// The rest of an environment's step that ended an episode ([`Env::take_deferred`]): pure computation
+/// on state the environment handed over (the kick's stand phase and reward on a simulation of its own).
+pub trait Deferred: Send {
+    /// Advances the work by about `budget` units of the environment's own measure (the kick: simulated
+    /// cycles), so that a worker can turn to new steps in between; `Some` when finished.
+    fn advance(&mut self, budget: u32) -> Option<DeferredOutcome>;
+}
+
+/// What finished [`Deferred`] work gives: the step's reward and the episode's final observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeferredOutcome {
+    /// The step's reward.
+    pub reward: f64,
+    /// The observation the episode ended in.
+    pub final_obs: Vec<f32>,
 }
 
 /// Cuts episodes of the wrapped environment after a fixed number of steps, reporting them as truncated
@@ -153,5 +182,9 @@ impl<E: Env> Env for TimeLimit<E> {
 
     fn next_step_cost(&self) -> f64 {
         self.inner.next_step_cost()
+    }
+
+    fn take_deferred(&mut self) -> Option<Box<dyn Deferred>> {
+        self.inner.take_deferred()
     }
 }

@@ -939,20 +939,70 @@ impl Acting<'_> {
             final_obs: Vec::new(),
         };
         let mut env_actions = vec![0.0f32; n_envs * action_len];
+        // Rewards, ends and finished episodes of each step, recorded after the rollout's deferred steps
+        // are settled (the reward scaler and the episode statistics take them in step order).
+        let mut steps = Vec::with_capacity(self.config.n_steps);
         for _ in 0..self.config.n_steps {
             self.sample_actions(policy, &mut r, &mut env_actions);
             let step = envs.step(&env_actions)?;
-            self.record_transition(
-                &mut r,
-                step.rewards,
-                &step.terminated,
-                &step.truncated,
-                step.final_obs,
-            );
-            self.record_episodes(&step.episodes);
+            let done = self.record_step(&mut r, &step.terminated, &step.truncated, step.final_obs);
+            steps.push((step.rewards, done, step.episodes));
             self.observe_into(step.obs);
         }
+        let settled = envs.settle()?;
+        for s in settled {
+            let (rewards, _, episodes) = steps.get_mut(s.step).ok_or(VecEnvError::WorkerGone)?;
+            *rewards.get_mut(s.env).ok_or(VecEnvError::WorkerGone)? = s.reward;
+            episodes.push(s.episode);
+            // A deferred step ended its episode: its final observation is normalised now, with the
+            // statistics at the end of the rollout (only a truncated episode's final observation is
+            // bootstrapped from, and a deferring environment's episodes end by termination).
+            let mut f = s.final_obs;
+            if let Some(norm) = self.obs_norm.as_ref() {
+                norm.normalize(&mut f);
+            }
+            r.final_obs.push((s.step * n_envs + s.env, f));
+        }
+        // Stable: the final observations in transition order, as if none had been deferred.
+        r.final_obs.sort_by_key(|(i, _)| *i);
+        for (mut rewards, done, mut episodes) in steps {
+            if let Some(scaler) = self.reward_scaler.as_mut() {
+                scaler.scale(&mut rewards, &done);
+            }
+            r.rewards.extend(rewards.iter().map(|&x| x as f32));
+            episodes.sort_by_key(|e| e.env);
+            self.record_episodes(&episodes);
+        }
         Ok(r)
+    }
+
+    /// Stores one step of every environment in the rollout except its rewards (final observations
+    /// normalised), counts the steps, and returns which environments' episodes ended.
+    fn record_step(
+        &mut self,
+        r: &mut Rollout,
+        terminated: &[bool],
+        truncated: &[bool],
+        final_obs: Vec<Option<Vec<f32>>>,
+    ) -> Vec<bool> {
+        let done: Vec<bool> = terminated
+            .iter()
+            .zip(truncated)
+            .map(|(a, b)| *a || *b)
+            .collect();
+        let base = r.terminated.len();
+        for (e, final_obs) in final_obs.into_iter().enumerate() {
+            if let Some(mut f) = final_obs {
+                if let Some(norm) = self.obs_norm.as_ref() {
+                    norm.normalize(&mut f);
+                }
+                r.final_obs.push((base + e, f));
+            }
+        }
+        r.terminated.extend_from_slice(terminated);
+        r.done.extend_from_slice(&done);
+        self.counters.global_step += self.config.n_envs as u64;
+        done
     }
 
     /// Samples one action per environment for the current observations: the policy's own sample (what its

@@ -28,5 +28,7 @@ pub mod threads;
 pub mod vec_env;
 
 pub use config::{ActionScaling, ConfigError, PpoConfig, Preset};
-pub use env::{Action, ActionSpace, Env, EnvRng, StepOutcome, TimeLimit};
+pub use env::{
+    Action, ActionSpace, Deferred, DeferredOutcome, Env, EnvRng, StepOutcome, TimeLimit,
+};
 pub use learner::{Asked, Counters, Feedback, IterationStats, PendingRollout, Ppo, PpoError};

@@ -5,10 +5,11 @@
 //! (needed to bootstrap a truncated episode), resets the environment and returns the new episode's first
 //! observation in its place.
 
-use crate::env::{Action, ActionSpace, Env, EnvRng, StepOutcome};
+use crate::env::{Action, ActionSpace, Deferred, Env, EnvRng, StepOutcome};
 use rand::SeedableRng;
+use std::collections::VecDeque;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -68,8 +69,28 @@ pub struct VecStep {
     pub truncated: Vec<bool>,
     /// For each environment whose episode ended: its last observation before the reset.
     pub final_obs: Vec<Option<Vec<f32>>>,
-    /// Episodes that ended in this step.
+    /// Episodes that ended in this step (not those whose last step was deferred: [`VecEnv::settle`]
+    /// gives them).
     pub episodes: Vec<EpisodeSummary>,
+    /// Environments whose step ended the episode with the rest of the step deferred
+    /// ([`Env::take_deferred`]): their reward here is a placeholder and their final observation absent
+    /// until [`VecEnv::settle`].
+    pub deferred: Vec<bool>,
+}
+
+/// A deferred step, finished ([`VecEnv::settle`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SettledStep {
+    /// Which [`VecEnv::step`] since the last settle (0 for the first).
+    pub step: usize,
+    /// The environment.
+    pub env: usize,
+    /// The step's reward.
+    pub reward: f64,
+    /// The observation the episode ended in.
+    pub final_obs: Vec<f32>,
+    /// The episode it ended, its total reward complete.
+    pub episode: EpisodeSummary,
 }
 
 /// One round of work for every worker: they take environments from `order` through the shared cursor
@@ -78,12 +99,32 @@ struct Job {
     kind: JobKind,
     order: Vec<usize>,
     next: AtomicUsize,
+    /// Steps since the last settle (the number deferred work of this round is filed under).
+    step: usize,
 }
 
 enum JobKind {
     Reset(u64),
     Step(Vec<f32>),
+    /// Finish every piece of deferred work.
+    Settle,
 }
+
+/// Deferred work waiting for a worker, and what finished work gave.
+#[derive(Default)]
+struct Queue {
+    pending: Mutex<VecDeque<Pending>>,
+    finished: Mutex<Vec<(usize, usize, crate::env::DeferredOutcome)>>,
+}
+
+struct Pending {
+    step: usize,
+    env: usize,
+    work: Box<dyn Deferred>,
+}
+
+/// Units of deferred work a worker does before it looks for new steps again (the kick: cycles).
+const DEFERRED_CHUNK: u32 = 8;
 
 /// What one environment produced in the last round.
 #[derive(Default)]
@@ -93,6 +134,10 @@ struct Output {
     final_obs: Option<Vec<f32>>,
     episode: Option<EpisodeSummary>,
     cost: f64,
+    /// The step's deferred rest, until the worker queues it.
+    deferred: Option<Box<dyn Deferred>>,
+    /// The step was deferred.
+    was_deferred: bool,
 }
 
 struct Worker {
@@ -112,6 +157,11 @@ struct Worker {
 pub struct VecEnv {
     workers: Vec<Worker>,
     slots: Shared,
+    queue: Arc<Queue>,
+    /// Steps since the last settle.
+    steps: usize,
+    /// Episodes whose last step is deferred, by (step, summary without that step's reward).
+    held: Vec<(usize, EpisodeSummary)>,
     n_envs: usize,
     obs_size: usize,
     action_space: ActionSpace,
@@ -135,6 +185,7 @@ trait DynEnv: Send {
     fn dyn_step(&mut self, action: Action<'_>, rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome;
     fn dyn_episode_tag(&self) -> Option<u64>;
     fn dyn_next_step_cost(&self) -> f64;
+    fn dyn_take_deferred(&mut self) -> Option<Box<dyn Deferred>>;
 }
 
 impl<E: Env> DynEnv for E {
@@ -149,6 +200,9 @@ impl<E: Env> DynEnv for E {
     }
     fn dyn_next_step_cost(&self) -> f64 {
         self.next_step_cost()
+    }
+    fn dyn_take_deferred(&mut self) -> Option<Box<dyn Deferred>> {
+        self.take_deferred()
     }
 }
 
@@ -168,6 +222,8 @@ impl Slot<Box<dyn DynEnv>> {
         out.final_obs = None;
         out.episode = None;
         out.outcome = None;
+        out.deferred = None;
+        out.was_deferred = false;
         match kind {
             JobKind::Reset(seed) => {
                 self.rng = env_rng(*seed, self.index);
@@ -187,10 +243,21 @@ impl Slot<Box<dyn DynEnv>> {
                     Action::Continuous(a)
                 };
                 let outcome = self.env.dyn_step(action, &mut self.rng, &mut out.obs);
-                self.episode_reward += outcome.reward;
+                // Only a step that ended its episode may be deferred; its reward comes at the settle.
+                out.deferred = if outcome.done() {
+                    self.env.dyn_take_deferred()
+                } else {
+                    None
+                };
+                out.was_deferred = out.deferred.is_some();
+                if !out.was_deferred {
+                    self.episode_reward += outcome.reward;
+                }
                 self.episode_length += 1;
                 if outcome.done() {
-                    out.final_obs = Some(out.obs.clone());
+                    if !out.was_deferred {
+                        out.final_obs = Some(out.obs.clone());
+                    }
                     out.episode = Some(EpisodeSummary {
                         env: self.index,
                         total_reward: self.episode_reward,
@@ -203,6 +270,7 @@ impl Slot<Box<dyn DynEnv>> {
                 }
                 out.outcome = Some(outcome);
             }
+            JobKind::Settle => {}
         }
         let cost = self.env.dyn_next_step_cost();
         out.cost = if cost.is_finite() { cost } else { 1.0 };
@@ -211,13 +279,51 @@ impl Slot<Box<dyn DynEnv>> {
 
 fn run_worker(
     slots: Shared,
+    queue: Arc<Queue>,
     obs_size: usize,
     action_len: usize,
     discrete: bool,
     commands: Receiver<Arc<Job>>,
     done: Sender<()>,
 ) {
-    while let Ok(job) = commands.recv() {
+    // Deferred work this worker has started (kept across rounds, finished between them).
+    let mut current: Option<Pending> = None;
+    loop {
+        let job = match commands.try_recv() {
+            Ok(job) => job,
+            Err(TryRecvError::Disconnected) => return,
+            Err(TryRecvError::Empty) => {
+                // Nothing to step: advance deferred work a little, then look again.
+                if current.is_none() {
+                    current = queue.pending.lock().ok().and_then(|mut q| q.pop_front());
+                }
+                if let Some(mut p) = current.take() {
+                    match p.work.advance(DEFERRED_CHUNK) {
+                        Some(outcome) => finish(&queue, p, outcome),
+                        None => current = Some(p),
+                    }
+                    continue;
+                }
+                match commands.recv() {
+                    Ok(job) => job,
+                    Err(_) => return,
+                }
+            }
+        };
+        if matches!(job.kind, JobKind::Settle) {
+            loop {
+                if current.is_none() {
+                    current = queue.pending.lock().ok().and_then(|mut q| q.pop_front());
+                }
+                let Some(mut p) = current.take() else { break };
+                let outcome = loop {
+                    if let Some(outcome) = p.work.advance(u32::MAX) {
+                        break outcome;
+                    }
+                };
+                finish(&queue, p, outcome);
+            }
+        }
         loop {
             let k = job.next.fetch_add(1, Ordering::Relaxed);
             let Some(&index) = job.order.get(k) else {
@@ -229,11 +335,28 @@ fn run_worker(
                 return;
             };
             slot.run(&job.kind, obs_size, action_len, discrete);
+            if let Some(work) = slot.out.deferred.take() {
+                let Ok(mut pending) = queue.pending.lock() else {
+                    return;
+                };
+                pending.push_back(Pending {
+                    step: job.step,
+                    env: index,
+                    work,
+                });
+            }
         }
         drop(job);
         if done.send(()).is_err() {
             return;
         }
+    }
+}
+
+/// Files finished deferred work.
+fn finish(queue: &Queue, p: Pending, outcome: crate::env::DeferredOutcome) {
+    if let Ok(mut finished) = queue.finished.lock() {
+        finished.push((p.step, p.env, outcome));
     }
 }
 
@@ -281,15 +404,19 @@ impl VecEnv {
                 })
                 .collect(),
         );
+        let queue = Arc::new(Queue::default());
         let mut workers = Vec::with_capacity(threads);
         for w in 0..threads {
             let (command_tx, command_rx) = channel();
             let (done, done_rx) = channel();
             let slots = Arc::clone(&slots);
+            let queue = Arc::clone(&queue);
             let handle = std::thread::Builder::new()
                 .name(format!("ppo-env-{w}"))
                 .spawn(move || {
-                    run_worker(slots, obs_size, action_len, discrete, command_rx, done)
+                    run_worker(
+                        slots, queue, obs_size, action_len, discrete, command_rx, done,
+                    )
                 })?;
             workers.push(Worker {
                 commands: Some(command_tx),
@@ -300,6 +427,9 @@ impl VecEnv {
         let mut vec_env = Self {
             workers,
             slots,
+            queue,
+            steps: 0,
+            held: Vec::new(),
             n_envs,
             obs_size,
             action_space,
@@ -334,10 +464,12 @@ impl VecEnv {
         let mut order: Vec<usize> = (0..self.n_envs).collect();
         // Stable: equal costs keep index order.
         order.sort_by(|&a, &b| self.costs[b].total_cmp(&self.costs[a]));
+        let settle = matches!(kind, JobKind::Settle);
         let job = Arc::new(Job {
             kind,
-            order,
+            order: if settle { Vec::new() } else { order },
             next: AtomicUsize::new(0),
+            step: self.steps,
         });
         for w in &self.workers {
             w.commands
@@ -349,7 +481,7 @@ impl VecEnv {
         for w in &self.workers {
             w.done.recv().map_err(|_| VecEnvError::WorkerGone)?;
         }
-        if job.next.load(Ordering::Relaxed) < self.n_envs {
+        if !settle && job.next.load(Ordering::Relaxed) < self.n_envs {
             return Err(VecEnvError::WorkerGone);
         }
         Ok(())
@@ -358,6 +490,8 @@ impl VecEnv {
     /// Re-seeds every environment's random stream from `seed` and starts new episodes; returns the first
     /// observations.
     pub fn reset(&mut self, seed: u64) -> Result<Vec<f32>, VecEnvError> {
+        // Work deferred from the episodes a reset abandons is finished and dropped.
+        self.settle()?;
         self.round(JobKind::Reset(seed))?;
         let mut obs = Vec::with_capacity(self.n_envs * self.obs_size);
         for (slot, cost) in self.slots.iter().zip(&mut self.costs) {
@@ -386,6 +520,7 @@ impl VecEnv {
             truncated: Vec::with_capacity(self.n_envs),
             final_obs: Vec::with_capacity(self.n_envs),
             episodes: Vec::new(),
+            deferred: Vec::with_capacity(self.n_envs),
         };
         for (slot, cost) in self.slots.iter().zip(&mut self.costs) {
             let mut slot = slot.lock().map_err(|_| VecEnvError::WorkerGone)?;
@@ -395,10 +530,56 @@ impl VecEnv {
             out.terminated.push(o.terminated);
             out.truncated.push(o.truncated);
             out.final_obs.push(slot.out.final_obs.take());
-            out.episodes.extend(slot.out.episode.take());
+            out.deferred.push(slot.out.was_deferred);
+            match slot.out.episode.take() {
+                Some(episode) if slot.out.was_deferred => self.held.push((self.steps, episode)),
+                Some(episode) => out.episodes.push(episode),
+                None => {}
+            }
             *cost = slot.out.cost;
         }
+        self.steps += 1;
         Ok(out)
+    }
+
+    /// Finishes all deferred work ([`Env::take_deferred`]) on the workers and returns it, ordered by
+    /// step and environment; the step count starts again from 0. Returns at once when nothing was
+    /// deferred.
+    pub fn settle(&mut self) -> Result<Vec<SettledStep>, VecEnvError> {
+        let steps = std::mem::take(&mut self.steps);
+        if self.held.is_empty() {
+            return Ok(Vec::new());
+        }
+        self.round(JobKind::Settle)?;
+        let mut finished = std::mem::take(
+            &mut *self
+                .queue
+                .finished
+                .lock()
+                .map_err(|_| VecEnvError::WorkerGone)?,
+        );
+        let held = std::mem::take(&mut self.held);
+        if finished.len() != held.len() {
+            return Err(VecEnvError::WorkerGone);
+        }
+        finished.sort_by_key(|(step, env, _)| (*step, *env));
+        let mut held = held;
+        held.sort_by_key(|(step, e)| (*step, e.env));
+        let mut settled = Vec::with_capacity(held.len());
+        for ((step, env, outcome), (held_step, mut episode)) in finished.into_iter().zip(held) {
+            if (step, env) != (held_step, episode.env) || step >= steps {
+                return Err(VecEnvError::WorkerGone);
+            }
+            episode.total_reward += outcome.reward;
+            settled.push(SettledStep {
+                step,
+                env,
+                reward: outcome.reward,
+                final_obs: outcome.final_obs,
+                episode,
+            });
+        }
+        Ok(settled)
     }
 }
 

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use ppo::{Action, ActionSpace, Env, EnvRng, StepOutcome};
+use ppo::{Action, ActionSpace, Deferred, DeferredOutcome, Env, EnvRng, StepOutcome};
 use rand::Rng;
 use trainer::{Task, TaskSource};
 
@@ -78,6 +78,12 @@ pub struct KickEnv {
     counters: Arc<KickCounters>,
     last: Option<KickOutcome>,
     errors_logged: u32,
+    /// Defer each episode's end (stand phase and reward) in `Env::step` to a spare simulation.
+    defer: bool,
+    /// Spare transports, handed back by finished endings.
+    spares: Arc<Mutex<Vec<Box<dyn KickTransport>>>>,
+    /// The ending the last step left for later.
+    ending: Option<Ending>,
 }
 
 impl std::fmt::Debug for KickEnv {
@@ -114,7 +120,20 @@ impl KickEnv {
             counters,
             last: None,
             errors_logged: 0,
+            defer: false,
+            spares: Arc::new(Mutex::new(Vec::new())),
+            ending: None,
         }
+    }
+
+    /// With `on`, a training step that ends the kick hands the episode's end (the stand phase, the
+    /// ball's rest, the reward) to `Env::take_deferred` on the simulation it ran in, and the next
+    /// episode starts at once on a spare one ([`KickTransport::spare`]; a transport without spares
+    /// ends episodes in place). The simulation evolves exactly as in place, so the rewards are the
+    /// same; but the task source hears no reward (use it only with sources that ignore them, as the
+    /// uniform one does) and [`KickEnv::last_outcome`] does not change.
+    pub fn defer_endings(&mut self, on: bool) {
+        self.defer = on;
     }
 
     /// The current episode's task.
@@ -158,6 +177,28 @@ impl KickEnv {
         action: &[f32],
         obs: &mut [f32],
     ) -> Result<Option<KickOutcome>, TransportError> {
+        let ended = self.act(action)?;
+        self.end_in_place(ended, obs)
+    }
+
+    /// After a cycle: the episode's end in place if the kick is over (`Some(fallen)`), and the
+    /// observation.
+    fn end_in_place(
+        &mut self,
+        ended: Option<bool>,
+        obs: &mut [f32],
+    ) -> Result<Option<KickOutcome>, TransportError> {
+        let outcome = match ended {
+            Some(fallen) => Some(self.finish(fallen)?),
+            None => None,
+        };
+        self.observer
+            .write(&self.task, self.cycle, self.settings.kick_cycles, obs);
+        Ok(outcome)
+    }
+
+    /// Runs one cycle with the policy's `action`; `Some(fallen)` when the kick is over.
+    fn act(&mut self, action: &[f32]) -> Result<Option<bool>, TransportError> {
         let mut legs = [0.0f32; LEG_JOINTS];
         let base = if self.settings.residual_kick {
             scripted_kick(self.cycle, self.settings.kick_cycles)
@@ -176,60 +217,33 @@ impl KickEnv {
         self.run_cycle(&legs)?;
         self.counters.decisions.fetch_add(1, Ordering::Relaxed);
         let fallen = self.observer.fallen(self.settings.fall_up_z);
-        let outcome = if fallen || self.cycle >= self.settings.kick_cycles {
-            Some(self.finish(fallen)?)
-        } else {
-            None
-        };
-        self.observer
-            .write(&self.task, self.cycle, self.settings.kick_cycles, obs);
-        Ok(outcome)
+        Ok((fallen || self.cycle >= self.settings.kick_cycles).then_some(fallen))
     }
 
     fn run_cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<(), TransportError> {
-        let message = self.transport.cycle(legs)?;
-        self.percept.parse(message);
-        self.observer.update(&self.percept);
-        self.cycle += 1;
-        self.counters.cycles.fetch_add(1, Ordering::Relaxed);
-        Ok(())
+        let mut episode = Episode {
+            transport: self.transport.as_mut(),
+            percept: &mut self.percept,
+            observer: &mut self.observer,
+            cycle: &mut self.cycle,
+            counters: &self.counters,
+        };
+        episode.cycle(legs)
     }
 
     /// The stand phase, then the reward.
     fn finish(&mut self, fallen_in_kick: bool) -> Result<KickOutcome, TransportError> {
         let mut fell = fallen_in_kick;
-        while !fell && self.cycle < self.settings.episode_cycles {
-            let v = stand_velocities(
-                self.observer.leg_angles(),
-                self.observer.stand_pose(),
-                self.settings.stand_gain,
-                MAX_JOINT_SPEED,
-            );
-            self.run_cycle(&v)?;
-            fell = self.observer.fallen(self.settings.fall_up_z);
-        }
-        let survived = if fell {
-            self.cycle.saturating_sub(1)
-        } else {
-            self.settings.episode_cycles
+        let mut episode = Episode {
+            transport: self.transport.as_mut(),
+            percept: &mut self.percept,
+            observer: &mut self.observer,
+            cycle: &mut self.cycle,
+            counters: &self.counters,
         };
-        let rest = self.transport.ball_rest()?;
-        let d = miss(rest, self.task.distance, self.task.direction_deg);
-        let reward = kick_reward(
-            self.task.distance,
-            d,
-            survived,
-            self.settings.episode_cycles,
-        );
-        let outcome = KickOutcome {
-            task: self.task,
-            rest,
-            miss: d,
-            survived,
-            fell,
-            reward,
-        };
-        if let Err(error) = self.source.report(&self.task, reward) {
+        episode.stand(&self.settings, &mut fell, u32::MAX)?;
+        let outcome = episode.outcome(&self.settings, self.task, fell)?;
+        if let Err(error) = self.source.report(&self.task, outcome.reward) {
             self.log_error(&format!("task source: {error}"));
         }
         self.last = Some(outcome);
@@ -237,6 +251,33 @@ impl KickEnv {
             episodes.push(outcome);
         }
         Ok(outcome)
+    }
+
+    /// Hands the episode's end to an [`Ending`] on the current simulation and moves this
+    /// environment to a spare one; false (nothing changed) when there is no spare.
+    fn defer_finish(&mut self, fallen_in_kick: bool) -> bool {
+        let spare = self
+            .spares
+            .lock()
+            .ok()
+            .and_then(|mut s| s.pop())
+            .or_else(|| self.transport.spare());
+        let Some(spare) = spare else {
+            return false;
+        };
+        let transport = std::mem::replace(&mut self.transport, spare);
+        self.ending = Some(Ending {
+            transport: Some(transport),
+            percept: KickPercept::default(),
+            observer: self.observer.clone(),
+            settings: self.settings.clone(),
+            task: self.task,
+            cycle: self.cycle,
+            fell: fallen_in_kick,
+            counters: self.counters.clone(),
+            spares: self.spares.clone(),
+        });
+        true
     }
 
     /// Runs one whole episode of `task` with `policy` (observation to action).
@@ -305,7 +346,7 @@ impl Env for KickEnv {
     /// The step that ends the kick also runs the stand phase (up to `episode_cycles - kick_cycles`
     /// simulated cycles): that many times a kick cycle, so the learner's workers start it first.
     fn next_step_cost(&self) -> f64 {
-        if self.cycle + 1 >= self.settings.kick_cycles {
+        if !self.defer && self.cycle + 1 >= self.settings.kick_cycles {
             f64::from(
                 self.settings
                     .episode_cycles
@@ -322,7 +363,39 @@ impl Env for KickEnv {
             Action::Continuous(a) => a,
             Action::Discrete(_) => &[],
         };
-        match self.kick_cycle(action, obs) {
+        let ended = match self.act(action) {
+            Ok(ended) => ended,
+            Err(error) => return self.step_outcome(Err(error)),
+        };
+        if let Some(fallen) = ended
+            && self.defer
+            && self.defer_finish(fallen)
+        {
+            // The ending gives the reward and the final observation; `obs` gets the next
+            // episode's first observation at the reset that follows.
+            return StepOutcome {
+                reward: 0.0,
+                terminated: true,
+                truncated: false,
+            };
+        }
+        let outcome = self.end_in_place(ended, obs);
+        self.step_outcome(outcome)
+    }
+
+    fn take_deferred(&mut self) -> Option<Box<dyn Deferred>> {
+        self.ending
+            .take()
+            .map(|ending| Box::new(ending) as Box<dyn Deferred>)
+    }
+}
+
+impl KickEnv {
+    fn step_outcome(
+        &mut self,
+        outcome: Result<Option<KickOutcome>, TransportError>,
+    ) -> StepOutcome {
+        match outcome {
             Ok(Some(outcome)) => StepOutcome {
                 reward: outcome.reward,
                 terminated: true,
@@ -342,5 +415,144 @@ impl Env for KickEnv {
                 }
             }
         }
+    }
+}
+
+/// The moving parts of an episode that its cycles change (an environment's own, or an [`Ending`]'s).
+struct Episode<'a> {
+    transport: &'a mut dyn KickTransport,
+    percept: &'a mut KickPercept,
+    observer: &'a mut Observer,
+    /// Cycles since the kick began.
+    cycle: &'a mut u32,
+    counters: &'a KickCounters,
+}
+
+impl Episode<'_> {
+    /// One simulated cycle with these leg speeds.
+    fn cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<(), TransportError> {
+        let message = self.transport.cycle(legs)?;
+        self.percept.parse(message);
+        self.observer.update(self.percept);
+        *self.cycle += 1;
+        self.counters.cycles.fetch_add(1, Ordering::Relaxed);
+        Ok(())
+    }
+
+    /// Up to `budget` cycles of the stand phase; true when it is over (a fall, or `episode_cycles`).
+    fn stand(
+        &mut self,
+        settings: &KickSettings,
+        fell: &mut bool,
+        budget: u32,
+    ) -> Result<bool, TransportError> {
+        let mut ran = 0u32;
+        while !*fell && *self.cycle < settings.episode_cycles {
+            if ran >= budget {
+                return Ok(false);
+            }
+            let v = stand_velocities(
+                self.observer.leg_angles(),
+                self.observer.stand_pose(),
+                settings.stand_gain,
+                MAX_JOINT_SPEED,
+            );
+            self.cycle(&v)?;
+            ran += 1;
+            *fell = self.observer.fallen(settings.fall_up_z);
+        }
+        Ok(true)
+    }
+
+    /// How the episode ended, after the stand phase.
+    fn outcome(
+        &mut self,
+        settings: &KickSettings,
+        task: Task,
+        fell: bool,
+    ) -> Result<KickOutcome, TransportError> {
+        let survived = if fell {
+            self.cycle.saturating_sub(1)
+        } else {
+            settings.episode_cycles
+        };
+        let rest = self.transport.ball_rest()?;
+        let d = miss(rest, task.distance, task.direction_deg);
+        let reward = kick_reward(task.distance, d, survived, settings.episode_cycles);
+        Ok(KickOutcome {
+            task,
+            rest,
+            miss: d,
+            survived,
+            fell,
+            reward,
+        })
+    }
+}
+
+/// An episode's end (stand phase, ball rest, reward) on the simulation it ran in, deferred by
+/// [`KickEnv::defer_endings`]; it hands the transport back to its environment's spares when done.
+struct Ending {
+    transport: Option<Box<dyn KickTransport>>,
+    percept: KickPercept,
+    observer: Observer,
+    settings: KickSettings,
+    task: Task,
+    cycle: u32,
+    fell: bool,
+    counters: Arc<KickCounters>,
+    spares: Arc<Mutex<Vec<Box<dyn KickTransport>>>>,
+}
+
+impl Ending {
+    /// Up to `budget` cycles; the outcome when the episode is over.
+    fn run(&mut self, budget: u32) -> Result<Option<KickOutcome>, TransportError> {
+        let Some(transport) = self.transport.as_mut() else {
+            return Err(TransportError::Setup("the ending already ran".into()));
+        };
+        let mut episode = Episode {
+            transport: transport.as_mut(),
+            percept: &mut self.percept,
+            observer: &mut self.observer,
+            cycle: &mut self.cycle,
+            counters: &self.counters,
+        };
+        if !episode.stand(&self.settings, &mut self.fell, budget)? {
+            return Ok(None);
+        }
+        episode
+            .outcome(&self.settings, self.task, self.fell)
+            .map(Some)
+    }
+}
+
+impl Deferred for Ending {
+    fn advance(&mut self, budget: u32) -> Option<DeferredOutcome> {
+        let reward = match self.run(budget) {
+            Ok(None) => return None,
+            Ok(Some(outcome)) => {
+                if let Ok(mut episodes) = self.counters.episodes.lock() {
+                    episodes.push(outcome);
+                }
+                outcome.reward
+            }
+            Err(error) => {
+                // As a failed step in place: no reward, and the run stops.
+                self.counters.failed.store(true, Ordering::Relaxed);
+                tracing::error!("kick episode: {error}");
+                0.0
+            }
+        };
+        let mut final_obs = vec![0.0f32; OBS_SIZE];
+        self.observer.write(
+            &self.task,
+            self.cycle,
+            self.settings.kick_cycles,
+            &mut final_obs,
+        );
+        if let (Some(transport), Ok(mut spares)) = (self.transport.take(), self.spares.lock()) {
+            spares.push(transport);
+        }
+        Some(DeferredOutcome { reward, final_obs })
     }
 }

@@ -19,6 +19,7 @@ use crate::commands::Commands;
 use crate::vocab::RobotType;
 
 /// The in-process transport.
+#[derive(Clone)]
 pub struct InProcessTransport {
     sim: Simulation,
     agent: AgentId,
@@ -205,5 +206,11 @@ impl KickTransport for InProcessTransport {
         let rest = self.predictor.rest(&self.last_in_play);
         let d = rest - self.ball_start;
         Ok(self.field_to_robot([d.x, d.y]))
+    }
+
+    /// A clone: `begin` restores the shared standing snapshot and reseeds, so what ran before on
+    /// either does not matter.
+    fn spare(&self) -> Option<Box<dyn KickTransport>> {
+        Some(Box::new(self.clone()))
     }
 }

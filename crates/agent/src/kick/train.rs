@@ -241,12 +241,16 @@ pub fn kick_envs(
 ) -> anyhow::Result<Vec<KickEnv>> {
     (0..options.envs)
         .map(|i| {
-            Ok(KickEnv::new(
+            let mut env = KickEnv::new(
                 options.settings.clone(),
                 transport(&options.door, &options.settings, options.seed, i)?,
                 task_source(&options.grid, options.trainer.as_deref(), options.seed, i)?,
                 counters.clone(),
-            ))
+            );
+            // The uniform source ignores rewards, so an episode's end may run later, beside the
+            // next episode (the same rewards; a remote trainer needs each reward before the next task).
+            env.defer_endings(options.trainer.is_none());
+            Ok(env)
         })
         .collect()
 }

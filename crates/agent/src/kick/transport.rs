@@ -29,4 +29,11 @@ pub trait KickTransport: Send {
     /// Where the ball comes to rest, relative to where [`KickTransport::begin`] placed it, in the
     /// robot's frame at that moment (m).
     fn ball_rest(&mut self) -> Result<[f64; 2], TransportError>;
+
+    /// A second door to an identical simulation (the next [`KickTransport::begin`] of either starts
+    /// the same episode), so that an episode's end can run on one while the next episode runs on the
+    /// other; `None` where that cannot be (a server's robot).
+    fn spare(&self) -> Option<Box<dyn KickTransport>> {
+        None
+    }
 }
