@@ -127,15 +127,25 @@ pub(crate) fn collide(
                 .into_iter()
                 .collect()
         }
-        (Shape::Sphere { radius }, Shape::Box { half_extents }) => {
-            sphere_box(&pa.translation.vector, *radius, pb, half_extents)
-                .into_iter()
-                .collect()
-        }
+        (Shape::Sphere { radius }, Shape::Box { half_extents }) => sphere_box(
+            &pa.translation.vector,
+            *radius,
+            pb,
+            half_extents,
+            InsidePoint::Centre,
+        )
+        .into_iter()
+        .collect(),
         (Shape::Box { half_extents }, Shape::Sphere { radius }) => flipped(
-            sphere_box(&pb.translation.vector, *radius, pa, half_extents)
-                .into_iter()
-                .collect(),
+            sphere_box(
+                &pb.translation.vector,
+                *radius,
+                pa,
+                half_extents,
+                InsidePoint::Centre,
+            )
+            .into_iter()
+            .collect(),
         ),
         (
             Shape::Capsule {
@@ -266,5 +276,53 @@ mod tests {
         let nan = Vec3::new(f64::NAN, 0.0, 0.0);
         assert!(!plane_clear_of_box(&world_plane, &nan, &nan));
         assert!(WorldPlane::of(&cube, &Iso3::identity()).is_none());
+    }
+
+    /// ODE's `dCollideSphereBox` with the centre inside the box: normal of the nearest face, depth radius
+    /// plus the distance to it, point at the sphere's centre; outside, the box's closest point.
+    #[test]
+    fn sphere_centre_inside_a_box_gives_odes_contact() {
+        let cube = Shape::Box {
+            half_extents: Vec3::new(0.08, 0.04, 0.01),
+        };
+        let ball = Shape::Sphere { radius: 0.042 };
+        let box_pose = Iso3::translation(1.0, 0.0, 0.5);
+        let centre = Vec3::new(1.07, 0.01, 0.502);
+        let mut out = Vec::new();
+        collide(
+            &ball,
+            &Iso3::translation(centre.x, centre.y, centre.z),
+            &cube,
+            &box_pose,
+            4,
+            &mut out,
+        );
+        assert_eq!(out.len(), 1);
+        // The nearest face is +x (0.01 away; +z is 0.008 away, so +z wins).
+        let c = &out[0];
+        assert!((c.point - centre).norm() < 1e-12, "point {:?}", c.point);
+        assert!(
+            (c.depth - (0.042 + 0.008)).abs() < 1e-12,
+            "depth {}",
+            c.depth
+        );
+        assert!(
+            (c.normal.z.abs() - 1.0).abs() < 1e-12,
+            "normal {:?}",
+            c.normal
+        );
+        // Outside the box: the box's closest point, depth radius minus distance.
+        out.clear();
+        collide(
+            &ball,
+            &Iso3::translation(1.11, 0.0, 0.5),
+            &cube,
+            &box_pose,
+            4,
+            &mut out,
+        );
+        assert_eq!(out.len(), 1);
+        assert!((out[0].point - Vec3::new(1.08, 0.0, 0.5)).norm() < 1e-12);
+        assert!((out[0].depth - 0.012).abs() < 1e-12);
     }
 }

@@ -117,8 +117,29 @@ pub(crate) fn sphere_sphere(ca: &Vec3, ra: f64, cb: &Vec3, rb: f64) -> Option<Ra
     })
 }
 
+/// Where a sphere-box contact lies when the sphere's centre is inside the box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum InsidePoint {
+    /// At the sphere's centre, as ODE 0.16's `dCollideSphereBox` puts it (the sphere-box pair).
+    Centre,
+    /// On the nearest face (the capsule-box test, which samples the capsule's segment with spheres).
+    Face,
+}
+
 /// Sphere (centre `c`, radius `r`) against a box at `pose` with half extents `e`.
-pub(crate) fn sphere_box(c: &Vec3, r: f64, pose: &Iso3, e: &Vec3) -> Option<RawContact> {
+///
+/// Like ODE's `dCollideSphereBox`: outside the box the point is the box's point closest to the centre; with
+/// the centre inside (a fast foot can take the ball's centre past the face in one 0.02 s step) the normal is
+/// the nearest face's, pointing away from the box centre (`-` on a tie at the centre plane, ODE's `t > 0`
+/// test), the depth is the radius plus the centre's distance to that face, and the point is chosen by
+/// `inside`.
+pub(crate) fn sphere_box(
+    c: &Vec3,
+    r: f64,
+    pose: &Iso3,
+    e: &Vec3,
+    inside: InsidePoint,
+) -> Option<RawContact> {
     let local = pose.inverse_transform_vector(&(c - pose.translation.vector));
     let clamped = Vec3::new(
         local.x.clamp(-e.x, e.x),
@@ -156,11 +177,25 @@ pub(crate) fn sphere_box(c: &Vec3, r: f64, pose: &Iso3, e: &Vec3) -> Option<RawC
             }
         }
         let mut n_local = Vec3::zeros();
-        n_local[axis] = if local[axis] >= 0.0 { 1.0 } else { -1.0 };
-        let mut on_face = local;
-        on_face[axis] = e[axis] * n_local[axis];
+        let sign = match inside {
+            InsidePoint::Centre if local[axis] > 0.0 => 1.0,
+            InsidePoint::Centre => -1.0,
+            InsidePoint::Face if local[axis] >= 0.0 => 1.0,
+            InsidePoint::Face => -1.0,
+        };
+        n_local[axis] = sign;
+        let point = match inside {
+            // ODE: "contact position = sphere center". The friction rows then act through the ball's
+            // centre and give it no spin; the foot's lever arm reaches the centre.
+            InsidePoint::Centre => *c,
+            InsidePoint::Face => {
+                let mut on_face = local;
+                on_face[axis] = e[axis] * sign;
+                pose.transform_point(&on_face.into()).coords
+            }
+        };
         Some(RawContact {
-            point: pose.transform_point(&on_face.into()).coords,
+            point,
             normal: pose.rotation * n_local,
             depth: r + gaps[axis],
         })
@@ -302,12 +337,12 @@ pub(crate) fn capsule_box(
         }
     }
     let mut out = Vec::new();
-    if let Some(c) = sphere_box(&at(t_best), radius, bpose, e) {
+    if let Some(c) = sphere_box(&at(t_best), radius, bpose, e, InsidePoint::Face) {
         out.push(c);
     }
     for t in [0.0, 1.0] {
         if (t - t_best).abs() > 0.1
-            && let Some(c) = sphere_box(&at(t), radius, bpose, e)
+            && let Some(c) = sphere_box(&at(t), radius, bpose, e, InsidePoint::Face)
         {
             out.push(c);
         }
