@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use browser::{Browser, chromium};
 use common::*;
-use game::{Game, assert_box_corner, close, two_robots_watched};
+use game::{assert_box_corner, close, twenty_two_robots_watched, two_robots_watched};
 
 /// Polls the page's probe until `done` holds (or panics after `timeout`).
 fn wait_probe(
@@ -195,21 +195,7 @@ fn frame_rate_with_22_robots() {
     let Some(chromium) = chromium() else {
         return;
     };
-    let game = Game::start();
-    for unum in 1..=11 {
-        let x = -1.0 - unum as f64;
-        let y = (unum as f64 - 6.0) * 1.2;
-        game.join("Blue", unum, unum % 5, x, y);
-        game.join("Red", unum, (unum + 2) % 5, x, y);
-    }
-    // `$VIEWER_PAGE_DIR`: measure another version of the page (`spark-viewer --page-dir`).
-    let monitors = game.monitors.to_string();
-    let mut args = vec!["--server", &monitors];
-    let page_dir = std::env::var("VIEWER_PAGE_DIR").unwrap_or_default();
-    if !page_dir.is_empty() {
-        args.extend(["--page-dir", &page_dir]);
-    }
-    let viewer = ViewerProcess::start(&args);
+    let (_game, viewer) = twenty_two_robots_watched();
     let (width, height) = fps_window();
     let mut browser = Browser::open(
         &chromium,

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use common::*;
 use firefox::{Firefox, firefox};
-use game::{Game, assert_box_corner, close, two_robots_watched};
+use game::{assert_box_corner, close, twenty_two_robots_watched, two_robots_watched};
 
 /// Polls `/report` until `done` holds for a report (or panics after `timeout`, or when Firefox
 /// exits or the page reports an error).
@@ -153,21 +153,7 @@ fn firefox_frame_rate_with_22_robots() {
     let Some(firefox) = firefox() else {
         return;
     };
-    let game = Game::start();
-    for unum in 1..=11 {
-        let x = -1.0 - unum as f64;
-        let y = (unum as f64 - 6.0) * 1.2;
-        game.join("Blue", unum, unum % 5, x, y);
-        game.join("Red", unum, (unum + 2) % 5, x, y);
-    }
-    // `$VIEWER_PAGE_DIR`: measure another version of the page (`spark-viewer --page-dir`).
-    let monitors = game.monitors.to_string();
-    let mut args = vec!["--server", &monitors];
-    let page_dir = std::env::var("VIEWER_PAGE_DIR").unwrap_or_default();
-    if !page_dir.is_empty() {
-        args.extend(["--page-dir", &page_dir]);
-    }
-    let viewer = ViewerProcess::start(&args);
+    let (_game, viewer) = twenty_two_robots_watched();
     let url = format!("http://{}/?report=1", viewer.addr);
     let mut browser = Firefox::open_with(&firefox, &url, &prefs_from_env());
     let first = wait_report(

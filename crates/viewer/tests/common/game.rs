@@ -129,6 +129,28 @@ pub fn two_robots_watched() -> (Game, crate::common::ViewerProcess, serde_json::
     (game, viewer, stream)
 }
 
+/// The frame-rate measurements' game: 11 robots a team of mixed types on a fresh server, and a
+/// viewer watching it; `$VIEWER_PAGE_DIR` makes the viewer serve another version of the page
+/// (`spark-viewer --page-dir`), to measure it.
+#[allow(dead_code)]
+pub fn twenty_two_robots_watched() -> (Game, crate::common::ViewerProcess) {
+    let game = Game::start();
+    for unum in 1..=11 {
+        let x = -1.0 - unum as f64;
+        let y = (unum as f64 - 6.0) * 1.2;
+        game.join("Blue", unum, unum % 5, x, y);
+        game.join("Red", unum, (unum + 2) % 5, x, y);
+    }
+    let monitors = game.monitors.to_string();
+    let mut args = vec!["--server", &monitors];
+    let page_dir = std::env::var("VIEWER_PAGE_DIR").unwrap_or_default();
+    if !page_dir.is_empty() {
+        args.extend(["--page-dir", &page_dir]);
+    }
+    let viewer = crate::common::ViewerProcess::start(&args);
+    (game, viewer)
+}
+
 /// Whether two JSON 3-vectors agree within a millimetre.
 #[allow(dead_code)]
 pub fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
