@@ -298,7 +298,7 @@ mod tests {
             &mut out,
         );
         assert_eq!(out.len(), 1);
-        // The nearest face is +x (0.01 away; +z is 0.008 away, so +z wins).
+        // The nearest face is +z (0.008 away; the +x face is 0.01 away).
         let c = &out[0];
         assert!((c.point - centre).norm() < 1e-12, "point {:?}", c.point);
         assert!(
