@@ -203,10 +203,7 @@ pub fn tcp(
         .stderr(Stdio::inherit())
         .spawn()
         .with_context(|| format!("starting {}", server_exe.display()))?;
-    let result = match driver {
-        Driver::Threads => drive(&mut child, agents, cycles, warm_up),
-        Driver::OneThread => drive_one_thread(&mut child, agents, cycles, warm_up),
-    };
+    let result = drive_server(&mut child, agents, cycles, driver, warm_up);
     let _ = child.kill();
     let _ = child.wait();
     result
@@ -230,13 +227,31 @@ pub fn parse_listening_line(line: &str) -> Option<(SocketAddr, SocketAddr)> {
     Some((field("agents=")?, field("monitors=")?))
 }
 
-fn drive(
+/// Connects the load agents to the started server through `driver`, then measures the window.
+fn drive_server(
     child: &mut Child,
     agents: usize,
     cycles: u64,
+    driver: Driver,
     warm_up: Duration,
 ) -> anyhow::Result<TcpBench> {
     let (agent_addr, _) = read_listening_line(child)?;
+    let mut window = Window::new(child.id(), cycles, warm_up);
+    let (rss, peak) = match driver {
+        Driver::Threads => drive(child, agent_addr, agents, &mut window)?,
+        Driver::OneThread => drive_one_thread(child.id(), agent_addr, agents, &mut window)?,
+    };
+    measured(&window.marks, cycles, rss, peak)
+}
+
+/// [`Driver::Threads`]: a thread per load agent. Returns the server's memory (resident, peak;
+/// MiB) while every agent is still connected.
+fn drive(
+    child: &mut Child,
+    agent_addr: SocketAddr,
+    agents: usize,
+    window: &mut Window,
+) -> anyhow::Result<(f64, f64)> {
     let pid = child.id();
     let stop = Arc::new(AtomicBool::new(false));
     let mut load = Vec::new();
@@ -247,16 +262,16 @@ fn drive(
         }));
     }
     // Agent 0 keeps time: it sees every cycle, as every agent does in sync mode.
-    let mut window = Window::new(pid, cycles, warm_up);
     let timed = load_agent(agent_addr, 0, &stop, |k, _| window.on_message(k));
     stop.store(true, Ordering::Relaxed);
-    let (rss, peak) = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
+    let memory = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
     timed?;
+    // The load agents end when the server closes their connections.
     let _ = child.kill();
     for handle in load {
         let _ = handle.join();
     }
-    measured(&window.marks, cycles, rss, peak)
+    Ok(memory)
 }
 
 /// The figures of a run from the timed agent's two marks (time, server CPU seconds).
@@ -278,20 +293,18 @@ fn measured(
     })
 }
 
-/// [`Driver::OneThread`]: every load agent a task of one single-threaded tokio runtime.
+/// [`Driver::OneThread`]: every load agent a task of one single-threaded tokio runtime. Returns
+/// the server's memory as [`drive`] does.
 fn drive_one_thread(
-    child: &mut Child,
+    pid: u32,
+    agent_addr: SocketAddr,
     agents: usize,
-    cycles: u64,
-    warm_up: Duration,
-) -> anyhow::Result<TcpBench> {
-    let (agent_addr, _) = read_listening_line(child)?;
-    let pid = child.id();
+    window: &mut Window,
+) -> anyhow::Result<(f64, f64)> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .context("starting the load driver's runtime")?;
-    let mut window = Window::new(pid, cycles, warm_up);
     runtime.block_on(async {
         for i in 1..agents {
             tokio::spawn(async move {
@@ -302,10 +315,10 @@ fn drive_one_thread(
         }
         async_load_agent(agent_addr, 0, |k| window.on_message(k)).await
     })?;
-    let (rss, peak) = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
+    let memory = process_memory_mib(pid).unwrap_or((f64::NAN, f64::NAN));
     // Dropping the runtime drops the other agents' connections.
     drop(runtime);
-    measured(&window.marks, cycles, rss, peak)
+    Ok(memory)
 }
 
 /// One load agent as a task: scene, init, beam, then `(syn)` in reply to every message at once,
