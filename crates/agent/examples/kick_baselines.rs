@@ -26,11 +26,13 @@ fn main() -> anyhow::Result<()> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     // The in-process reset: snapshot restore, reseed, ball placement, first percept.
     let mut transport = InProcessTransport::new(&settings, 1)?;
+    let mut percept = agent::kick::percept::KickPercept::default();
     let resets = 20_000;
     let started = Instant::now();
     for k in 0..resets {
         use agent::kick::KickTransport;
-        std::hint::black_box(transport.begin([0.18, -0.05], k)?.len());
+        transport.begin([0.18, -0.05], k, &mut percept)?;
+        std::hint::black_box(&percept);
     }
     println!(
         "reset (restore, reseed, place the ball): {:.2} us each over {resets}",

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 use agent::kick::in_process::InProcessTransport;
+use agent::kick::percept::KickPercept;
 use agent::kick::scripted::scripted_kick;
 use agent::kick::{KickCounters, KickEnv, KickSettings, KickTransport, OBS_SIZE};
 use trainer::{Task, TaskGrid, UniformSource};
@@ -138,18 +139,19 @@ fn the_rest_prediction_matches_the_simulation_rolling_the_ball_out() {
     let ball = [0.18, -0.05];
     // Kick with the scripted kick, then hold still; predict after 88 cycles, then let the full
     // simulation run on for 8 s.
-    transport.begin(ball, 5).unwrap();
+    let mut percept = KickPercept::default();
+    transport.begin(ball, 5, &mut percept).unwrap();
     for k in 0..88 {
         let v = if k < 18 {
             scripted_kick(k, 18)
         } else {
             [0.0; 14]
         };
-        transport.cycle(&v).unwrap();
+        transport.cycle(&v, &mut percept).unwrap();
     }
     let predicted = transport.ball_rest().unwrap();
     for _ in 0..400 {
-        transport.cycle(&[0.0; 14]).unwrap();
+        transport.cycle(&[0.0; 14], &mut percept).unwrap();
     }
     let state = transport.ball_state();
     let start = transport.to_field(ball);

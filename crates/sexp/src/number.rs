@@ -38,6 +38,41 @@ pub fn write_fixed2(out: &mut Vec<u8>, value: f32) {
     out.extend_from_slice(&[b'.', b'0' + frac / 10, b'0' + frac % 10]);
 }
 
+/// The `f32` a reader gets back from what [`write_fixed2`] prints for `value` (the reader of this
+/// crate, [`crate::Cursor::f32`], as `str::parse` would): `value` rounded to two decimals as printed,
+/// then correctly rounded to `f32`. An in-process client that takes typed values instead of text
+/// gets exactly the numbers the text would carry, without the text.
+///
+/// The printed cents are an integer; below 2^24 it is exact in `f32`, and one IEEE division by 100
+/// rounds the exact decimal correctly (as the reader does). Larger and non-finite values are
+/// printed and read back.
+pub fn fixed2_value(value: f32) -> f32 {
+    const TWO_24: f64 = 16_777_216.0;
+    if value.is_finite() {
+        let cents = round_half_even((value as f64 * 100.0).abs());
+        if cents < TWO_24 {
+            let magnitude = cents as f32 / 100.0;
+            return if value.is_sign_negative() {
+                -magnitude
+            } else {
+                magnitude
+            };
+        }
+    }
+    fixed2_value_read_back(value)
+}
+
+/// [`fixed2_value`] the slow way: print, then read with the crate's cursor.
+#[cold]
+fn fixed2_value_read_back(value: f32) -> f32 {
+    let mut text = b"(v ".to_vec();
+    write_fixed2(&mut text, value);
+    text.push(b')');
+    let mut cursor = crate::Cursor::new(&text);
+    cursor.enter();
+    cursor.f32().unwrap_or(f32::NAN)
+}
+
 /// `-ddd.dd` for `cents` below 100 000 (what percepts print almost always), with no branch on
 /// the digits or the sign (their patterns are random, so branches on them mispredict): the
 /// characters are put together in one word, the unused leading digits shifted out, and the word
@@ -231,6 +266,54 @@ mod tests {
         }
         for v in [9.999e14_f32, 4.5036e15, 1.0e16, 9.2e17, -3.3e17] {
             assert_eq!(fixed2(v), format!("{:.2}", v as f64), "value {v}");
+        }
+    }
+
+    /// What `write_fixed2` prints, read back by the cursor.
+    fn read_back(v: f32) -> Option<f32> {
+        let mut text = b"(v".to_vec();
+        text.push(b' ');
+        write_fixed2(&mut text, v);
+        text.extend_from_slice(b" 1)");
+        let mut cursor = crate::Cursor::new(&text);
+        cursor.enter();
+        cursor.f32()
+    }
+
+    #[test]
+    fn fixed2_value_is_what_a_reader_of_the_text_gets() {
+        let check = |v: f32| {
+            let read = read_back(v).expect("a number");
+            let typed = fixed2_value(v);
+            assert!(
+                typed.to_bits() == read.to_bits() || (typed.is_nan() && read.is_nan()),
+                "{v:e}: typed {typed:e} read {read:e} ({})",
+                fixed2(v)
+            );
+        };
+        // The percept range on a fine grid, exact ties, signs of zero.
+        for k in -400_000..400_000 {
+            check(k as f32 * 0.00731);
+            check(k as f32 / 8.0);
+        }
+        for v in [
+            0.0, -0.0, -0.001, 0.005, 0.015, 0.025, 167_772.15, 167_772.16, -1e7, 3.3e9,
+        ] {
+            check(v);
+        }
+        check(f32::INFINITY);
+        check(f32::NEG_INFINITY);
+        check(f32::NAN);
+        // Random bit patterns of every magnitude.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let v = f32::from_bits(state as u32);
+            if v.abs() < 1e9 || !v.is_finite() {
+                check(v);
+            }
         }
     }
 

@@ -7,7 +7,19 @@ use physics::Vec3;
 use crate::effectors::DeferredActions;
 use crate::ids::AgentId;
 use crate::log_limit::LogLimiter;
+use crate::perceptors::TypedPercept;
 use protocol::Side;
+
+/// How an agent takes its messages.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PerceptForm {
+    /// As text, the bytes a socket carries (every network client).
+    #[default]
+    Text,
+    /// As a [`TypedPercept`] equal to what the text would say (an in-process client); no text is
+    /// written.
+    Typed,
+}
 
 /// Perceptor cycles after the TCP connect during which an agent counts as synced without `(syn)`.
 pub const FREE_SYNC_CYCLES: u64 = 5;
@@ -88,6 +100,12 @@ pub struct AgentSlot {
     pub outbox: Vec<u8>,
     /// The message built at the end of this step, sent after the next one.
     pub next_outbox: Vec<u8>,
+    /// How the agent takes its messages ([`AgentSlot::outbox`] or [`AgentSlot::typed`]).
+    pub percept_form: PerceptForm,
+    /// With [`PerceptForm::Typed`], the message to hand over now (as `outbox`).
+    pub typed: TypedPercept,
+    /// With [`PerceptForm::Typed`], the message built at the end of this step (as `next_outbox`).
+    pub next_typed: TypedPercept,
     /// The connection closed; the slot goes away in the next step.
     pub disconnected: bool,
     /// Its budget of log lines about bad input.
@@ -112,6 +130,9 @@ impl AgentSlot {
             hear_capacity: [2, 2],
             outbox: Vec::new(),
             next_outbox: Vec::new(),
+            percept_form: PerceptForm::Text,
+            typed: TypedPercept::default(),
+            next_typed: TypedPercept::default(),
             disconnected: false,
             log_limit: LogLimiter::default(),
         }

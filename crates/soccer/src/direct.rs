@@ -25,11 +25,9 @@ impl Simulation {
     /// Puts the simulation back to `snapshot` (taken from this simulation or one built from the
     /// same model).
     pub fn restore(&mut self, snapshot: &SimState) {
-        let state = self.state_mut();
-        // The physics stepper holds buffers only (no state): keep this world's, warm.
-        let stepper = std::mem::take(state.world.stepper_mut());
-        state.clone_from(snapshot);
-        *state.world.stepper_mut() = stepper;
+        // Field by field into this state's buffers (`SimState::clone_from`); the world keeps its
+        // physics stepper (buffers only, no state), warm.
+        self.state_mut().clone_from(snapshot);
     }
 
     /// Restarts the game's random stream (beam and vision noise) from `seed`, so that episodes

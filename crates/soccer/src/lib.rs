@@ -41,6 +41,7 @@ mod self_collision;
 mod simulation;
 mod trainer;
 
+pub use agent::PerceptForm;
 pub use config::{ConfigError, ConfigLayers, SimConfig};
 pub use game::{FoulKind, FoulRecord, GameState};
 pub use ids::{AgentId, MonitorId};

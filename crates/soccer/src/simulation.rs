@@ -20,7 +20,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sexp::Writer;
 
-use crate::agent::AgentSlot;
+use crate::agent::{AgentSlot, PerceptForm};
 use crate::ball::Ball;
 use crate::config::SimConfig;
 use crate::effectors::{self, EffectorContext};
@@ -59,7 +59,7 @@ pub struct MonitorSlot {
 }
 
 /// Everything that moves (as MuJoCo's mjData): cheap to clone for a snapshot.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct SimState {
     /// The physics world.
     pub world: World,
@@ -98,6 +98,104 @@ pub struct SimState {
     writer: Writer,
     /// [`Simulation::release_percepts`] ran since the last step (the step must not swap again).
     percepts_released: bool,
+}
+
+/// Field by field, so that `clone_from` (a snapshot restore) copies into the buffers it
+/// overwrites (the world's bodies and contacts, the agents' messages) instead of allocating a new
+/// state and freeing the old one every episode. The exhaustive patterns make a new field a compile
+/// error here until it is copied.
+impl Clone for SimState {
+    fn clone(&self) -> SimState {
+        let SimState {
+            world,
+            ball,
+            agents,
+            monitors,
+            game,
+            cycle,
+            selected,
+            quit_requested,
+            full_state_requested,
+            ack_requested,
+            referee,
+            pass_requests,
+            geom_owner,
+            rng,
+            next_agent,
+            next_monitor,
+            next_group,
+            parked,
+            writer,
+            percepts_released,
+        } = self;
+        SimState {
+            world: world.clone(),
+            ball: *ball,
+            agents: agents.clone(),
+            monitors: monitors.clone(),
+            game: game.clone(),
+            cycle: *cycle,
+            selected: *selected,
+            quit_requested: *quit_requested,
+            full_state_requested: *full_state_requested,
+            ack_requested: *ack_requested,
+            referee: referee.clone(),
+            pass_requests: pass_requests.clone(),
+            geom_owner: geom_owner.clone(),
+            rng: rng.clone(),
+            next_agent: *next_agent,
+            next_monitor: *next_monitor,
+            next_group: *next_group,
+            parked: parked.clone(),
+            writer: writer.clone(),
+            percepts_released: *percepts_released,
+        }
+    }
+
+    fn clone_from(&mut self, source: &SimState) {
+        let SimState {
+            world,
+            ball,
+            agents,
+            monitors,
+            game,
+            cycle,
+            selected,
+            quit_requested,
+            full_state_requested,
+            ack_requested,
+            referee,
+            pass_requests,
+            geom_owner,
+            rng,
+            next_agent,
+            next_monitor,
+            next_group,
+            parked,
+            writer,
+            percepts_released,
+        } = source;
+        self.world.clone_from(world);
+        self.ball = *ball;
+        self.agents.clone_from(agents);
+        self.monitors.clone_from(monitors);
+        self.game.clone_from(game);
+        self.cycle = *cycle;
+        self.selected = *selected;
+        self.quit_requested = *quit_requested;
+        self.full_state_requested = *full_state_requested;
+        self.ack_requested = *ack_requested;
+        self.referee.clone_from(referee);
+        self.pass_requests.clone_from(pass_requests);
+        self.geom_owner.clone_from(geom_owner);
+        self.rng.clone_from(rng);
+        self.next_agent = *next_agent;
+        self.next_monitor = *next_monitor;
+        self.next_group = *next_group;
+        self.parked.clone_from(parked);
+        self.writer.clone_from(writer);
+        self.percepts_released = *percepts_released;
+    }
 }
 
 /// The soccer simulation: model plus state.
@@ -241,6 +339,25 @@ impl Simulation {
         (!agent.outbox.is_empty()).then_some(&agent.outbox[..])
     }
 
+    /// How this agent takes its messages from the next step on: [`PerceptForm::Text`] (the
+    /// default; [`Simulation::percept`]) or [`PerceptForm::Typed`] ([`Simulation::typed_percept`],
+    /// for an in-process client: the same readings, without writing text). `false` if there is
+    /// no such agent.
+    pub fn set_percept_form(&mut self, id: AgentId, form: PerceptForm) -> bool {
+        let Some(agent) = self.agent_mut(id) else {
+            return false;
+        };
+        agent.percept_form = form;
+        true
+    }
+
+    /// With [`PerceptForm::Typed`], the message to hand this agent now, as typed values equal to
+    /// what [`Simulation::percept`]'s text would say; `None` when there is none.
+    pub fn typed_percept(&self, id: AgentId) -> Option<&crate::perceptors::TypedPercept> {
+        let agent = self.state.agents.iter().find(|a| a.id == id)?;
+        (!agent.typed.empty).then_some(&agent.typed)
+    }
+
     /// The message to send to this monitor now, or `None`: the full state right after
     /// [`Simulation::connect_monitor`] (send it before the next step), then after every second
     /// step an update, or a full state after a scene change or `reqfullstate`.
@@ -347,6 +464,8 @@ impl Simulation {
         for agent in &mut self.state.agents {
             std::mem::swap(&mut agent.outbox, &mut agent.next_outbox);
             agent.next_outbox.clear();
+            std::mem::swap(&mut agent.typed, &mut agent.next_typed);
+            agent.next_typed.clear();
         }
     }
 
@@ -536,8 +655,20 @@ impl Simulation {
             if agent.body.is_none() {
                 continue;
             }
-            perceptors::write_percept(&view, agent, &mut state.rng, &mut state.writer);
-            agent.next_outbox.extend_from_slice(state.writer.as_bytes());
+            match agent.percept_form {
+                PerceptForm::Text => {
+                    state.writer.clear();
+                    perceptors::write_percept(&view, agent, &mut state.rng, &mut state.writer);
+                    agent.next_outbox.extend_from_slice(state.writer.as_bytes());
+                }
+                PerceptForm::Typed => {
+                    // Out of the slot while the perceptors read it; no allocation (buffers move).
+                    let mut typed = std::mem::take(&mut agent.next_typed);
+                    typed.clear();
+                    perceptors::write_percept(&view, agent, &mut state.rng, &mut typed);
+                    agent.next_typed = typed;
+                }
+            }
             agent.perceptor_cycle += 1;
         }
     }

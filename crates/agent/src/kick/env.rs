@@ -162,8 +162,7 @@ impl KickEnv {
         self.task = task;
         self.cycle = 0;
         let ball = [-task.rel_x, -task.rel_y];
-        let message = self.transport.begin(ball, seed)?;
-        self.percept.parse(message);
+        self.transport.begin(ball, seed, &mut self.percept)?;
         self.observer.start(&self.percept, ball);
         self.observer
             .write(&self.task, 0, self.settings.kick_cycles, obs);
@@ -431,8 +430,7 @@ struct Episode<'a> {
 impl Episode<'_> {
     /// One simulated cycle with these leg speeds.
     fn cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<(), TransportError> {
-        let message = self.transport.cycle(legs)?;
-        self.percept.parse(message);
+        self.transport.cycle(legs, self.percept)?;
         self.observer.update(self.percept);
         *self.cycle += 1;
         self.counters.cycles.fetch_add(1, Ordering::Relaxed);

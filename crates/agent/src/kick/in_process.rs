@@ -5,16 +5,19 @@
 //! the game's random stream from the environment's, and places the ball with a typed trainer
 //! call. The agent's leg commands go in as a typed call (`Simulation::set_joint_velocities`,
 //! what the `(lle1 V)...` frame would do, without writing and parsing text: a tenth of a cycle's
-//! cost); its percepts come out as the bytes a socket would carry, and the student reads only
-//! those.
+//! cost); its percepts come out typed (`soccer::PerceptForm::Typed`: the values the text would
+//! carry, rounded as printed, without writing or parsing the text; [`super::typed`]), or, for
+//! tests, as the bytes a socket would carry, parsed as over TCP. The student reads the same
+//! [`KickPercept`] either way.
 
 use physics::Vec3;
-use soccer::{AgentId, SimState, Simulation};
+use soccer::{AgentId, PerceptForm, SimState, Simulation};
 
 use super::ball_model::{BallPredictor, BallState};
-use super::percept::LEG_JOINTS;
+use super::percept::{KickPercept, LEG_JOINTS};
 use super::settings::KickSettings;
 use super::transport::{KickTransport, TransportError};
+use super::typed::TypedReader;
 use crate::commands::Commands;
 use crate::vocab::RobotType;
 
@@ -23,6 +26,9 @@ use crate::vocab::RobotType;
 pub struct InProcessTransport {
     sim: Simulation,
     agent: AgentId,
+    /// Typed percepts (the fast read) or text.
+    form: PerceptForm,
+    reader: TypedReader,
     standing: SimState,
     /// The leg joints' indices in the robot model, in [`RobotType::leg_joints`] order.
     joints: Vec<usize>,
@@ -50,12 +56,24 @@ impl std::fmt::Debug for InProcessTransport {
 const BALL_PARKING: [f64; 2] = [-1.5, 0.0];
 
 impl InProcessTransport {
-    /// A simulation with one standing robot (its snapshot taken), for `settings`.
+    /// A simulation with one standing robot (its snapshot taken), for `settings`, its percepts
+    /// read typed.
     pub fn new(settings: &KickSettings, seed: u64) -> Result<InProcessTransport, TransportError> {
+        InProcessTransport::with_form(settings, seed, PerceptForm::Typed)
+    }
+
+    /// As [`InProcessTransport::new`], with the percepts in `form` (text: written and parsed as
+    /// over TCP; the same simulation and the same values, more slowly).
+    pub fn with_form(
+        settings: &KickSettings,
+        seed: u64,
+        form: PerceptForm,
+    ) -> Result<InProcessTransport, TransportError> {
         let robot = RobotType::new(settings.robot_type)
             .ok_or_else(|| TransportError::Setup("no such robot type".into()))?;
         let mut sim = Simulation::new(settings.game.sim_config(seed));
         let agent = sim.connect_agent();
+        sim.set_percept_form(agent, form);
         let mut commands = Commands::new();
         sim.push_agent_message(agent, commands.nao_scene(robot.number()).as_bytes());
         sim.step();
@@ -77,7 +95,11 @@ impl InProcessTransport {
         for _ in 0..settings.settle_cycles {
             sim.step();
         }
-        if sim.percept(agent).is_none() {
+        let has_percept = match form {
+            PerceptForm::Text => sim.percept(agent).is_some(),
+            PerceptForm::Typed => sim.typed_percept(agent).is_some(),
+        };
+        if !has_percept {
             return Err(TransportError::Setup("the robot gets no percepts".into()));
         }
         let (origin, forward) = robot_frame(&sim, agent)?;
@@ -85,6 +107,10 @@ impl InProcessTransport {
             .robot(agent)
             .ok_or_else(|| TransportError::Setup("the robot was not built".into()))?
             .model();
+        let reader = TypedReader::new(
+            model.joints().iter().map(|j| j.perceptor.as_str()),
+            model.frps().iter().map(|f| f.name.as_str()),
+        );
         let joints = robot
             .leg_joints()
             .iter()
@@ -98,6 +124,8 @@ impl InProcessTransport {
         Ok(InProcessTransport {
             sim,
             agent,
+            form,
+            reader,
             standing,
             velocities: Vec::with_capacity(joints.len()),
             joints,
@@ -121,6 +149,19 @@ impl InProcessTransport {
     /// The robot's agent id.
     pub fn agent(&self) -> AgentId {
         self.agent
+    }
+
+    /// Puts what the message to hand over now says into `percept`.
+    fn read(&self, percept: &mut KickPercept, missing: &str) -> Result<(), TransportError> {
+        let none = || TransportError::Setup(missing.into());
+        match self.form {
+            PerceptForm::Text => percept.parse(self.sim.percept(self.agent).ok_or_else(none)?),
+            PerceptForm::Typed => self.reader.read(
+                self.sim.typed_percept(self.agent).ok_or_else(none)?,
+                percept,
+            ),
+        }
+        Ok(())
     }
 
     /// The ball's state now (the trainer's view; the student never sees it).
@@ -172,19 +213,26 @@ fn robot_frame(sim: &Simulation, agent: AgentId) -> Result<([f64; 2], [f64; 2]),
 }
 
 impl KickTransport for InProcessTransport {
-    fn begin(&mut self, ball: [f64; 2], seed: u64) -> Result<&[u8], TransportError> {
+    fn begin(
+        &mut self,
+        ball: [f64; 2],
+        seed: u64,
+        percept: &mut KickPercept,
+    ) -> Result<(), TransportError> {
         self.sim.restore(&self.standing);
         self.sim.reseed(seed);
         let [x, y] = to_world(self.origin, self.forward, ball);
         self.ball_start = Vec3::new(x, y, BALL_RADIUS);
         self.sim.place_ball(self.ball_start, Vec3::zeros());
         self.last_in_play = self.ball_state();
-        self.sim
-            .percept(self.agent)
-            .ok_or_else(|| TransportError::Setup("no percept in the snapshot".into()))
+        self.read(percept, "no percept in the snapshot")
     }
 
-    fn cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<&[u8], TransportError> {
+    fn cycle(
+        &mut self,
+        legs: &[f32; LEG_JOINTS],
+        percept: &mut KickPercept,
+    ) -> Result<(), TransportError> {
         self.velocities.clear();
         self.velocities.extend(
             self.joints
@@ -197,9 +245,7 @@ impl KickTransport for InProcessTransport {
         if self.sim.game().play_mode == soccer::PlayMode::PlayOn {
             self.last_in_play = self.ball_state();
         }
-        self.sim
-            .percept(self.agent)
-            .ok_or_else(|| TransportError::Setup("the robot gets no percepts".into()))
+        self.read(percept, "the robot gets no percepts")
     }
 
     fn ball_rest(&mut self) -> Result<[f64; 2], TransportError> {

@@ -4,7 +4,8 @@
 //! - [`settings`]: what an episode is and the game it is played in (TOML).
 //! - [`percept`]: the part of a message the student reads; [`observation`]: its vector.
 //! - [`reward`]: the paper's reward; [`ball_model`]: where the ball comes to rest.
-//! - [`transport`]: the door to a simulation, [`in_process`] or [`tcp`].
+//! - [`transport`]: the door to a simulation, [`in_process`] (reading typed percepts through
+//!   [`typed`]) or [`tcp`].
 //! - [`env`]: [`KickEnv`], a `ppo::Env`; [`policy`]: a trained kick from a checkpoint.
 //! - [`train`], [`eval`], [`play`]: the `spark-agent train-kick`, `eval-kick` and `kick` commands.
 //! - [`monitor_ball`]: the ball in a monitor message (the TCP door's trainer view).
@@ -31,6 +32,8 @@ pub mod tcp;
 #[cfg(all(feature = "in-process", feature = "cli"))]
 pub mod train;
 pub mod transport;
+#[cfg(feature = "in-process")]
+pub mod typed;
 
 pub use env::{KickCounters, KickEnv, KickOutcome};
 pub use observation::{LAYOUT, OBS_SIZE};

@@ -284,7 +284,12 @@ impl TcpTransport {
 }
 
 impl KickTransport for TcpTransport {
-    fn begin(&mut self, ball: [f64; 2], _seed: u64) -> Result<&[u8], TransportError> {
+    fn begin(
+        &mut self,
+        ball: [f64; 2],
+        _seed: u64,
+        percept: &mut KickPercept,
+    ) -> Result<(), TransportError> {
         if self.percept.play_mode != Some(PlayMode::PlayOn) && !self.message.is_empty() {
             self.trainer.play_mode(PlayMode::PlayOn.name())?;
         }
@@ -306,10 +311,15 @@ impl KickTransport for TcpTransport {
             }
         }
         self.frozen = None;
-        Ok(&self.message)
+        percept.clone_from(&self.percept);
+        Ok(())
     }
 
-    fn cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<&[u8], TransportError> {
+    fn cycle(
+        &mut self,
+        legs: &[f32; LEG_JOINTS],
+        percept: &mut KickPercept,
+    ) -> Result<(), TransportError> {
         self.send_legs(legs)?;
         if self.frozen.is_none()
             && self
@@ -319,7 +329,8 @@ impl KickTransport for TcpTransport {
         {
             self.frozen = Some(self.track.lock().map(|t| *t).unwrap_or_default());
         }
-        Ok(&self.message)
+        percept.clone_from(&self.percept);
+        Ok(())
     }
 
     fn ball_rest(&mut self) -> Result<[f64; 2], TransportError> {

@@ -1,26 +1,22 @@
 //! `(GS [(unum N) (team left|right)] [(sl L) (sr R)] (t T) (pm MODE))`.
 
-use sexp::Writer;
-
-use super::WorldView;
+use super::{GameStateReading, PerceptSink, WorldView};
 use crate::agent::AgentSlot;
 
 /// Writes the game state; unum and team only in the first message after the team was assigned.
-pub fn write(out: &mut Writer, view: &WorldView<'_>, agent: &mut AgentSlot) {
+pub fn write(out: &mut impl PerceptSink, view: &WorldView<'_>, agent: &mut AgentSlot) {
     let game = view.game;
-    out.open("GS");
+    let mut unum_team = None;
     if agent.announce_team
         && let Some(side) = agent.side
     {
-        out.child("unum").int(agent.unum as i64).close();
-        out.child("team").atom(side.percept_name()).close();
+        unum_team = Some((agent.unum, side.percept_name()));
         agent.announce_team = false;
     }
-    if view.config.report_score {
-        out.child("sl").int(game.score[0] as i64).close();
-        out.child("sr").int(game.score[1] as i64).close();
-    }
-    out.child("t").fixed2(game.game_time as f32).close();
-    out.child("pm").atom(game.play_mode.name()).close();
-    out.close();
+    out.game_state(&GameStateReading {
+        unum_team,
+        score: view.config.report_score.then_some(game.score),
+        time: game.game_time as f32,
+        play_mode: game.play_mode,
+    });
 }

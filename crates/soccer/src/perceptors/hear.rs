@@ -1,9 +1,8 @@
 //! `(hear TEAM T self MSG)` and `(hear TEAM T DIR MSG)`: messages said this cycle.
 
 use physics::Vec3;
-use sexp::Writer;
 
-use super::WorldView;
+use super::{PerceptSink, WorldView};
 use crate::agent::AgentSlot;
 use crate::ids::AgentId;
 use protocol::Side;
@@ -37,7 +36,7 @@ pub fn hear_direction(listener: Vec3, listener_side: Side, speaker: Vec3) -> f64
 
 /// Writes up to three hear predicates (self, one teammate, one opponent), first come first served,
 /// and updates the listener's budgets.
-pub fn write(out: &mut Writer, view: &WorldView<'_>, agent: &mut AgentSlot) {
+pub fn write(out: &mut impl PerceptSink, view: &WorldView<'_>, agent: &mut AgentSlot) {
     let (Some(side), Some(body)) = (agent.side, agent.body.as_ref()) else {
         return;
     };
@@ -72,17 +71,14 @@ pub fn write(out: &mut Writer, view: &WorldView<'_>, agent: &mut AgentSlot) {
     }
 }
 
-fn write_one(out: &mut Writer, team: Option<&str>, time: f64, direction: Option<f64>, text: &str) {
-    out.open("hear");
-    if let Some(team) = team {
-        out.atom(team);
-    }
-    out.fixed2(time as f32);
-    match direction {
-        Some(d) => out.fixed2(d as f32),
-        None => out.atom("self"),
-    };
-    out.atom(text).close();
+fn write_one(
+    out: &mut impl PerceptSink,
+    team: Option<&str>,
+    time: f64,
+    direction: Option<f64>,
+    text: &str,
+) {
+    out.hear(team, time as f32, direction.map(|d| d as f32), text);
 }
 
 #[cfg(test)]

@@ -3,27 +3,31 @@
 
 use nao::Robot;
 use physics::World;
-use sexp::Writer;
+
+use super::PerceptSink;
 
 /// Writes a gyroscope named `name` on body `body` (index into the robot model's bodies).
-pub fn write_gyro(out: &mut Writer, world: &World, robot: &Robot, name: &str, body: usize) {
+pub fn write_gyro(
+    out: &mut impl PerceptSink,
+    world: &World,
+    robot: &Robot,
+    name: &'static str,
+    body: usize,
+) {
     let rate = robot.gyro_deg_of(world, body);
-    out.open("GYR").child("n").atom(name).close().child("rt");
-    out.fixed2(rate.x as f32)
-        .fixed2(rate.y as f32)
-        .fixed2(rate.z as f32);
-    out.close().close();
+    out.gyro(name, [rate.x as f32, rate.y as f32, rate.z as f32]);
 }
 
 /// Writes the robot's accelerometer of rank `rank` (among the model's accelerometers), named
 /// `name`; nothing if the robot has no such accelerometer.
-pub fn write_accelerometer(out: &mut Writer, robot: &Robot, name: &str, rank: usize) {
+pub fn write_accelerometer(
+    out: &mut impl PerceptSink,
+    robot: &Robot,
+    name: &'static str,
+    rank: usize,
+) {
     let Some(acc) = robot.accelerometer_reading(rank) else {
         return;
     };
-    out.open("ACC").child("n").atom(name).close().child("a");
-    out.fixed2(acc.x as f32)
-        .fixed2(acc.y as f32)
-        .fixed2(acc.z as f32);
-    out.close().close();
+    out.accelerometer(name, [acc.x as f32, acc.y as f32, acc.z as f32]);
 }

@@ -2,12 +2,12 @@
 
 use nao::Robot;
 use physics::World;
-use sexp::Writer;
+
+use super::PerceptSink;
 
 /// Writes the angle of joint `index`.
-pub fn write(out: &mut Writer, world: &World, robot: &Robot, index: usize) {
+pub fn write(out: &mut impl PerceptSink, world: &World, robot: &Robot, index: usize) {
     let name = &robot.model().joints()[index].perceptor;
     let angle = robot.joint_angle_deg(world, index);
-    out.open("HJ").child("n").atom(name).close();
-    out.child("ax").fixed2(angle as f32).close().close();
+    out.joint(index, name, angle as f32);
 }

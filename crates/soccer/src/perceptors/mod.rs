@@ -8,16 +8,17 @@ mod game_state;
 mod hear;
 mod inertial;
 mod joints;
+mod sink;
 mod time;
 pub mod vision;
 
 pub use hear::{Heard, hear_direction};
+pub use sink::{FootReading, GameStateReading, PerceptSink, TypedPercept};
 pub use vision::{PlayerView, VisionNoise};
 
 use nao::{PerceptorKind, RobotModel};
 use physics::{Vec3, World};
 use rand_chacha::ChaCha8Rng;
-use sexp::Writer;
 
 use crate::agent::AgentSlot;
 use crate::config::SimConfig;
@@ -47,7 +48,8 @@ pub struct WorldView<'a> {
     pub heard: &'a [Heard],
 }
 
-/// Writes the message for `agent` into `out` (cleared first). Agents without a robot get nothing.
+/// Writes the message for `agent` into `out` (a text writer or a typed percept, cleared by the
+/// caller). Agents without a robot get nothing.
 ///
 /// Which perceptors there are comes from the robot's model (`nao::RobotModel::perceptors`, the
 /// joints' `HJ`, the feet's `FRP`); their order is the original's walk of the robot's scene graph:
@@ -57,9 +59,8 @@ pub fn write_percept(
     view: &WorldView<'_>,
     agent: &mut AgentSlot,
     rng: &mut ChaCha8Rng,
-    out: &mut Writer,
+    out: &mut impl PerceptSink,
 ) {
-    out.clear();
     let Some(model) = agent.body.as_ref().map(|b| b.robot.model()) else {
         return;
     };
@@ -90,11 +91,11 @@ pub fn write_percept(
 fn write_perceptor(
     view: &WorldView<'_>,
     agent: &mut AgentSlot,
-    model: &RobotModel,
+    model: &'static RobotModel,
     index: usize,
     with_vision: bool,
     rng: &mut ChaCha8Rng,
-    out: &mut Writer,
+    out: &mut impl PerceptSink,
 ) {
     let perceptor = &model.perceptors()[index];
     let name = perceptor.name.as_deref().unwrap_or_default();
@@ -172,7 +173,7 @@ mod tests {
             players: &[],
             heard: &[],
         };
-        let mut out = Writer::new();
+        let mut out = sexp::Writer::new();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         write_percept(&view, &mut agent, &mut rng, &mut out);
         predicates(out.as_bytes())

@@ -1,12 +1,8 @@
 //! `(time (now T))`: the simulation time after the step.
 
-use sexp::Writer;
+use super::PerceptSink;
 
 /// Writes the time predicate.
-pub fn write(out: &mut Writer, now: f64) {
-    out.open("time")
-        .child("now")
-        .fixed2(now as f32)
-        .close()
-        .close();
+pub fn write(out: &mut impl PerceptSink, now: f64) {
+    out.time(now as f32);
 }

@@ -6,16 +6,14 @@
 //! (sigma 0.0965 % of the distance), horizontal (0.1225 degrees) and vertical (0.1480 degrees)
 //! Gaussian noise is added. No occlusion; own body parts can be seen. Lines are clipped to the view.
 
+use super::{PerceptSink, WorldView};
+use crate::agent::Body;
+use crate::ids::AgentId;
 use physics::{Iso3, Vec3};
+use protocol::Side;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use sexp::Writer;
-
-use super::WorldView;
-use crate::agent::Body;
-use crate::ids::AgentId;
-use protocol::Side;
 
 /// Half the default view cone of 120 degrees, horizontally and vertically (degrees).
 pub const HALF_VIEW_ANGLE: f64 = 60.0;
@@ -125,6 +123,12 @@ impl Camera<'_> {
         self.add_noise(exact)
     }
 
+    /// What [`Camera::measure`] draws from the random stream, without the measurement (for a sink
+    /// that does not keep it): the noise does not depend on the value it is added to.
+    fn skip_measure(&mut self) {
+        self.add_noise([0.0; 3]);
+    }
+
     fn add_noise(&mut self, [mut d, mut theta, mut phi]: [f64; 3]) -> [f64; 3] {
         if let Some((nd, nt, np)) = &self.noise {
             d += nd.sample(self.rng) * d / 100.0;
@@ -149,23 +153,23 @@ impl Camera<'_> {
 /// The normals of the four planes of the view frustum in the head frame (inside: n·p <= 0),
 /// for half cones below 90 degrees; wider cones are no convex frustum and clip nothing (with the
 /// full vision of `setViewCones 360 360` every line is seen whole).
-fn frustum_planes([half_h, half_v]: [f64; 2]) -> Vec<Vec3> {
+fn frustum_planes([half_h, half_v]: [f64; 2]) -> Option<[Vec3; 4]> {
     if half_h >= 90.0 || half_v >= 90.0 {
-        return Vec::new();
+        return None;
     }
     let (sh, ch) = half_h.to_radians().sin_cos();
     let (sv, cv) = half_v.to_radians().sin_cos();
-    vec![
+    Some([
         Vec3::new(ch, -sh, 0.0),
         Vec3::new(-ch, -sh, 0.0),
         Vec3::new(0.0, -sv, cv),
         Vec3::new(0.0, -sv, -cv),
-    ]
+    ])
 }
 
 /// Clips the segment a-b to the frustum; `None` if nothing of it is inside.
 fn clip(mut a: Vec3, mut b: Vec3, half_view: [f64; 2]) -> Option<(Vec3, Vec3)> {
-    for n in frustum_planes(half_view) {
+    for n in frustum_planes(half_view).into_iter().flatten() {
         let (da, db) = (n.dot(&a), n.dot(&b));
         match (da <= 0.0, db <= 0.0) {
             (true, true) => {}
@@ -177,12 +181,9 @@ fn clip(mut a: Vec3, mut b: Vec3, half_view: [f64; 2]) -> Option<(Vec3, Vec3)> {
     Some((a, b))
 }
 
-fn write_pol(out: &mut Writer, [d, theta, phi]: [f64; 3]) {
-    out.child("pol")
-        .fixed2(d as f32)
-        .fixed2(theta as f32)
-        .fixed2(phi as f32)
-        .close();
+/// A measurement as the wire prints it.
+fn pol([d, theta, phi]: [f64; 3]) -> [f32; 3] {
+    [d as f32, theta as f32, phi as f32]
 }
 
 /// A world vector as the team sees it: the right team's field is turned half round (the
@@ -198,36 +199,33 @@ fn team_frame(v: Vec3, side: Option<Side>) -> Vec3 {
 /// `setSenseBallPos`), in the original's order: `(mypos X Y Z)` the head's position,
 /// `(myorien DEG)` the heading of the head's forward axis, `(ballpos X Y Z)`, each in the
 /// team's frame.
-fn write_absolute(out: &mut Writer, view: &WorldView<'_>, head: &Iso3, side: Option<Side>) {
+fn write_absolute(
+    out: &mut impl PerceptSink,
+    view: &WorldView<'_>,
+    head: &Iso3,
+    side: Option<Side>,
+) {
     let config = view.config;
     if config.sense_my_pos {
         let p = team_frame(head.translation.vector, side);
-        out.child("mypos")
-            .fixed2(p.x as f32)
-            .fixed2(p.y as f32)
-            .fixed2(p.z as f32)
-            .close();
+        out.see_absolute("mypos", &[p.x as f32, p.y as f32, p.z as f32]);
     }
     if config.sense_my_orien {
         // The head looks along its local +y axis.
         let forward = team_frame(head.rotation * Vec3::y(), side);
         let degrees = forward.y.atan2(forward.x).to_degrees();
-        out.child("myorien").fixed2(degrees as f32).close();
+        out.see_absolute("myorien", &[degrees as f32]);
     }
     if config.sense_ball_pos {
         let b = team_frame(view.ball, side);
-        out.child("ballpos")
-            .fixed2(b.x as f32)
-            .fixed2(b.y as f32)
-            .fixed2(b.z as f32)
-            .close();
+        out.see_absolute("ballpos", &[b.x as f32, b.y as f32, b.z as f32]);
     }
 }
 
 /// Writes the `See` predicate of the agent `me` (on `side`) with body `body`, seen from the
 /// camera on part `camera` (index into the robot model's bodies; the head on the NAO).
 pub fn write(
-    out: &mut Writer,
+    out: &mut impl PerceptSink,
     view: &WorldView<'_>,
     me: AgentId,
     side: Option<Side>,
@@ -261,50 +259,46 @@ pub fn write(
         rng,
     };
     let _ = me; // own parts are seen like any other player's
-    out.open("See");
+    out.vision_begin();
     write_absolute(out, view, &head_pose, side);
     for landmark in &view.marks.landmarks {
-        if let Some(pol) = camera.observe(landmark.position) {
-            out.child(landmark.name);
-            write_pol(out, pol);
-            out.close();
+        if let Some(seen) = camera.observe(landmark.position) {
+            out.see_landmark(landmark.name, pol(seen));
         }
     }
-    if let Some(pol) = camera.observe(view.ball) {
-        out.child("B");
-        write_pol(out, pol);
-        out.close();
+    if let Some(seen) = camera.observe(view.ball) {
+        out.see_ball(pol(seen));
     }
     for player in view.players {
         // The player's header goes out with its first seen part (a player with none is left out).
         let mut any_seen = false;
         for (name, position) in &player.parts {
-            let Some(pol) = camera.observe(*position) else {
+            let Some(seen) = camera.observe(*position) else {
                 continue;
             };
             if !std::mem::replace(&mut any_seen, true) {
-                out.child("P").child("team").atom(&player.team).close();
-                out.child("id").int(player.unum as i64).close();
+                out.see_player(&player.team, player.unum);
             }
-            out.child(name);
-            write_pol(out, pol);
-            out.close();
+            out.see_part(name, pol(seen));
         }
         if any_seen {
-            out.close();
+            out.see_player_end();
         }
     }
+    let keep_lines = out.keeps_lines();
     for line in &view.marks.lines {
         let (a, b) = (camera.local(line.begin), camera.local(line.end));
         if let Some((a, b)) = clip(a, b, half_view) {
-            let (pa, pb) = (camera.measure(a), camera.measure(b));
-            out.child("L");
-            write_pol(out, pa);
-            write_pol(out, pb);
-            out.close();
+            if keep_lines {
+                let (pa, pb) = (camera.measure(a), camera.measure(b));
+                out.see_line(pol(pa), pol(pb));
+            } else {
+                camera.skip_measure();
+                camera.skip_measure();
+            }
         }
     }
-    out.close();
+    out.vision_end();
 }
 
 #[cfg(test)]
