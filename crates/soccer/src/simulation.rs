@@ -203,6 +203,9 @@ impl Clone for SimState {
 pub struct Simulation {
     model: SimModel,
     state: SimState,
+    /// The players others see, rebuilt by every step's percepts in these buffers (scratch, not
+    /// state: never part of a snapshot's meaning).
+    players: Vec<PlayerView>,
 }
 
 impl Simulation {
@@ -237,6 +240,7 @@ impl Simulation {
                 percepts_released: false,
             },
             model: SimModel { config, marks },
+            players: Vec::new(),
         }
     }
 
@@ -612,32 +616,39 @@ impl Simulation {
                 })
             })
             .collect();
-        let players: Vec<PlayerView> = state
-            .agents
-            .iter()
-            .filter_map(|a| {
-                let side = a.side?;
-                let body = a.body.as_ref()?;
-                let team = state.game.team_names[side.index()].clone()?;
-                let robot = &body.robot;
-                let model: &'static nao::RobotModel = robot.model();
-                let parts = model
-                    .seen_parts()
-                    .map(|(i, name)| {
-                        (
-                            name,
-                            state.world.body_pose(robot.bodies()[i]).translation.vector,
-                        )
-                    })
-                    .collect();
-                Some(PlayerView {
+        let mut players = std::mem::take(&mut self.players);
+        let mut seen = 0;
+        for a in &state.agents {
+            let (Some(side), Some(body)) = (a.side, a.body.as_ref()) else {
+                continue;
+            };
+            let Some(team) = state.game.team_names[side.index()].as_ref() else {
+                continue;
+            };
+            if seen == players.len() {
+                players.push(PlayerView {
                     agent: a.id,
-                    team,
-                    unum: a.unum,
-                    parts,
-                })
-            })
-            .collect();
+                    team: String::new(),
+                    unum: 0,
+                    parts: Vec::new(),
+                });
+            }
+            let robot = &body.robot;
+            let model: &'static nao::RobotModel = robot.model();
+            let player = &mut players[seen];
+            player.agent = a.id;
+            player.team.clone_from(team);
+            player.unum = a.unum;
+            player.parts.clear();
+            player.parts.extend(model.seen_parts().map(|(i, name)| {
+                (
+                    name,
+                    state.world.body_pose(robot.bodies()[i]).translation.vector,
+                )
+            }));
+            seen += 1;
+        }
+        players.truncate(seen);
         let view = WorldView {
             world: &state.world,
             time: state.cycle as f64 * CYCLE,
@@ -671,6 +682,7 @@ impl Simulation {
             }
             agent.perceptor_cycle += 1;
         }
+        self.players = players;
     }
 }
 

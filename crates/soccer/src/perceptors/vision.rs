@@ -167,9 +167,10 @@ fn frustum_planes([half_h, half_v]: [f64; 2]) -> Option<[Vec3; 4]> {
     ])
 }
 
-/// Clips the segment a-b to the frustum; `None` if nothing of it is inside.
-fn clip(mut a: Vec3, mut b: Vec3, half_view: [f64; 2]) -> Option<(Vec3, Vec3)> {
-    for n in frustum_planes(half_view).into_iter().flatten() {
+/// Clips the segment a-b to the frustum of these planes ([`frustum_planes`]); `None` if nothing
+/// of it is inside.
+fn clip(mut a: Vec3, mut b: Vec3, planes: Option<&[Vec3; 4]>) -> Option<(Vec3, Vec3)> {
+    for n in planes.into_iter().flatten() {
         let (da, db) = (n.dot(&a), n.dot(&b));
         match (da <= 0.0, db <= 0.0) {
             (true, true) => {}
@@ -286,9 +287,10 @@ pub fn write(
         }
     }
     let keep_lines = out.keeps_lines();
+    let planes = frustum_planes(half_view);
     for line in &view.marks.lines {
         let (a, b) = (camera.local(line.begin), camera.local(line.end));
-        if let Some((a, b)) = clip(a, b, half_view) {
+        if let Some((a, b)) = clip(a, b, planes.as_ref()) {
             if keep_lines {
                 let (pa, pb) = (camera.measure(a), camera.measure(b));
                 out.see_line(pol(pa), pol(pb));
@@ -354,7 +356,8 @@ mod tests {
     #[test]
     fn lines_are_clipped_to_the_view() {
         // A line across the view from far left to far right, 5 m ahead.
-        let cones = [HALF_VIEW_ANGLE; 2];
+        let cones = frustum_planes([HALF_VIEW_ANGLE; 2]);
+        let cones = cones.as_ref();
         let (a, b) = clip(
             Vec3::new(-100.0, 5.0, -0.5),
             Vec3::new(100.0, 5.0, -0.5),
@@ -370,6 +373,7 @@ mod tests {
         assert!(clip(Vec3::new(-1.0, -5.0, 0.0), Vec3::new(1.0, -5.0, 0.0), cones).is_none());
         // Full vision clips nothing, even behind the head.
         let behind = (Vec3::new(-1.0, -5.0, 0.0), Vec3::new(1.0, -5.0, 0.0));
-        assert_eq!(clip(behind.0, behind.1, [180.0; 2]), Some(behind));
+        let full = frustum_planes([180.0; 2]);
+        assert_eq!(clip(behind.0, behind.1, full.as_ref()), Some(behind));
     }
 }
