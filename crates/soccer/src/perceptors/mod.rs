@@ -2,6 +2,10 @@
 //! data (`nao::RobotModel::perceptors`); for the NAO the message reads, in the original's order,
 //! `time GS [hear] GYR ACC HJ(hj1) HJ(hj2) [See] HJ(arms) HJ(legs with FRP before the joint of the
 //! foot or toe it sits on)`.
+//!
+//! Each perceptor computes its readings once and hands them to a [`PerceptSink`] (`sink.rs`): the
+//! text writer (what a socket carries) or a [`TypedPercept`] (an in-process client's typed values,
+//! equal to what the text says).
 
 mod frp;
 mod game_state;
