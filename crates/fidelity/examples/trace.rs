@@ -2,18 +2,30 @@
 //! joint error, ACC, GYR and each FRP's vertical force. A diagnostic for finding where a replay parts.
 //!
 //! `cargo run --release -p fidelity --example trace -- P4_type4_chirp_toes [--from 20] [--to 300]`
+//!
+//! A recording of one's own (the conformance text format, connection `A1`) with `--file PATH`; `--ball X,Y`
+//! puts a ball at rest there from the first replayed cycle (a game's ball at kick-off).
 
 use anyhow::Context;
 use clap::Parser;
-use fidelity::harness::{Replay, ReplayOptions};
+use fidelity::harness::{BallPlacement, Replay, ReplayOptions};
 use fidelity::scenarios::recordings_dir;
 use fidelity::transcript::Transcript;
+use physics::Vec3;
+use soccer::SimConfig;
 
 /// Trace a replay against its recording.
 #[derive(Parser)]
 struct Args {
-    /// Transcript name (without `.txt`).
+    /// Transcript name (without `.txt`) in the shared recordings.
+    #[arg(required_unless_present = "file", default_value = "")]
     name: String,
+    /// A transcript file to replay instead of a shared recording.
+    #[arg(long)]
+    file: Option<std::path::PathBuf>,
+    /// A ball at rest at X,Y (m) from the first replayed cycle.
+    #[arg(long, value_delimiter = ',')]
+    ball: Option<Vec<f64>>,
     /// First message to print.
     #[arg(long, default_value_t = 0)]
     from: u32,
@@ -42,9 +54,23 @@ fn show(full: bool, centre: [f64; 3], force: [f64; 3]) -> String {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
-    let dir = recordings_dir().context("no ../shared recordings")?;
-    let t = Transcript::read(&dir.join(format!("{}.txt", args.name)), "A1")?;
-    let mut replay = Replay::new(&t, &ReplayOptions::default())?;
+    let path = match &args.file {
+        Some(file) => file.clone(),
+        None => recordings_dir()
+            .context("no ../shared recordings")?
+            .join(format!("{}.txt", args.name)),
+    };
+    let t = Transcript::read(&path, "A1")?;
+    let mut options = ReplayOptions::default();
+    if let Some(b) = &args.ball {
+        let first = Replay::new(&t, &options)?.next_message();
+        options.ball = Some(BallPlacement {
+            message: first,
+            position: Vec3::new(b[0], b[1], SimConfig::default().ball_radius),
+            velocity: Vec3::zeros(),
+        });
+    }
+    let mut replay = Replay::new(&t, &options)?;
     let ours = replay.run_until(args.to)?;
     let model = replay.robot.model();
     let extra: Vec<&str> = args.joints.split(',').filter(|s| !s.is_empty()).collect();
