@@ -165,6 +165,12 @@ impl PerceptSink for Writer {
     }
 
     fn vision_end(&mut self) {
+        // rcssserver3d writes every top-level predicate as `(name ` + arguments + `)`, so a See
+        // with nothing in view is `(See )`. Agents rely on the space: FCPCodebase reads a tag up
+        // to the next space, and after a bare `(See)` lost the joint reading that follows.
+        if self.as_bytes().ends_with(b"(See") {
+            self.atom("");
+        }
         self.close();
     }
 }
