@@ -123,3 +123,47 @@ fn a_run_resumes_from_its_checkpoint() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `train.csv` without its timing columns (wall, acting and learning seconds).
+fn csv_without_timings(out: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(out.join("train.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let timing: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.ends_with("_seconds"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(timing.len(), 3, "{header:?}");
+    text.lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| !timing.contains(i))
+                .map(|(_, f)| f)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
+#[test]
+fn a_seed_gives_the_same_log_and_weights_whatever_the_threads_timing() {
+    // More episodes than the 1000 the logged mean covers, so the window rolls and its contents
+    // depend on the order of the episodes, which the two env threads finish in varying order.
+    let (a, b) = (scratch("kick-same-a"), scratch("kick-same-b"));
+    train_kick(&options(a.clone(), 1300, false)).unwrap();
+    train_kick(&options(b.clone(), 1300, false)).unwrap();
+    let (log_a, log_b) = (csv_without_timings(&a), csv_without_timings(&b));
+    assert!(log_a.len() > 10);
+    for (row_a, row_b) in log_a.iter().zip(&log_b) {
+        assert_eq!(row_a, row_b);
+    }
+    assert_eq!(log_a.len(), log_b.len());
+    assert_eq!(
+        std::fs::read(a.join("kick.ckpt")).unwrap(),
+        std::fs::read(b.join("kick.ckpt")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}

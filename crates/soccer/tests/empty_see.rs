@@ -32,5 +32,8 @@ fn a_see_with_nothing_in_view_is_written_with_the_originals_space() {
             seen += 1;
         }
     }
-    assert!(seen >= 3, "an empty See every third cycle, got {seen} in 12");
+    assert!(
+        seen >= 3,
+        "an empty See every third cycle, got {seen} in 12"
+    );
 }

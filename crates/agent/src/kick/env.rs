@@ -51,18 +51,40 @@ pub struct KickCounters {
     pub decisions: AtomicU64,
     /// A transport failed (the run should stop).
     pub failed: AtomicBool,
-    /// Episodes finished since the last [`KickCounters::take_episodes`].
-    pub episodes: Mutex<Vec<KickOutcome>>,
+    /// Episodes finished since the last [`KickCounters::take_episodes`], in the order they
+    /// finished (which varies with the threads' timing).
+    pub episodes: Mutex<Vec<(EpisodeOrder, KickOutcome)>>,
 }
 
 impl KickCounters {
-    /// The episodes finished since the last call (in no particular order across environments).
+    /// The episodes finished since the last call, in the run's order ([`EpisodeOrder`]): the same
+    /// on every run of a seed, whichever thread finished which episode first.
     pub fn take_episodes(&self) -> Vec<KickOutcome> {
-        self.episodes
+        let mut episodes = self
+            .episodes
             .lock()
             .map(|mut e| std::mem::take(&mut *e))
-            .unwrap_or_default()
+            .unwrap_or_default();
+        episodes.sort_by_key(|(order, _)| *order);
+        episodes.into_iter().map(|(_, outcome)| outcome).collect()
     }
+
+    fn push(&self, order: EpisodeOrder, outcome: KickOutcome) {
+        if let Ok(mut episodes) = self.episodes.lock() {
+            episodes.push((order, outcome));
+        }
+    }
+}
+
+/// Where an episode stands in a training run: the environment step that ended its kick, then the
+/// environment's index ([`KickEnv::set_index`]). Every environment steps once a round, so this is
+/// the order in which the kicks ended, independent of the threads that ran them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord)]
+pub struct EpisodeOrder {
+    /// `Env::step` calls of the environment so far, that step included.
+    pub step: u64,
+    /// The environment's index in its run.
+    pub env: usize,
 }
 
 /// The kick problem as a reinforcement-learning environment.
@@ -84,6 +106,10 @@ pub struct KickEnv {
     spares: Arc<Mutex<Vec<Box<dyn KickTransport>>>>,
     /// The ending the last step left for later.
     ending: Option<Ending>,
+    /// This environment's index in its run, and its `Env::step` calls so far (they order the
+    /// finished episodes it reports).
+    index: usize,
+    steps: u64,
 }
 
 impl std::fmt::Debug for KickEnv {
@@ -123,6 +149,21 @@ impl KickEnv {
             defer: false,
             spares: Arc::new(Mutex::new(Vec::new())),
             ending: None,
+            index: 0,
+            steps: 0,
+        }
+    }
+
+    /// Sets this environment's index in its run (default 0), which orders the episodes it reports
+    /// to [`KickCounters`] among those of the other environments.
+    pub fn set_index(&mut self, index: usize) {
+        self.index = index;
+    }
+
+    fn order(&self) -> EpisodeOrder {
+        EpisodeOrder {
+            step: self.steps,
+            env: self.index,
         }
     }
 
@@ -246,9 +287,7 @@ impl KickEnv {
             self.log_error(&format!("task source: {error}"));
         }
         self.last = Some(outcome);
-        if let Ok(mut episodes) = self.counters.episodes.lock() {
-            episodes.push(outcome);
-        }
+        self.counters.push(self.order(), outcome);
         Ok(outcome)
     }
 
@@ -275,6 +314,7 @@ impl KickEnv {
             fell: fallen_in_kick,
             counters: self.counters.clone(),
             spares: self.spares.clone(),
+            order: self.order(),
         });
         true
     }
@@ -358,6 +398,7 @@ impl Env for KickEnv {
     }
 
     fn step(&mut self, action: Action<'_>, _rng: &mut EnvRng, obs: &mut [f32]) -> StepOutcome {
+        self.steps += 1;
         let action = match action {
             Action::Continuous(a) => a,
             Action::Discrete(_) => &[],
@@ -500,6 +541,8 @@ struct Ending {
     fell: bool,
     counters: Arc<KickCounters>,
     spares: Arc<Mutex<Vec<Box<dyn KickTransport>>>>,
+    /// The episode's place in the run.
+    order: EpisodeOrder,
 }
 
 impl Ending {
@@ -529,9 +572,7 @@ impl Deferred for Ending {
         let reward = match self.run(budget) {
             Ok(None) => return None,
             Ok(Some(outcome)) => {
-                if let Ok(mut episodes) = self.counters.episodes.lock() {
-                    episodes.push(outcome);
-                }
+                self.counters.push(self.order, outcome);
                 outcome.reward
             }
             Err(error) => {

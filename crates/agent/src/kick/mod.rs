@@ -35,7 +35,7 @@ pub mod transport;
 #[cfg(feature = "in-process")]
 pub mod typed;
 
-pub use env::{KickCounters, KickEnv, KickOutcome};
+pub use env::{EpisodeOrder, KickCounters, KickEnv, KickOutcome};
 pub use observation::{LAYOUT, OBS_SIZE};
 pub use settings::{GameSettings, KickSettings};
 pub use transport::{KickTransport, TransportError};

@@ -247,6 +247,7 @@ pub fn kick_envs(
                 task_source(&options.grid, options.trainer.as_deref(), options.seed, i)?,
                 counters.clone(),
             );
+            env.set_index(i);
             // The uniform source ignores rewards, so an episode's end may run later, beside the
             // next episode (the same rewards; a remote trainer needs each reward before the next task).
             env.defer_endings(options.trainer.is_none());
