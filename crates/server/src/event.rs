@@ -83,6 +83,23 @@ pub enum CloseReason {
     ServerClosed,
 }
 
+impl CloseReason {
+    /// An end that says nothing is wrong: the peer closed between frames, reset the connection (a
+    /// client that exits with our messages still unread in its socket resets it: Linux answers a
+    /// close with unread data so), or the server shut down. Everything else is worth a warning.
+    pub fn is_ordinary_leave(&self) -> bool {
+        use std::io::ErrorKind::{BrokenPipe, ConnectionAborted, ConnectionReset};
+        match self {
+            CloseReason::Eof | CloseReason::ServerClosed => true,
+            CloseReason::Io(e) | CloseReason::WriteFailed(e) => {
+                matches!(e.kind(), ConnectionReset | BrokenPipe | ConnectionAborted)
+            }
+            CloseReason::Truncated { .. } | CloseReason::FrameTooLarge { .. } => false,
+            CloseReason::NotReading => false,
+        }
+    }
+}
+
 impl fmt::Display for CloseReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -134,4 +151,28 @@ pub enum Event {
     },
     /// Stop the server (Ctrl-C).
     Shutdown,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CloseReason;
+    use std::io::{Error, ErrorKind};
+
+    #[test]
+    fn a_reset_or_a_close_between_frames_is_an_ordinary_leave_and_bad_input_is_not() {
+        assert!(CloseReason::Eof.is_ordinary_leave());
+        assert!(CloseReason::ServerClosed.is_ordinary_leave());
+        assert!(CloseReason::Io(Error::from(ErrorKind::ConnectionReset)).is_ordinary_leave());
+        assert!(CloseReason::WriteFailed(Error::from(ErrorKind::BrokenPipe)).is_ordinary_leave());
+        assert!(!CloseReason::Io(Error::from(ErrorKind::InvalidData)).is_ordinary_leave());
+        assert!(!CloseReason::Truncated { have: 3, need: 10 }.is_ordinary_leave());
+        assert!(
+            !CloseReason::FrameTooLarge {
+                len: 1 << 40,
+                max: 1 << 20
+            }
+            .is_ordinary_leave()
+        );
+        assert!(!CloseReason::NotReading.is_ordinary_leave());
+    }
 }

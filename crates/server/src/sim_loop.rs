@@ -351,11 +351,10 @@ impl<E: Engine> SimLoop<E> {
         } else {
             return;
         };
-        match reason {
-            CloseReason::Eof | CloseReason::ServerClosed => {
-                tracing::info!(%key, %peer, "{kind} left: {reason}")
-            }
-            _ => tracing::warn!(%key, %peer, "{kind} dropped: {reason}"),
+        if reason.is_ordinary_leave() {
+            tracing::info!(%key, %peer, "{kind} left: {reason}");
+        } else {
+            tracing::warn!(%key, %peer, "{kind} dropped: {reason}");
         }
     }
 
