@@ -106,15 +106,11 @@ impl KickPercept {
             c.leave();
         }
         let Some(angle) = angle else { return };
-        match name {
-            b"hj1" => self.head[0] = angle,
-            b"hj2" => self.head[1] = angle,
-            _ => {
-                if let Some(k) = robot.leg_index(name) {
-                    self.legs[k] = angle;
-                    self.legs_seen += 1;
-                }
-            }
+        if let Some(k) = head_slot(name) {
+            self.head[k] = angle;
+        } else if let Some(k) = robot.leg_index(name) {
+            self.legs[k] = angle;
+            self.legs_seen += 1;
         }
     }
 
@@ -123,15 +119,7 @@ impl KickPercept {
         let mut reading = FootReading::default();
         while let Some(h) = c.enter() {
             match h.as_bytes() {
-                b"n" => {
-                    slot = match c.atom().map(|a| a.as_bytes()) {
-                        Some(b"lf") => Some(0),
-                        Some(b"rf") => Some(1),
-                        Some(b"lf1") => Some(2),
-                        Some(b"rf1") => Some(3),
-                        _ => None,
-                    }
-                }
+                b"n" => slot = c.atom().and_then(|a| foot_slot(a.as_bytes())),
                 b"c" => reading.centre = f32s(c),
                 b"f" => reading.force = f32s(c),
                 _ => {}
@@ -162,6 +150,26 @@ fn child_f32s<const N: usize>(c: &mut Cursor<'_>, name: &[u8]) -> Option<[f32; N
         c.leave();
     }
     found
+}
+
+/// The slot in [`KickPercept::head`] of the head joint perceptor named `name` (`hj1`, `hj2`).
+pub(super) fn head_slot(name: &[u8]) -> Option<usize> {
+    match name {
+        b"hj1" => Some(0),
+        b"hj2" => Some(1),
+        _ => None,
+    }
+}
+
+/// The slot in [`KickPercept::feet`] of the force sensor named `name` (`lf`, `rf`, `lf1`, `rf1`).
+pub(super) fn foot_slot(name: &[u8]) -> Option<usize> {
+    match name {
+        b"lf" => Some(0),
+        b"rf" => Some(1),
+        b"lf1" => Some(2),
+        b"rf1" => Some(3),
+        _ => None,
+    }
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 
 use soccer::perceptors::TypedPercept;
 
-use super::percept::{FOOT_SENSORS, FootReading, KickPercept};
+use super::percept::{FOOT_SENSORS, FootReading, KickPercept, foot_slot, head_slot};
 use crate::percept::Polar;
 use crate::vocab::RobotType;
 
@@ -40,23 +40,20 @@ impl TypedReader {
         let robot = RobotType::TOES;
         let joints = joints
             .into_iter()
-            .map(|name| match name {
-                "hj1" => JointSlot::Head(0),
-                "hj2" => JointSlot::Head(1),
-                name => robot
-                    .leg_index(name.as_bytes())
-                    .map_or(JointSlot::Unread, JointSlot::Leg),
+            .map(|name| {
+                let name = name.as_bytes();
+                if let Some(k) = head_slot(name) {
+                    JointSlot::Head(k)
+                } else {
+                    robot
+                        .leg_index(name)
+                        .map_or(JointSlot::Unread, JointSlot::Leg)
+                }
             })
             .collect();
         let feet = force_sensors
             .into_iter()
-            .map(|name| match name {
-                "lf" => Some(0),
-                "rf" => Some(1),
-                "lf1" => Some(2),
-                "rf1" => Some(3),
-                _ => None,
-            })
+            .map(|name| foot_slot(name.as_bytes()))
             .collect();
         TypedReader { joints, feet }
     }
