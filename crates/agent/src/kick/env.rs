@@ -93,10 +93,7 @@ pub struct KickEnv {
     transport: Box<dyn KickTransport>,
     source: Box<dyn TaskSource>,
     task: Task,
-    percept: KickPercept,
-    observer: Observer,
-    /// Cycles since the kick began.
-    cycle: u32,
+    state: EpisodeState,
     counters: Arc<KickCounters>,
     last: Option<KickOutcome>,
     errors_logged: u32,
@@ -116,7 +113,7 @@ impl std::fmt::Debug for KickEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("KickEnv")
             .field("task", &self.task)
-            .field("cycle", &self.cycle)
+            .field("cycle", &self.state.cycle)
             .finish_non_exhaustive()
     }
 }
@@ -140,9 +137,7 @@ impl KickEnv {
                 rel_x: trainer::grid::DEFAULT_REL.0,
                 rel_y: trainer::grid::DEFAULT_REL.1,
             },
-            percept: KickPercept::default(),
-            observer: Observer::default(),
-            cycle: 0,
+            state: EpisodeState::default(),
             counters,
             last: None,
             errors_logged: 0,
@@ -189,7 +184,7 @@ impl KickEnv {
 
     /// What the agent knows now.
     pub fn observer(&self) -> &Observer {
-        &self.observer
+        &self.state.observer
     }
 
     /// The transport (for tests and tools).
@@ -201,11 +196,12 @@ impl KickEnv {
     /// observation.
     pub fn begin(&mut self, task: Task, seed: u64, obs: &mut [f32]) -> Result<(), TransportError> {
         self.task = task;
-        self.cycle = 0;
+        self.state.cycle = 0;
         let ball = [-task.rel_x, -task.rel_y];
-        self.transport.begin(ball, seed, &mut self.percept)?;
-        self.observer.start(&self.percept, ball);
-        self.observer
+        self.transport.begin(ball, seed, &mut self.state.percept)?;
+        self.state.observer.start(&self.state.percept, ball);
+        self.state
+            .observer
             .write(&self.task, 0, self.settings.kick_cycles, obs);
         Ok(())
     }
@@ -232,8 +228,9 @@ impl KickEnv {
             Some(fallen) => Some(self.finish(fallen)?),
             None => None,
         };
-        self.observer
-            .write(&self.task, self.cycle, self.settings.kick_cycles, obs);
+        self.state
+            .observer
+            .write(&self.task, self.state.cycle, self.settings.kick_cycles, obs);
         Ok(outcome)
     }
 
@@ -241,7 +238,7 @@ impl KickEnv {
     fn act(&mut self, action: &[f32]) -> Result<Option<bool>, TransportError> {
         let mut legs = [0.0f32; LEG_JOINTS];
         let base = if self.settings.residual_kick {
-            scripted_kick(self.cycle, self.settings.kick_cycles)
+            scripted_kick(self.state.cycle, self.settings.kick_cycles)
         } else {
             [0.0; LEG_JOINTS]
         };
@@ -256,31 +253,19 @@ impl KickEnv {
         }
         self.run_cycle(&legs)?;
         self.counters.decisions.fetch_add(1, Ordering::Relaxed);
-        let fallen = self.observer.fallen(self.settings.fall_up_z);
-        Ok((fallen || self.cycle >= self.settings.kick_cycles).then_some(fallen))
+        let fallen = self.state.observer.fallen(self.settings.fall_up_z);
+        Ok((fallen || self.state.cycle >= self.settings.kick_cycles).then_some(fallen))
     }
 
     fn run_cycle(&mut self, legs: &[f32; LEG_JOINTS]) -> Result<(), TransportError> {
-        let mut episode = Episode {
-            transport: self.transport.as_mut(),
-            percept: &mut self.percept,
-            observer: &mut self.observer,
-            cycle: &mut self.cycle,
-            counters: &self.counters,
-        };
+        let mut episode = self.state.episode(self.transport.as_mut(), &self.counters);
         episode.cycle(legs)
     }
 
     /// The stand phase, then the reward.
     fn finish(&mut self, fallen_in_kick: bool) -> Result<KickOutcome, TransportError> {
         let mut fell = fallen_in_kick;
-        let mut episode = Episode {
-            transport: self.transport.as_mut(),
-            percept: &mut self.percept,
-            observer: &mut self.observer,
-            cycle: &mut self.cycle,
-            counters: &self.counters,
-        };
+        let mut episode = self.state.episode(self.transport.as_mut(), &self.counters);
         episode.stand(&self.settings, &mut fell, u32::MAX)?;
         let outcome = episode.outcome(&self.settings, self.task, fell)?;
         if let Err(error) = self.source.report(&self.task, outcome.reward) {
@@ -306,11 +291,13 @@ impl KickEnv {
         let transport = std::mem::replace(&mut self.transport, spare);
         self.ending = Some(Ending {
             transport: Some(transport),
-            percept: KickPercept::default(),
-            observer: self.observer.clone(),
+            state: EpisodeState {
+                percept: KickPercept::default(),
+                observer: self.state.observer.clone(),
+                cycle: self.state.cycle,
+            },
             settings: self.settings.clone(),
             task: self.task,
-            cycle: self.cycle,
             fell: fallen_in_kick,
             counters: self.counters.clone(),
             spares: self.spares.clone(),
@@ -385,11 +372,11 @@ impl Env for KickEnv {
     /// The step that ends the kick also runs the stand phase (up to `episode_cycles - kick_cycles`
     /// simulated cycles): that many times a kick cycle, so the learner's workers start it first.
     fn next_step_cost(&self) -> f64 {
-        if !self.defer && self.cycle + 1 >= self.settings.kick_cycles {
+        if !self.defer && self.state.cycle + 1 >= self.settings.kick_cycles {
             f64::from(
                 self.settings
                     .episode_cycles
-                    .saturating_sub(self.cycle)
+                    .saturating_sub(self.state.cycle)
                     .max(1),
             )
         } else {
@@ -458,7 +445,33 @@ impl KickEnv {
     }
 }
 
-/// The moving parts of an episode that its cycles change (an environment's own, or an [`Ending`]'s).
+/// What an episode's cycles change, apart from the simulation: the last percept, what the agent
+/// knows, and the cycles since the kick began (an environment's own, or an [`Ending`]'s).
+#[derive(Default)]
+struct EpisodeState {
+    percept: KickPercept,
+    observer: Observer,
+    cycle: u32,
+}
+
+impl EpisodeState {
+    /// The episode's cycles on `transport`.
+    fn episode<'a>(
+        &'a mut self,
+        transport: &'a mut dyn KickTransport,
+        counters: &'a KickCounters,
+    ) -> Episode<'a> {
+        Episode {
+            transport,
+            percept: &mut self.percept,
+            observer: &mut self.observer,
+            cycle: &mut self.cycle,
+            counters,
+        }
+    }
+}
+
+/// An episode's cycles: its [`EpisodeState`], borrowed, and the simulation it runs in.
 struct Episode<'a> {
     transport: &'a mut dyn KickTransport,
     percept: &'a mut KickPercept,
@@ -533,11 +546,9 @@ impl Episode<'_> {
 /// [`KickEnv::defer_endings`]; it hands the transport back to its environment's spares when done.
 struct Ending {
     transport: Option<Box<dyn KickTransport>>,
-    percept: KickPercept,
-    observer: Observer,
+    state: EpisodeState,
     settings: KickSettings,
     task: Task,
-    cycle: u32,
     fell: bool,
     counters: Arc<KickCounters>,
     spares: Arc<Mutex<Vec<Box<dyn KickTransport>>>>,
@@ -551,13 +562,7 @@ impl Ending {
         let Some(transport) = self.transport.as_mut() else {
             return Err(TransportError::Setup("the ending already ran".into()));
         };
-        let mut episode = Episode {
-            transport: transport.as_mut(),
-            percept: &mut self.percept,
-            observer: &mut self.observer,
-            cycle: &mut self.cycle,
-            counters: &self.counters,
-        };
+        let mut episode = self.state.episode(transport.as_mut(), &self.counters);
         if !episode.stand(&self.settings, &mut self.fell, budget)? {
             return Ok(None);
         }
@@ -583,9 +588,9 @@ impl Deferred for Ending {
             }
         };
         let mut final_obs = vec![0.0f32; OBS_SIZE];
-        self.observer.write(
+        self.state.observer.write(
             &self.task,
-            self.cycle,
+            self.state.cycle,
             self.settings.kick_cycles,
             &mut final_obs,
         );
