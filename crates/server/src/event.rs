@@ -94,8 +94,9 @@ impl CloseReason {
             CloseReason::Io(e) | CloseReason::WriteFailed(e) => {
                 matches!(e.kind(), ConnectionReset | BrokenPipe | ConnectionAborted)
             }
-            CloseReason::Truncated { .. } | CloseReason::FrameTooLarge { .. } => false,
-            CloseReason::NotReading => false,
+            CloseReason::Truncated { .. }
+            | CloseReason::FrameTooLarge { .. }
+            | CloseReason::NotReading => false,
         }
     }
 }

@@ -236,15 +236,22 @@ mod tests {
         assert_eq!(fixed2(f32::NEG_INFINITY), "-inf");
     }
 
-    #[test]
-    fn fixed2_agrees_with_the_exact_formatter_everywhere() {
-        // Rust's `{:.2}` on f64 rounds the exact value half to even, like glibc.
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        for _ in 0..20_000 {
+    /// `n` floats from random bit patterns (xorshift64 from `seed`): every magnitude, NaN and
+    /// infinities included.
+    fn random_bit_patterns(seed: u64, n: usize) -> impl Iterator<Item = f32> {
+        let mut state = seed;
+        (0..n).map(move |_| {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
-            let v = f32::from_bits(state as u32);
+            f32::from_bits(state as u32)
+        })
+    }
+
+    #[test]
+    fn fixed2_agrees_with_the_exact_formatter_everywhere() {
+        // Rust's `{:.2}` on f64 rounds the exact value half to even, like glibc.
+        for v in random_bit_patterns(0x2545_f491_4f6c_dd1d, 20_000) {
             if !v.is_finite() || v.abs() > 1e15 {
                 continue;
             }
@@ -305,12 +312,7 @@ mod tests {
         check(f32::NEG_INFINITY);
         check(f32::NAN);
         // Random bit patterns of every magnitude.
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        for _ in 0..200_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let v = f32::from_bits(state as u32);
+        for v in random_bit_patterns(0x9e37_79b9_7f4a_7c15, 200_000) {
             if v.abs() < 1e9 || !v.is_finite() {
                 check(v);
             }
