@@ -13,7 +13,7 @@
 
 use crate::transcript::Transcript;
 use nao::{BEAM_HEIGHT, FrpValue, ModelError, Robot, robot_model};
-use physics::{CollisionGroup, Iso3, PhysicsError, Vec3, World, WorldParams};
+use physics::{CollisionGroup, GeomId, Iso3, PhysicsError, Vec3, World, WorldParams};
 use soccer::SimConfig;
 use soccer::ball::Ball;
 use soccer::field::add_ground;
@@ -220,7 +220,11 @@ impl Replay {
             ball.place(&mut self.world, placement.position, placement.velocity);
         }
         self.world.step(CYCLE)?;
-        self.robot.update_force_sensors(&self.world);
+        let ball: &[GeomId] = match &self.ball {
+            Some(ball) => std::slice::from_ref(&ball.geom),
+            None => &[],
+        };
+        self.robot.update_force_sensors(&self.world, ball);
         self.next_message = self.next_message.saturating_add(1);
         Ok(self.percept(index))
     }

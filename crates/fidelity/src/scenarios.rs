@@ -674,6 +674,15 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
     let f = compare(model, &t, &ours, start, 100, start);
     let mut report = Report::new(scenario, ours.len());
     report.record(&f);
+    // The toe that meets the ball must not feel it: in the original the ball's own handler makes that
+    // contact (nao::Robot::update_force_sensors), so its FRP stays absent while the ball is touched.
+    let mismatches = f.frp_presence_mismatches as f64;
+    report.check(
+        "FRP present on one side only (count)",
+        mismatches,
+        "= 0",
+        mismatches == 0.0,
+    );
     report.check(
         "cycles with a foot touching the ball",
         foot_touches as f64,

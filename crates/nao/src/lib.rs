@@ -24,7 +24,7 @@
 //!     robot.update_accelerometer(&world, 0.02, gravity); // before the effectors, as the original
 //!     robot.command_effector(&mut world, "he1", 0.5); // turn the head at 0.5 rad/s
 //!     world.step(0.02).unwrap();
-//!     robot.update_force_sensors(&world);
+//!     robot.update_force_sensors(&world, &[]);
 //! }
 //! let hj1 = model.joint_by_perceptor("hj1").unwrap();
 //! assert!((robot.joint_angle_deg(&world, hj1) - 50.0 * 0.573).abs() < 1.0);

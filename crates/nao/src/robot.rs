@@ -312,7 +312,16 @@ impl Robot {
     /// A foot whose body the world has auto-disabled keeps touching the ground but is not stepped, so its
     /// contact forces are not recomputed; the original then reports the last forces it computed (ODE leaves the
     /// joint feedback untouched), and so do we.
-    pub fn update_force_sensors(&mut self, world: &World) {
+    ///
+    /// Contacts with the geoms in `unfelt` are not counted. In SimSpark only the first geom of an ODE pair
+    /// runs its contact handler (`ContactJointHandler` is not a symmetric handler), and only a foot's own
+    /// handler attaches the contact joint's feedback to its perceptor. ODE's hash space gives the pair
+    /// first to the geom whose bounding box sits at the lower hash level, so the ball (0.084 m across, level
+    /// -3) comes first against any part of a robot (whose space spans 0.25 m or more, level -1 or above),
+    /// and its handler makes that contact: the foot pushes the ball, but its FRP reads nothing of it. Against
+    /// the ground plane (infinite, ODE's "big boxes", tested last with the robot part first) and the goals
+    /// (a larger space) the foot comes first and feels them. Pass the ball's geom here.
+    pub fn update_force_sensors(&mut self, world: &World, unfelt: &[GeomId]) {
         let frps = self.model.frps();
         // A sleeping foot neither moves nor is touched by anything awake (that would wake it), so while every
         // foot sleeps all readings stay as they are and the contact list need not be scanned.
@@ -328,7 +337,9 @@ impl Robot {
         for (sum, frp) in sums.iter_mut().zip(frps) {
             if let Some(g) = self.geoms[frp.body] {
                 for contact in world.geom_contacts(g) {
-                    sum.add(contact.point.coords, contact.force);
+                    if !unfelt.contains(&contact.other) {
+                        sum.add(contact.point.coords, contact.force);
+                    }
                 }
             }
         }

@@ -114,12 +114,12 @@ fn a_positive_command_raises_the_reported_angle() {
 fn standing_robot_senses_gravity_and_its_weight() {
     let (mut world, mut robot) = world_with_robot(0, 0.7, BEAM_HEIGHT);
     let gravity = world.params().gravity;
-    robot.update_force_sensors(&world);
+    robot.update_force_sensors(&world, &[]);
     assert_eq!(robot.frp(0), None, "no FRP before any contact");
     for _ in 0..100 {
         robot.update_accelerometer(&world, 0.02, gravity);
         world.step(0.02).unwrap();
-        robot.update_force_sensors(&world);
+        robot.update_force_sensors(&world, &[]);
     }
     assert!(
         (robot.accelerometer() - Vec3::new(0.0, 0.0, 9.81)).norm() < 0.05,
@@ -168,7 +168,7 @@ fn scripted_run(world: &mut World, robot: &mut Robot, cycles: usize) -> Vec<f64>
             robot.command_joint_velocity(world, j, v);
         }
         world.step(0.02).unwrap();
-        robot.update_force_sensors(world);
+        robot.update_force_sensors(world, &[]);
         angles.extend(robot.joint_angles_deg(world));
         angles.extend(robot.accelerometer().iter());
     }
@@ -187,4 +187,50 @@ fn replays_are_bit_identical_and_clones_continue_identically() {
         scripted_run(&mut world_a, &mut robot_a, 20),
         scripted_run(&mut world_c, &mut robot_c, 20)
     );
+}
+
+#[test]
+fn force_sensors_do_not_feel_the_geoms_they_are_told_not_to() {
+    let (mut world, mut robot) = world_with_robot(0, 0.0, BEAM_HEIGHT);
+    // Few enough steps that the robot is still awake (a sleeping body is not collided with static geoms).
+    for _ in 0..5 {
+        world.step(0.02).unwrap();
+    }
+    // A fixed sphere (a ball held in place) pressing 3 mm into the top of the right foot, away from its centre.
+    let model = robot.model();
+    let foot = robot.bodies()[model.body_index("rfoot").unwrap()];
+    let top = world.body_pose(foot) * Point3::new(0.03, 0.04, 0.0);
+    let radius = 0.042;
+    let mut sphere = GeomDesc::static_geom(physics::Shape::Sphere { radius });
+    sphere.offset = Iso3::translation(top.x, top.y, top.z + 0.01 + radius - 0.003);
+    let ball = world.add_geom(sphere);
+    world.step(0.02).unwrap();
+
+    let foot_geom = robot.geoms()[model.body_index("rfoot").unwrap()].unwrap();
+    let from_ball: Vec3 = world
+        .geom_contacts(foot_geom)
+        .filter(|c| c.other == ball)
+        .map(|c| c.force)
+        .sum();
+    let from_rest: Vec3 = world
+        .geom_contacts(foot_geom)
+        .filter(|c| c.other != ball)
+        .map(|c| c.force)
+        .sum();
+    assert!(
+        from_ball.norm() > 1.0,
+        "the sphere pushes the foot: {from_ball}"
+    );
+
+    let mut blind = robot.clone();
+    robot.update_force_sensors(&world, &[]);
+    blind.update_force_sensors(&world, &[ball]);
+    let to_foot = world.body_pose(foot).rotation.inverse();
+    let felt = robot.frp(0).unwrap().force;
+    let unfelt = blind.frp(0).unwrap().force;
+    assert!(
+        (felt - to_foot * (from_ball + from_rest)).norm() < 1e-9,
+        "{felt}"
+    );
+    assert!((unfelt - to_foot * from_rest).norm() < 1e-9, "{unfelt}");
 }

@@ -123,7 +123,7 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
         }
         world.step(0.02)?;
         for robot in team.iter_mut() {
-            robot.update_force_sensors(&world);
+            robot.update_force_sensors(&world, &[ball.geom]);
         }
     }
     let wall = started.elapsed().as_secs_f64();

@@ -533,7 +533,8 @@ impl Simulation {
         }
         for agent in &mut state.agents {
             if let Some(body) = agent.body.as_mut() {
-                body.robot.update_force_sensors(&state.world);
+                body.robot
+                    .update_force_sensors(&state.world, &[state.ball.geom]);
             }
         }
     }

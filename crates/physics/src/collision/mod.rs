@@ -30,6 +30,8 @@ pub struct ContactFeedback {
     pub point: Point3,
     /// Force applied on the geom asked about (world frame).
     pub force: Vec3,
+    /// The other geom of the pair.
+    pub other: GeomId,
 }
 
 /// A contact from a primitive test: normal pointing into the first shape.

@@ -243,11 +243,13 @@ impl World {
                 Some(ContactFeedback {
                     point: c.point,
                     force: c.force_on_a,
+                    other: c.geom_b,
                 })
             } else if c.geom_b == g {
                 Some(ContactFeedback {
                     point: c.point,
                     force: -c.force_on_a,
+                    other: c.geom_a,
                 })
             } else {
                 None
