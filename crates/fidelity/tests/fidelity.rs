@@ -88,9 +88,17 @@ fn p2_type2_chirp_hips() {
     check(Scenario::ChirpHips);
 }
 
+/// The hip yaw-pitch chirp, which twists the robot on two foot corners: the same limits, through its
+/// fall. It needs every joint row's CFM, the angular ones too (with those rows hard it parted at message
+/// 137 by a contact decided by 0.06 mm: 1.45 deg in llj1, 22 deg/s in GYR).
+#[test]
+fn p3_type3_chirp_hipyaw() {
+    check(Scenario::ChirpHipYaw);
+}
+
 /// The squat, whose first command comes in the step in which the robot falls asleep (and is lost, as in
-/// the original): within every limit over all 300 messages. (P3 and P4 part at knife-edge contacts and
-/// are reported by the `fidelity` example only, see docs/physics.md.)
+/// the original): within every limit over all 300 messages. (P4 parts at a knife-edge landing at
+/// message 171 and is reported by the `fidelity` example only, see docs/physics.md.)
 #[test]
 fn p5_type0_squat() {
     check(Scenario::Squat);

@@ -46,9 +46,9 @@ pub struct WorldParams {
     /// Apply the explicit gyroscopic torque `-w x (I w)` like ODE's default gyroscopic mode.
     pub gyroscopic: bool,
     /// Solve islands whose joints form a tree (contacts only with the static world) by the linear-time
-    /// articulated elimination (`solver::tree`; on by default): the joints' anchor rows keep their CFM,
-    /// their angular rows are hard. `false`, and every other island (a ball between two robots' feet,
-    /// robots touching), use the general sparse block LDL^T with every row's CFM.
+    /// articulated elimination (`solver::tree`; on by default). It solves the same system as the general
+    /// sparse block LDL^T, every row with its CFM, to rounding; `false`, and every other island (a ball
+    /// between two robots' feet, robots touching), use the block LDL^T.
     pub tree_solver: bool,
 }
 

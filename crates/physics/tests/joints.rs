@@ -211,15 +211,18 @@ fn a_motor_command_wakes_a_sleeping_body_but_does_not_reset_an_awake_ones_idle_c
         world.step(0.02).unwrap();
     }
     assert!(world.body_enabled(body));
+    // Not exactly zero: the alignment rows' CFM lets gravity's torque twist the rod a little while
+    // it settles (ODE's too).
+    let settled = world.hinge_angle(j);
     world.set_hinge_velocity(j, 2.0);
     world.step(0.02).unwrap();
     assert!(
         !world.body_enabled(body),
         "the command reset the idle count"
     );
-    assert_eq!(world.hinge_angle(j), 0.0, "a sleeping body moved");
+    assert_eq!(world.hinge_angle(j), settled, "a sleeping body moved");
     world.set_hinge_velocity(j, 2.0);
     assert!(world.body_enabled(body), "a command wakes a sleeping body");
     world.step(0.02).unwrap();
-    assert!((world.hinge_angle(j) - 0.04).abs() < 1e-3);
+    assert!((world.hinge_angle(j) - settled - 0.04).abs() < 1e-3);
 }

@@ -1,7 +1,6 @@
-//! The tree solver (`WorldParams::tree_solver`, the default: articulated elimination, anchor rows with
-//! their CFM, angular rows hard) solves the same LCP as the general block LDL^T when the joints' angular
-//! rows carry (almost) no CFM, and with rcssserver3d's CFM it splits a standing robot's weight as the
-//! general solver does.
+//! The tree solver (`WorldParams::tree_solver`, the default: articulated elimination, every joint row
+//! with its CFM) solves the same LCP as the general block LDL^T, with rcssserver3d's CFM and with (almost)
+//! none, to rounding: the two give the same motion, and split a standing robot's weight the same way.
 
 mod common;
 
@@ -22,9 +21,18 @@ fn stiff_params(tree_solver: bool) -> WorldParams {
 /// active set clamps motor and stop rows (the articulated case with a free axis).
 #[test]
 fn tree_solver_matches_the_general_solver_on_a_robot_under_a_chirp() {
+    for cfm in [1e-10, 1e-5] {
+        robot_under_a_chirp_moves_alike(cfm);
+    }
+}
+
+fn robot_under_a_chirp_moves_alike(cfm: f64) {
     let mut runs = Vec::new();
     for tree in [false, true] {
-        let mut world = World::new(stiff_params(tree));
+        let mut world = World::new(WorldParams {
+            cfm,
+            ..stiff_params(tree)
+        });
         add_ground(&mut world);
         let robot = nao_like::build(&mut world, Vec3::new(0.0, 0.0, STANDING_TORSO_Z + 0.002), 1);
         // A second island (a ball rolling 2 m away), so that the solver's layouts of the two alternate.
@@ -53,15 +61,19 @@ fn tree_solver_matches_the_general_solver_on_a_robot_under_a_chirp() {
     let (general, tree) = (&runs[0], &runs[1]);
     for (k, (a, b)) in general.0.iter().zip(&tree.0).enumerate() {
         assert!(
-            (a - b).abs().to_degrees() < 0.01,
-            "joint {k}: {} vs {} deg",
+            (a - b).abs().to_degrees() < 1e-6,
+            "CFM {cfm}, joint {k}: {} vs {} deg",
             a.to_degrees(),
             b.to_degrees()
         );
     }
     for (k, (a, b)) in general.1.iter().zip(&tree.1).enumerate() {
-        assert!((a - b).norm() < 1e-4, "body {k}: {a} vs {b}");
+        assert!((a - b).norm() < 1e-8, "CFM {cfm}, body {k}: {a} vs {b}");
     }
+    assert_ne!(
+        general, tree,
+        "two eliminations never agree to the bit: the tree path ran"
+    );
 }
 
 /// A chain hanging from the static world (the world is the tree's root), motors driven beyond their
@@ -105,24 +117,25 @@ fn tree_solver_matches_the_general_solver_on_a_chain_hinged_to_the_world() {
             .collect();
         runs.push(state);
     }
-    for (k, (a, b)) in runs[0].iter().zip(&runs[1]).enumerate() {
-        assert!(
-            (a.0 - b.0).norm() < 1e-5,
-            "body {k} position: {} vs {}",
-            a.0,
-            b.0
-        );
-        assert!(
-            (a.1 - b.1).norm() < 1e-4,
-            "body {k} velocity: {} vs {}",
-            a.1,
-            b.1
-        );
+    for (general, tree) in [(&runs[0], &runs[1]), (&runs[2], &runs[3])] {
+        for (k, (a, b)) in general.iter().zip(tree).enumerate() {
+            assert!(
+                (a.0 - b.0).norm() < 1e-7,
+                "body {k} position: {} vs {}",
+                a.0,
+                b.0
+            );
+            assert!(
+                (a.1 - b.1).norm() < 1e-6,
+                "body {k} velocity: {} vs {}",
+                a.1,
+                b.1
+            );
+        }
     }
-    // It moved (the comparison is not of two resting chains).
-    // With the world CFM the tree solver's angular joint rows are hard, the general solver's soft; and
-    // two different eliminations never agree to the bit: this shows that the tree path really ran.
+    // Two different eliminations never agree to the bit: this shows that the tree path really ran.
     assert_ne!(runs[2], runs[3], "the tree path must have run");
+    // It moved (the comparison is not of two resting chains).
     let start = Vec3::new(0.7, 0.0, 0.0);
     assert!(
         (runs[0][3].0 - start).norm() > 0.05,
@@ -158,12 +171,9 @@ fn tree_solver_matches_the_general_solver_with_a_fixed_joint() {
         }
         runs.push(world.body_pose(block).translation.vector);
     }
-    assert!(
-        (runs[0] - runs[1]).norm() < 1e-5,
-        "{} vs {}",
-        runs[0],
-        runs[1]
-    );
+    for (general, tree) in [(runs[0], runs[1]), (runs[2], runs[3])] {
+        assert!((general - tree).norm() < 1e-7, "{general} vs {tree}");
+    }
     // Two different eliminations never agree to the bit: this shows the tree path ran.
     assert_ne!(runs[2], runs[3], "the tree path must have run");
     assert!(
@@ -172,8 +182,8 @@ fn tree_solver_matches_the_general_solver_with_a_fixed_joint() {
     );
 }
 
-/// With rcssserver3d's CFM (1e-5 on every joint row) the tree solver keeps the anchor rows' compliance,
-/// which decides how a standing robot's weight splits over its eight sole contacts.
+/// With rcssserver3d's CFM (1e-5 on every joint row) the joint rows' compliance decides how a standing
+/// robot's weight splits over its eight sole contacts: the same in both solvers.
 #[test]
 fn tree_solver_splits_a_standing_robots_weight_like_the_general_solver() {
     let mut runs = Vec::new();
@@ -199,7 +209,7 @@ fn tree_solver_splits_a_standing_robots_weight_like_the_general_solver() {
     let weight = nao_like::total_mass() * 9.81;
     for (k, (a, b)) in runs[0].iter().zip(&runs[1]).enumerate() {
         assert!(
-            (a - b).norm() < 0.002 * weight,
+            (a - b).norm() < 1e-9 * weight,
             "contact {k}: {a} vs {b} (weight {weight} N)"
         );
     }

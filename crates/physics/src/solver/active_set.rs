@@ -184,7 +184,7 @@ pub(crate) fn solve_island(
     let nc = nodes.len();
     let n = nb + nc;
     let inv_h = 1.0 / h;
-    // A tree island with hard joint rows (zero CFM) takes the articulated elimination.
+    // A tree island takes the articulated elimination.
     let tree = tree_solver && ws.tree.prepare(nb, nodes);
     ws.b.clear();
     ws.cfm_h.clear();
@@ -206,16 +206,10 @@ pub(crate) fn solve_island(
             }
         }
         let mut cfm = V6::from_element(1.0);
-        // The tree solver keeps the anchor rows' CFM and makes the angular rows hard.
-        let hard_angular = tree && node.rigid;
         let len = node.len.min(6);
         let (st, lam) = (&mut states[ci], &mut lambda[ci]);
         for r in 0..len {
-            cfm[r] = if hard_angular && r >= 3 {
-                0.0
-            } else {
-                node.cfm[r] * inv_h
-            };
+            cfm[r] = node.cfm[r] * inv_h;
             bmax = bmax.max(b[r].abs());
             // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that
             // is infinite (or a row now unbounded there) starts free.

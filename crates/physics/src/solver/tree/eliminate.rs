@@ -20,6 +20,7 @@ pub(super) struct Sym6 {
 
 impl Sym6 {
     /// `D v` for `v = (lin, ang)`.
+    #[inline(always)]
     fn mul(&self, l: &Vec3, w: &Vec3) -> (Vec3, Vec3) {
         (self.a * l + self.b * w, self.b.tr_mul(l) + self.c * w)
     }
@@ -296,9 +297,10 @@ impl TreeSolver {
             // P: the orthonormal angular block of the joint's rows 3..6 (body a's sign).
             let pb = node.ja.fixed_view::<3, 3>(3, 3).tr_mul(&ba);
             let u = ((bl - edge.s_child.cross(&pb)) * edge.sigma, pb * edge.sigma);
-            // The anchor rows keep their CFM: the child as the joint sees it, (D^-1 + K)^-1 with
-            // K = J_c^-1 C J_c^-T = diag(c_0, c_1, c_2, 0, 0, 0) (a translation of the child moves the
-            // anchor rows only), by Woodbury with a 3x3 inverse; the back substitution undoes it.
+            // Every row keeps its CFM: the child as the joint sees it is (D^-1 + K)^-1 with
+            // K = J_c^-1 C J_c^-T. The anchor rows' part is diag(c_0, c_1, c_2, 0, 0, 0) (a translation
+            // of the child moves the anchor rows only), by Woodbury with a 3x3 inverse; the back
+            // substitution undoes it.
             let c_anchor = Vec3::new(
                 cfm_h[edge.node][0],
                 cfm_h[edge.node][1],
@@ -306,6 +308,18 @@ impl TreeSolver {
             );
             if c_anchor != Vec3::zeros() && !soften(&mut pivot[child], &mut rhs[child], &c_anchor) {
                 return false;
+            }
+            // The angular rows keep theirs too (ODE gives every row its CFM): row r's compliance is
+            // c_r u_r u_r^T with u_r = J_c^-1 e_r, one rank-one softening each; a clamped sixth row is
+            // not in the system (its force is known), so only the alignment rows soften then.
+            for r in 3..if clamped { 5 } else { 6 } {
+                let c = cfm_h[edge.node][r];
+                if c != 0.0 {
+                    let u = angular_row_motion(node, edge, r);
+                    if !soften_along(&mut pivot[child], &mut rhs[child], c, &u) {
+                        return false;
+                    }
+                }
             }
             let d_c = &pivot[child];
             let r_c = rhs[child];
@@ -385,13 +399,24 @@ impl TreeSolver {
             let (dl, da) = pivot[child].mul(&cl, &ca);
             let yl = dl - rhs[child].0;
             let ya = da - rhs[child].1;
-            // The anchor rows' compliance: x_c = y_c - K mu.
+            // The rows' compliance: x_c = y_c - K mu, K = diag(c_anchor, 0) + sum_r c_r u_r u_r^T.
             let c_anchor = Vec3::new(
                 cfm_h[edge.node][0],
                 cfm_h[edge.node][1],
                 cfm_h[edge.node][2],
             );
-            x[child] = (cl - c_anchor.component_mul(&yl), ca);
+            let mut xc = (cl - c_anchor.component_mul(&yl), ca);
+            let softened = if terms.free_axis.is_some() { 5 } else { 6 };
+            for r in 3..softened {
+                let c = cfm_h[edge.node][r];
+                if c != 0.0 {
+                    let u = angular_row_motion(&nodes[edge.node], edge, r);
+                    let k = c * (u.0.dot(&yl) + u.1.dot(&ya));
+                    xc.0 -= u.0 * k;
+                    xc.1 -= u.1 * k;
+                }
+            }
+            x[child] = xc;
             let p = nodes[edge.node].ja.fixed_view::<3, 3>(3, 3);
             let la = p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
             let ll = yl * edge.sigma;
@@ -484,6 +509,46 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
             d.a[(i, j)] = va;
             d.a[(j, i)] = va;
             let vc = d.c[(i, j)] - dot(&w[3 + i], &w[3 + j]);
+            d.c[(i, j)] = vc;
+            d.c[(j, i)] = vc;
+        }
+    }
+    true
+}
+
+/// `u_r = J_c^-1 e_r` up to the sign `sigma` (which a compliance `c u u^T` does not see) for an angular
+/// row `r` (3..6): the child's motion that moves row `r` alone, the rotation about the row's direction
+/// `p_r` through the anchor, `(-(s_child x p_r), p_r)`.
+fn angular_row_motion(node: &ConstraintNode, edge: &super::layout::Edge, r: usize) -> (Vec3, Vec3) {
+    let p = Vec3::new(node.ja[(r, 3)], node.ja[(r, 4)], node.ja[(r, 5)]);
+    (-(edge.s_child.cross(&p)), p)
+}
+
+/// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + c u u^T)^-1` and
+/// `(I + c D u u^T)^-1 r` (Sherman-Morrison): with `g = D u`, `D - g g^T / (1/c + u^T g)` and
+/// `r - g (u^T r) / (1/c + u^T g)`; the symmetric blocks' entries once per pair. False if the
+/// denominator is not positive.
+#[inline(always)]
+fn soften_along(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, u: &(Vec3, Vec3)) -> bool {
+    let g = d.mul(&u.0, &u.1);
+    let den = 1.0 / c + u.0.dot(&g.0) + u.1.dot(&g.1);
+    if !(den > 0.0 && den.is_finite()) {
+        return false;
+    }
+    let inv = 1.0 / den;
+    let k = (u.0.dot(&r.0) + u.1.dot(&r.1)) * inv;
+    r.0 -= g.0 * k;
+    r.1 -= g.1 * k;
+    let (gl, ga) = (g.0 * inv, g.1 * inv);
+    for i in 0..3 {
+        for j in 0..3 {
+            d.b[(i, j)] -= gl[i] * g.1[j];
+        }
+        for j in i..3 {
+            let va = d.a[(i, j)] - gl[i] * g.0[j];
+            d.a[(i, j)] = va;
+            d.a[(j, i)] = va;
+            let vc = d.c[(i, j)] - ga[i] * g.1[j];
             d.c[(i, j)] = vc;
             d.c[(j, i)] = vc;
         }

@@ -2,22 +2,24 @@
 //!
 //! Applies to an island whose joints (hinges and fixed joints, all with their six rows) form a tree over
 //! the bodies (at most one joint to the static world) and whose other nodes (contacts) each touch one
-//! body and the static world. The three anchor rows of every joint keep their CFM exactly (rcssserver3d:
+//! body and the static world. Every row keeps its CFM exactly, as ODE's does: the anchor rows' (rcssserver3d:
 //! the world CFM 1e-5; their compliance, the same order as the contacts', decides how a standing robot's
-//! weight splits over its soles). The three angular rows are treated as hard: their CFM (1e-5 on the
-//! two alignment rows, 1e-8 on the motor and stop rows) would change the solution by about
-//! `CFM * torque` in the constraint velocities, below anything the recordings resolve (the fidelity
-//! scenarios agree with the general solver to the printed digits). A joint whose sixth row (motor or
-//! stop) is free holds its bodies at a prescribed relative angular velocity; one whose sixth row is
-//! clamped leaves one rotation free. Contacts keep their CFM exactly.
+//! weight splits over its soles) and the angular rows' (1e-5 on the two alignment rows, 1e-8 on the motor
+//! and stop rows: small, but treating them as hard turned the fast hip yaw-pitch recording P3 at a contact
+//! decided by 0.06 mm, docs/physics.md). A joint whose sixth row (motor or stop) is free holds its bodies
+//! at a prescribed relative angular velocity, up to that row's compliance; one whose sixth row is clamped
+//! leaves one rotation free. Contacts keep their CFM exactly.
 //!
 //! Every joint's Jacobian has the form `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` (rows:
 //! three anchor rows, then two alignment rows and the motor/stop row, whose angular parts `P` are
 //! orthonormal), so `J_child^-1 J_parent = -[[I, T], [0, I]]` with `T = S_parent - S_child` is a pure
-//! spatial shift, and the anchor rows' compliance `J_c^-1 C J_c^-T` is `diag(c, 0)`: a compliance of
-//! the child's translation. Eliminating a child body and its joint softens the child's accumulated
-//! inertia `D` to `(D^-1 + diag(c, 0))^-1` (Woodbury, a 3x3 inverse), projects it off the free axis
-//! when the sixth row is clamped, and adds `X^T D X` to the parent, all with 3x3 products. Children
+//! spatial shift. The rows' compliance `K = J_c^-1 C J_c^-T` is `diag(c, 0)` for the anchor rows (a
+//! compliance of the child's translation) plus `c_r u_r u_r^T` for each angular row `r`, with
+//! `u_r = J_c^-1 e_r` the rotation about the row's direction through the anchor. Eliminating a child
+//! body and its joint softens the child's accumulated inertia `D` to `(D^-1 + K)^-1` (Woodbury with a
+//! 3x3 inverse for the anchor rows, then one Sherman-Morrison update per angular row in the system),
+//! projects it off the free axis when the sixth row is clamped (which is exact after the softening: the
+//! free axis carries no compliance), and adds `X^T D X` to the parent, all with 3x3 products. Children
 //! come before parents; the root body's 6x6 system is solved by Cholesky; the back substitution gives
 //! every body's constraint acceleration and every free row's force.
 //!
