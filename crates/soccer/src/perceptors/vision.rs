@@ -3,7 +3,7 @@
 //! Vectors from the head to each object are turned into the head frame, a fixed per-agent
 //! calibration error is added, and an object is seen when its horizontal angle (0 straight ahead,
 //! counter-clockwise positive) and vertical angle are both within +-60 degrees. Then distance
-//! (sigma 0.0965 % of the distance), horizontal (0.1225 degrees) and vertical (0.1480 degrees)
+//! (sigma 0.0965 % of the distance), horizontal (0.1480 degrees) and vertical (0.1225 degrees)
 //! Gaussian noise is added. No occlusion; own body parts can be seen. Lines are clipped to the view.
 
 use super::{PerceptSink, WorldView};
@@ -20,7 +20,10 @@ pub const HALF_VIEW_ANGLE: f64 = 60.0;
 /// Objects this close to the head are not reported (the own head among them).
 pub const MIN_DISTANCE: f64 = 0.1;
 
-/// The noise of the vision perceptor (`SetNoiseParams` defaults).
+/// The noise of the vision perceptor (`SetNoiseParams` defaults). The original's constructor calls
+/// `SetNoiseParams(0.0965, 0.1225, 0.1480, 0.005)` and that function's parameters are
+/// `(sigma_dist, sigma_phi, sigma_theta, cal_error_abs)`: 0.1225 degrees is the vertical angle's
+/// sigma and 0.1480 the horizontal one's (measured on rcssserver3d 0.7.3: 0.151 and 0.119).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VisionNoise {
     /// Distance noise: sigma as a percentage of the distance.
@@ -37,8 +40,8 @@ impl Default for VisionNoise {
     fn default() -> Self {
         VisionNoise {
             distance_percent: 0.0965,
-            theta_deg: 0.1225,
-            phi_deg: 0.1480,
+            theta_deg: 0.1480,
+            phi_deg: 0.1225,
             calibration: 0.005,
         }
     }
