@@ -7,7 +7,11 @@
 //! real agent's game (a fall, a get-up) available in process for a closer look.
 //!
 //! `cargo run --release -p fidelity --example game_replay -- FILE [--seed 42] [--beam-noise 0]
-//! [--from K] [--to K] [--joints raj1,raj2] [--probe raj1]`
+//! [--beam-noise-angle DEG] [--from K] [--to K] [--joints raj1,raj2] [--probe raj1] [--ball-contacts]`
+//!
+//! A recording made with the server's default beam noise replays with `--beam-noise 0.05
+//! --beam-noise-angle 10`. `--ball-contacts` prints, after every step from `--from` on, each contact
+//! of the ball with a part of the robot (which part, the force on the ball, the ball's speed).
 
 use anyhow::Context;
 use clap::Parser;
@@ -26,6 +30,12 @@ struct Args {
     /// Beam noise (xy in m and angle in degrees, both set to this value; the default is none).
     #[arg(long, default_value_t = 0.0)]
     beam_noise: f64,
+    /// Beam noise of the angle alone (degrees), when it differs from `--beam-noise`.
+    #[arg(long)]
+    beam_noise_angle: Option<f64>,
+    /// Print every contact of the ball with the robot after each step.
+    #[arg(long)]
+    ball_contacts: bool,
     /// First message to print.
     #[arg(long, default_value_t = 0)]
     from: u32,
@@ -57,7 +67,7 @@ fn main() -> anyhow::Result<()> {
     let config = SimConfig {
         seed: args.seed,
         beam_noise_xy: args.beam_noise,
-        beam_noise_angle: args.beam_noise,
+        beam_noise_angle: args.beam_noise_angle.unwrap_or(args.beam_noise),
         ..SimConfig::default()
     };
     let mut sim = Simulation::new(config);
@@ -133,6 +143,9 @@ fn main() -> anyhow::Result<()> {
             if let Some(name) = &args.probe {
                 probe(&sim, agent, name, &mut last_angle);
             }
+            if args.ball_contacts {
+                ball_contacts(&sim, agent, received);
+            }
             println!(
                 "{received:4} {}={:+.2} gyr {:7.1} {:7.1} {:7.1} / {:7.1} {:7.1} {:7.1}{cols}",
                 max.0,
@@ -190,4 +203,44 @@ fn probe(sim: &Simulation, agent: soccer::AgentId, name: &str, last_angle: &mut 
         ));
     }
     println!("{line}");
+}
+
+/// One line per robot part that touches the ball after the last step: the force on the ball and
+/// the ball's position and speed.
+fn ball_contacts(sim: &Simulation, agent: soccer::AgentId, message: u32) {
+    let (Some(robot), ball) = (sim.robot(agent), sim.state().ball) else {
+        return;
+    };
+    let world = sim.world();
+    let model = robot.model();
+    for (b, part) in model.bodies().iter().enumerate() {
+        let Some(g) = robot.geoms()[b] else {
+            continue;
+        };
+        let force: physics::Vec3 = world
+            .geom_contacts(g)
+            .filter(|c| c.other == ball.geom)
+            .map(|c| -c.force)
+            .sum();
+        let n = world
+            .geom_contacts(g)
+            .filter(|c| c.other == ball.geom)
+            .count();
+        if n == 0 {
+            continue;
+        }
+        let p = ball.position(world);
+        let v = ball.velocity(world);
+        println!(
+            "  ball {message}: {} x{n} force on ball {:+.2} {:+.2} {:+.2} N; ball at {:.4} {:.4} {:.4}, speed {:.3} m/s",
+            part.name,
+            force.x,
+            force.y,
+            force.z,
+            p.x,
+            p.y,
+            p.z,
+            v.norm()
+        );
+    }
 }
