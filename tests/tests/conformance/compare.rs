@@ -223,8 +223,8 @@ fn angle_band(d: f64, own: bool) -> (f64, f64) {
     let budget = if own { OWN_BUDGET } else { POSITION_BUDGET };
     let spread = (budget / d.max(0.05)).atan().to_degrees();
     (
-        noise4(0.1225) + spread + 0.01,
         noise4(0.148) + spread + 0.01,
+        noise4(0.1225) + spread + 0.01,
     )
 }
 
