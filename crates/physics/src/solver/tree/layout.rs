@@ -69,7 +69,8 @@ impl TreeSolver {
                 && c[2].is_finite();
             let hard = c[0] == 0.0 && c[1] == 0.0 && c[2] == 0.0;
             // Each angular row is softened on its own (a rank-one update), so any CFM >= 0 will do.
-            let angular = c[3..6].iter().all(|&c| c >= 0.0 && c.is_finite());
+            let angular =
+                c[3] >= 0.0 && c[4] >= 0.0 && c[5] >= 0.0 && (c[3] + c[4] + c[5]).is_finite();
             if n.len != 6 || !(soft || hard) || !angular {
                 return false;
             }
