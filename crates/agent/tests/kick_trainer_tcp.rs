@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 use agent::kick::KickSettings;
+use agent::kick::reward as kick_reward;
 use agent::kick::train::{Door, TrainOptions, train_kick};
 use trainer::grid::{Axis, DEFAULT_REL, Fixed, Param};
 use trainer::server::{ServerOptions, TrainerServer};
@@ -82,12 +83,23 @@ fn train_kick_takes_its_tasks_from_a_trainer_over_tcp_and_reports_every_episode(
     let table = trainer.table();
     assert_eq!(table.picks().iter().sum::<u64>(), counters.issued);
     assert_eq!(table.reports().iter().sum::<u64>(), counters.reported);
-    // The trainer's observation of each trained cell is a student reward: within the reward's range
-    // [-25, 100] (the paper's reward, a fall costing at most 25).
+    // The trainer's observation of each trained cell is a mean of student rewards, so within the
+    // reward's range: at most 100 (the ball at the target, the robot up all along); at least
+    // -25 - 100 * r / d0, with d0 the cell's distance and r the farthest the ball can rest from its
+    // start (a fall costs at most 25, and the miss is at most d0 + r: the ball kicked away from the
+    // target). The ball cannot leave the field: r is at most the field's diagonal.
+    let field = soccer::SimConfig::default();
+    let field_diagonal = field.field_length.hypot(field.field_width);
     for cell in 0..grid.cells() {
         if table.reports()[cell] > 0 {
             let seen = table.observation(cell);
-            assert!((-25.0..=100.0).contains(&seen), "cell {cell}: {seen}");
+            let d0 = grid.task(cell).distance;
+            let lowest =
+                -kick_reward::FALL_WEIGHT - kick_reward::DISTANCE_WEIGHT * field_diagonal / d0;
+            assert!(
+                seen.is_finite() && (lowest..=100.0).contains(&seen),
+                "cell {cell} ({d0} m): {seen}"
+            );
         }
     }
     // Adversarial SCL on four cells still tries each of them.
