@@ -309,10 +309,9 @@ impl TreeSolver {
             if c_anchor != Vec3::zeros() && !soften(&mut pivot[child], &mut rhs[child], &c_anchor) {
                 return false;
             }
-            // The angular rows keep theirs too (ODE gives every row its CFM): row r's compliance is
-            // c_r u_r u_r^T with u_r = J_c^-1 e_r, one rank-one softening each; a clamped sixth row is
-            // not in the system (its force is known), so only the alignment rows soften then.
-            for r in 3..if clamped { 5 } else { 6 } {
+            // The angular rows keep theirs too (ODE gives every row its CFM): one rank-one
+            // softening each.
+            for r in angular_rows(clamped) {
                 let c = cfm_h[edge.node][r];
                 if c != 0.0 {
                     let u = angular_row_motion(node, edge, r);
@@ -406,8 +405,7 @@ impl TreeSolver {
                 cfm_h[edge.node][2],
             );
             let mut xc = (cl - c_anchor.component_mul(&yl), ca);
-            let softened = if terms.free_axis.is_some() { 5 } else { 6 };
-            for r in 3..softened {
+            for r in angular_rows(terms.free_axis.is_some()) {
                 let c = cfm_h[edge.node][r];
                 if c != 0.0 {
                     let u = angular_row_motion(&nodes[edge.node], edge, r);
@@ -514,6 +512,14 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
         }
     }
     true
+}
+
+/// The angular rows of a joint that are in the system: the alignment rows always, the sixth (motor
+/// or stop) row unless it is clamped, when its force is known. Each adds `c_r u_r u_r^T` to the
+/// joint's compliance (`c_r` its CFM/h, `u_r` [`angular_row_motion`]); the elimination and the back
+/// substitution take the same rows from here.
+fn angular_rows(clamped: bool) -> std::ops::Range<usize> {
+    3..if clamped { 5 } else { 6 }
 }
 
 /// `u_r = J_c^-1 e_r` up to the sign `sigma` (which a compliance `c u u^T` does not see) for an angular
