@@ -7,7 +7,7 @@
 use crate::harness::{
     BallPlacement, BeamPose, CYCLE, Replay, ReplayError, ReplayOptions, SimPercept,
 };
-use crate::metrics::{compare, max_joint_error};
+use crate::metrics::{Fidelity, compare, max_joint_error};
 use crate::transcript::Transcript;
 use physics::{Vec3, World, WorldParams};
 use soccer::SimConfig;
@@ -404,14 +404,20 @@ fn idle(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
         "< 0.05",
         all.frp_force_max_rel < 0.05,
     );
-    let mismatches = all.frp_presence_mismatches as f64;
+    check_frp_presence(&mut report, &all);
+    Ok(report)
+}
+
+/// The check that every FRP the original sent we sent too, and no other: a foot touching something
+/// in one server but not in the other.
+fn check_frp_presence(report: &mut Report, f: &Fidelity) {
+    let mismatches = f.frp_presence_mismatches as f64;
     report.check(
         "FRP present on one side only (count)",
         mismatches,
         "= 0",
         mismatches == 0.0,
     );
-    Ok(report)
 }
 
 fn joints(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
@@ -676,13 +682,7 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
     report.record(&f);
     // The toe that meets the ball must not feel it: in the original the ball's own handler makes that
     // contact (nao::Robot::update_force_sensors), so its FRP stays absent while the ball is touched.
-    let mismatches = f.frp_presence_mismatches as f64;
-    report.check(
-        "FRP present on one side only (count)",
-        mismatches,
-        "= 0",
-        mismatches == 0.0,
-    );
+    check_frp_presence(&mut report, &f);
     report.check(
         "cycles with a foot touching the ball",
         foot_touches as f64,
