@@ -41,6 +41,29 @@ struct Args {
     /// compare the two; docs/physics.md).
     #[arg(long)]
     general_solver: bool,
+    /// Also print a digest of the final state (every body's pose and velocities, bit for bit), so that a
+    /// change meant to keep the arithmetic can be checked to give the same trajectory.
+    #[arg(long)]
+    digest: bool,
+}
+
+/// FNV-1a over the bits of every robot body's and the ball's position, orientation and velocities.
+fn state_digest(world: &World, team: &[Robot], ball: &Ball) -> u64 {
+    let bodies = team.iter().flat_map(|r| r.bodies().iter().copied());
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for body in bodies.chain(std::iter::once(ball.body)) {
+        let pose = world.body_pose(body);
+        let q = pose.rotation.coords;
+        let values = pose.translation.vector.iter().chain(q.iter());
+        let velocities = world.body_linvel(body);
+        let spins = world.body_angvel(body);
+        for v in values.chain(velocities.iter()).chain(spins.iter()) {
+            for byte in v.to_bits().to_le_bytes() {
+                hash = (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    hash
 }
 
 /// The chirp's velocity command (rad/s) for joint `j` of robot `r` at time `t`: a sine whose frequency sweeps
@@ -144,6 +167,12 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
         .iter()
         .filter(|r| r.torso_pose(&world).translation.z < 0.25)
         .count();
+    if args.digest {
+        println!(
+            "step_bench robots={robots} state_digest={:016x}",
+            state_digest(&world, &team, &ball)
+        );
+    }
     let per_step = 1e6 / (args.steps as f64 * robots as f64);
     eprintln!(
         "(robots={robots}: cpu {:.2} us, wall {:.2} us per robot step; {awake} robot bodies awake at the end, {fallen} robots fallen)",
