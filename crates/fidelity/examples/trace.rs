@@ -5,10 +5,15 @@
 //!
 //! A recording of one's own (the conformance text format, connection `A1`) with `--file PATH`; `--ball X,Y`
 //! puts a ball at rest there from the first replayed cycle (a game's ball at kick-off).
+//!
+//! `--digits N` prints our own readings instead of the table, one message a line (`k`, a tab, then `GYR`,
+//! `ACC`, every `HJ` and the `FRP`s in the original's s-expression syntax), each number the `f32` our
+//! perceptors send, with N significant digits: beside an original instrumented to print more than two
+//! decimals, this shows how far the replays agree below the recordings' print (docs/fidelity-hiprec.md).
 
 use anyhow::Context;
 use clap::Parser;
-use fidelity::harness::{BallPlacement, Replay, ReplayOptions};
+use fidelity::harness::{BallPlacement, Replay, ReplayOptions, SimPercept};
 use fidelity::scenarios::recordings_dir;
 use fidelity::transcript::Transcript;
 use physics::Vec3;
@@ -38,6 +43,48 @@ struct Args {
     /// Print each FRP's full force and centre, not only the vertical force.
     #[arg(long)]
     full_frp: bool,
+    /// Print our readings with this many significant digits instead of the table (see above).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=17))]
+    digits: Option<u32>,
+}
+
+/// `v` as the `f32` a perceptor sends, with `digits` significant digits (scientific notation).
+fn sig(v: f64, digits: u32) -> String {
+    let precision = digits.saturating_sub(1) as usize;
+    format!("{:.*e}", precision, v as f32)
+}
+
+/// Three values as [`sig`] numbers separated by spaces.
+fn sig3(v: [f64; 3], digits: u32) -> String {
+    v.map(|x| sig(x, digits)).join(" ")
+}
+
+/// One message of our readings in the original's syntax, every number with `digits` significant digits.
+fn dump(model: &nao::RobotModel, sim: &SimPercept, digits: u32) -> String {
+    let mut line = format!(
+        "{}\t(GYR (n torso) (rt {}))(ACC (n torso) (a {}))",
+        sim.index,
+        sig3([sim.gyr.x, sim.gyr.y, sim.gyr.z], digits),
+        sig3([sim.acc.x, sim.acc.y, sim.acc.z], digits)
+    );
+    for (joint, angle) in model.joints().iter().zip(&sim.joints) {
+        line.push_str(&format!(
+            "(HJ (n {}) (ax {}))",
+            joint.perceptor,
+            sig(*angle, digits)
+        ));
+    }
+    for (m, frp) in model.frps().iter().zip(&sim.frps) {
+        if let Some(v) = frp {
+            line.push_str(&format!(
+                "(FRP (n {}) (c {}) (f {}))",
+                m.name,
+                sig3([v.centre.x, v.centre.y, v.centre.z], digits),
+                sig3([v.force.x, v.force.y, v.force.z], digits)
+            ));
+        }
+    }
+    line
 }
 
 /// One FRP reading: the vertical force, or centre and force in full.
@@ -73,6 +120,12 @@ fn main() -> anyhow::Result<()> {
     let mut replay = Replay::new(&t, &options)?;
     let ours = replay.run_until(args.to)?;
     let model = replay.robot.model();
+    if let Some(digits) = args.digits {
+        for sim in ours.iter().filter(|p| p.index >= args.from) {
+            println!("{}", dump(model, sim, digits));
+        }
+        return Ok(());
+    }
     let extra: Vec<&str> = args.joints.split(',').filter(|s| !s.is_empty()).collect();
     for sim in ours.iter().filter(|p| p.index >= args.from) {
         let Some(r) = t.percept(sim.index) else {
