@@ -97,9 +97,18 @@ fn p3_type3_chirp_hipyaw() {
 }
 
 /// The squat, whose first command comes in the step in which the robot falls asleep (and is lost, as in
-/// the original): within every limit over all 300 messages. (P4 parts at a knife-edge landing at
-/// message 171 and is reported by the `fidelity` example only, see docs/physics.md.)
+/// the original): within every limit over all 300 messages.
 #[test]
 fn p5_type0_squat() {
     check(Scenario::Squat);
+}
+
+/// The toe and ankle-roll chirp, which stands on one foot for 40 messages and comes down on a heel at
+/// message 171: within every limit over all 300 messages. It needs ODE's island wake (a body woken
+/// through its island keeps its idle count, so the slow bodies are frozen again in the step after the
+/// wake-up); with the count restarted the replay parted at message 25 and landed a step late at 171
+/// (docs/fidelity-hiprec.md).
+#[test]
+fn p4_type4_chirp_toes() {
+    check(Scenario::ChirpToes);
 }

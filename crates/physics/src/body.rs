@@ -132,6 +132,18 @@ impl BodyState {
         self.idle_steps = 0;
         self.idle_time = 0.0;
     }
+
+    /// Wake the body as ODE's island walk does (`dxProcessIslands` clears only the disabled flag of a
+    /// sleeping body joined to an awake one): it is stepped with its island, but its idle count goes
+    /// on. So a body that is still idle at the start of the next step is frozen again (its velocities
+    /// zeroed) before the walk wakes it once more, until it moves faster than the thresholds; only
+    /// [`BodyState::wake`] (`dBodyEnable`) starts the count over.
+    pub fn wake_in_island(&mut self) {
+        if !self.enabled {
+            self.touched = true;
+        }
+        self.enabled = true;
+    }
 }
 
 /// True if every number is finite, without a branch per number: `x * 0` is zero for a finite `x`

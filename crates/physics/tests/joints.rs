@@ -226,3 +226,72 @@ fn a_motor_command_wakes_a_sleeping_body_but_does_not_reset_an_awake_ones_idle_c
     world.step(0.02).unwrap();
     assert!((world.hinge_angle(j) - settled - 0.04).abs() < 1e-3);
 }
+
+/// Centre of mass of `bodies`.
+fn centre_of_mass(world: &World, bodies: &[BodyId]) -> Vec3 {
+    let mass: f64 = bodies.iter().map(|&b| world.body_mass(b)).sum();
+    bodies
+        .iter()
+        .map(|&b| world.body_pose(b).translation.vector * world.body_mass(b))
+        .sum::<Vec3>()
+        / mass
+}
+
+#[test]
+fn a_body_woken_through_its_island_keeps_its_idle_count_as_in_ode() {
+    // Three rods hinged in a row float without gravity. Once asleep, a slow command on the first
+    // hinge wakes its two bodies (dBodyEnable: their idle counts start over); the third is woken by
+    // the island walk, which in ODE only clears its disabled flag. Still idle at the start of each
+    // following step, it is frozen again (velocities zeroed) and woken again by the walk, so its
+    // momentum is lost every step and the free chain's centre of mass, which an isolated system keeps,
+    // drifts. (Restarting its idle count instead kept P4's robot a step late on every body that moved
+    // slowly after waking: docs/fidelity-hiprec.md.)
+    let mut world = World::new(WorldParams {
+        gravity: Vec3::zeros(),
+        ..WorldParams::default()
+    });
+    let rod = |world: &mut World, x: f64| {
+        world.add_body(BodyDesc::new(
+            na::Isometry3::translation(x, 0.0, 0.0),
+            MassProps::cuboid(1.0, Vec3::new(0.2, 0.02, 0.02)),
+        ))
+    };
+    let bodies = [
+        rod(&mut world, 0.0),
+        rod(&mut world, 0.2),
+        rod(&mut world, 0.4),
+    ];
+    let first = world.add_hinge(HingeDesc::new(
+        bodies[0],
+        Some(bodies[1]),
+        na::Point3::new(0.1, 0.0, 0.0),
+        Vec3::z(),
+    ));
+    world.add_hinge(HingeDesc::new(
+        bodies[1],
+        Some(bodies[2]),
+        na::Point3::new(0.3, 0.0, 0.0),
+        Vec3::z(),
+    ));
+    let mut steps = 0;
+    while bodies.iter().any(|&b| world.body_enabled(b)) {
+        world.step(0.02).unwrap();
+        steps += 1;
+        assert!(steps < 100, "a still chain never sleeps");
+    }
+    let before = centre_of_mass(&world, &bodies);
+    // 0.005 rad/s: every body stays below ODE's 0.01 m/s and 0.01 rad/s thresholds.
+    world.set_hinge_velocity(first, 0.005);
+    assert!(world.body_enabled(bodies[0]) && world.body_enabled(bodies[1]));
+    assert!(
+        !world.body_enabled(bodies[2]),
+        "the command woke the third rod"
+    );
+    for _ in 0..5 {
+        world.step(0.02).unwrap();
+        assert!(bodies.iter().all(|&b| world.body_enabled(b)));
+    }
+    let drift = (centre_of_mass(&world, &bodies) - before).norm();
+    assert!(drift > 1e-7, "centre of mass drifted only {drift} m");
+    assert!(drift < 1e-4, "centre of mass drifted {drift} m");
+}

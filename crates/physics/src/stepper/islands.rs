@@ -141,9 +141,7 @@ impl Stepper {
                 continue;
             }
             for &b in bodies {
-                if !state.bodies[b].enabled {
-                    state.bodies[b].wake();
-                }
+                state.bodies[b].wake_in_island();
             }
             for (k, &b) in bodies.iter().enumerate() {
                 local[b] = k;
