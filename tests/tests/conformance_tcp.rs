@@ -112,22 +112,11 @@ fn scenarios() -> Vec<Scenario> {
         perceptors: &["*"],
         reason: "the kick's contact with the ball and the fall after it depend on where the beam noise put the robot (different draws on the two servers)",
     });
+    // f_monitor: the trainer's `agent (pos ...)` moves the resting robot into the air, where it hangs asleep
+    // for the rest of the recording (the original moves agents without waking them), and the dropBall's
+    // repositioning leaves it asleep too; every message matches but the free sync cycle's ACC.
     let f = list.len() - 1;
-    list[f].known = vec![
-        free_cycle_acc("L1"),
-        KnownDeviation {
-            conn: "L1",
-            messages: (42, 120),
-            perceptors: &["*"],
-            reason: "after (agent ... (pos -1 0 0.4)) the original's robot hangs in the air for the rest of the recording (ACC 9.81, no FRP); ours falls onto its feet (not modelled)",
-        },
-        KnownDeviation {
-            conn: "L1",
-            messages: (121, 241),
-            perceptors: &["*"],
-            reason: "dropBall: the original moves the robot away from the ball (not modelled yet); the robot still hangs in the original",
-        },
-    ];
+    list[f].known = vec![free_cycle_acc("L1")];
     list.push(Scenario {
         known: vec![
             free_cycle_acc("A1"),

@@ -323,14 +323,9 @@ impl Robot {
     /// (a larger space) the foot comes first and feels them. Pass the ball's geom here.
     pub fn update_force_sensors(&mut self, world: &World, unfelt: &[GeomId]) {
         let frps = self.model.frps();
-        // A sleeping foot neither moves nor is touched by anything awake (that would wake it), so while every
-        // foot sleeps all readings stay as they are and the contact list need not be scanned.
-        if frps
-            .iter()
-            .all(|f| !world.body_enabled(self.bodies[f.body]))
-        {
-            return;
-        }
+        // Sleeping feet are scanned too: a robot moved while asleep stays asleep (`World::place_body`), and a
+        // foot lifted off the ground that way loses its reading, as in the original, whose contact list
+        // is rebuilt by every collision pass while the forces of a sleeping foot's contacts stay as they were.
         let mut sums = vec![ContactSum::default(); frps.len()];
         // Each sensor's contacts through the world's per-geom index (in contact order, so the sums
         // are the same as over a scan of all contacts, which cost every robot the whole field's).
@@ -367,14 +362,27 @@ impl Robot {
 
     /// Moves the whole robot rigidly so that the torso stands upright at `position` facing `yaw` (world yaw of
     /// the robot frame), keeping all joint angles and zeroing every velocity, as `beam` and the trainer's agent
-    /// move do in the original (`SoccerBase::MoveAndRotateAgent`).
+    /// move do in the original (`SoccerBase::MoveAndRotateAgent`). Like it, the move wakes nothing
+    /// ([`World::place_body`]): a robot at rest stays asleep where it is put until a command wakes it.
     pub fn move_upright(&self, world: &mut World, position: Vec3, yaw: f64) {
         let target = Iso3::from_parts(position.into(), upright(yaw));
         let relative = target * self.torso_pose(world).inverse();
         for &body in &self.bodies {
             let pose = relative * world.body_pose(body);
-            world.set_body_pose(body, pose);
-            world.set_body_velocity(body, Vec3::zeros(), Vec3::zeros());
+            world.place_body(body, pose);
+            world.stop_body(body);
+        }
+    }
+
+    /// Moves the whole robot rigidly without turning it so that its torso is at `torso`, zeroing every
+    /// velocity and waking nothing, as the original's `SoccerBase::MoveAgent` (the trainer's `agent (pos
+    /// ...)`, the referee's repositioning).
+    pub fn move_to(&self, world: &mut World, torso: Vec3) {
+        let shift = torso - self.torso_pose(world).translation.vector;
+        for &body in &self.bodies {
+            let pose = Iso3::translation(shift.x, shift.y, shift.z) * world.body_pose(body);
+            world.place_body(body, pose);
+            world.stop_body(body);
         }
     }
 }

@@ -213,3 +213,40 @@ fn auto_disable_freezes_a_resting_ball_but_never_one_in_mid_air() {
         "a body touching nothing is never frozen"
     );
 }
+
+#[test]
+fn placing_a_sleeping_body_leaves_it_asleep_where_it_is_put() {
+    // ODE's dBodySetPosition wakes nothing: a ball at rest moved into the air hangs there, frozen, while
+    // set_body_pose (which also enables it, like dBodyEnable) lets it fall.
+    let mut world = World::new(WorldParams::default());
+    add_ground(&mut world);
+    let (ball, geom) = add_ball(&mut world, Vec3::new(0.0, 0.0, BALL_RADIUS));
+    for _ in 0..40 {
+        world.step(0.02).unwrap();
+    }
+    assert!(!world.body_enabled(ball), "resting ball sleeps");
+    let up = physics::Iso3::translation(1.0, 0.0, 0.5);
+    world.place_body(ball, up);
+    world.stop_body(ball);
+    assert_eq!(
+        world.geom_pose(geom).translation,
+        up.translation,
+        "its geom follows"
+    );
+    for _ in 0..20 {
+        world.step(0.02).unwrap();
+    }
+    assert!(!world.body_enabled(ball), "placing woke the ball");
+    assert_eq!(
+        world.body_pose(ball).translation.z,
+        0.5,
+        "the sleeping ball moved"
+    );
+    world.set_body_pose(ball, up);
+    world.step(0.02).unwrap();
+    assert!(world.body_enabled(ball));
+    assert!(
+        world.body_pose(ball).translation.z < 0.5,
+        "a woken ball falls"
+    );
+}

@@ -107,12 +107,23 @@ impl World {
 
     /// Move a body (teleport). Wakes it.
     pub fn set_body_pose(&mut self, b: BodyId, pose: Iso3) {
+        self.place_body(b, pose);
+        if let Some(body) = self.state.bodies.get_mut(b.index()) {
+            body.wake();
+        }
+    }
+
+    /// Move a body as ODE's `dBodySetPosition` and `dBodySetRotation` do: its geoms follow, but a sleeping
+    /// body stays asleep (frozen at the new pose until something wakes it) and an awake one keeps its idle
+    /// count. rcssserver3d moves agents this way (`SoccerBase::MoveAgent`, `MoveAndRotateAgent`: beam,
+    /// the trainer's agent commands, the referee's repositioning), so a robot moved while at rest stays
+    /// where it is put, in the air if need be, until a hinge command wakes it.
+    pub fn place_body(&mut self, b: BodyId, pose: Iso3) {
         let (model, state) = (&*self.model, &mut self.state);
         if let Some(body) = state.bodies.get_mut(b.index()) {
             body.pos = pose.translation.vector;
             body.rot = pose.rotation;
             body.touched = true;
-            body.wake();
             state.refresh_hinge_angles_of(model, b.index());
             // Geom poses are kept current (the step updates those of the bodies it moved).
             for gi in 0..model.geoms.len() {
@@ -140,6 +151,16 @@ impl World {
             body.ang_vel = ang;
             body.touched = true;
             body.wake();
+        }
+    }
+
+    /// Stop a body as ODE's `dBodySetLinearVel` and `dBodySetAngularVel` with zeros do: without waking it
+    /// (see [`World::place_body`]).
+    pub fn stop_body(&mut self, b: BodyId) {
+        if let Some(body) = self.state.bodies.get_mut(b.index()) {
+            body.lin_vel = Vec3::zeros();
+            body.ang_vel = Vec3::zeros();
+            body.touched = true;
         }
     }
 

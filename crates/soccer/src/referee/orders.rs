@@ -48,30 +48,18 @@ pub(crate) fn apply_orders(
                 world.set_body_velocity(ball.body, Vec3::zeros(), Vec3::zeros());
                 world.enable_body(ball.body);
             }
+            // The original moves agents without enabling their bodies (`SoccerBase::MoveAgent`,
+            // `MoveAndRotateAgent`): a robot at rest stays asleep where it is put.
             Order::MovePlayer { agent, torso } => {
                 if let Some(robot) = robot_of(agents, *agent) {
-                    translate_robot(world, robot, *torso);
+                    robot.move_to(world, *torso);
                 }
             }
             Order::Reposition { agent, torso, yaw } => {
                 if let Some(robot) = robot_of(agents, *agent) {
                     robot.move_upright(world, *torso, *yaw);
-                    for &b in robot.bodies() {
-                        world.enable_body(b);
-                    }
                 }
             }
         }
-    }
-}
-
-/// Moves a robot rigidly without turning it so that its torso is at `torso`, and stops it.
-fn translate_robot(world: &mut World, robot: &Robot, torso: Vec3) {
-    let shift = torso - robot.torso_pose(world).translation.vector;
-    for &b in robot.bodies() {
-        let pose = Iso3::translation(shift.x, shift.y, shift.z) * world.body_pose(b);
-        world.set_body_pose(b, pose);
-        world.set_body_velocity(b, Vec3::zeros(), Vec3::zeros());
-        world.enable_body(b);
     }
 }

@@ -1,6 +1,6 @@
 //! `(agent (unum N)(team T) ...)`, `(select ...)`, `(kill ...)`, `(repos ...)`.
 
-use physics::{Iso3, Vec3};
+use physics::Vec3;
 use sexp::List;
 
 use super::{TrainerContext, numbers};
@@ -92,12 +92,7 @@ impl MoveAgent {
         };
         let robot = &body.robot;
         if let Some([x, y, z]) = self.pos {
-            let torso = robot.torso_pose(world).translation.vector;
-            let shift = Vec3::new(x, y, z) - torso;
-            for &b in robot.bodies() {
-                let pose = Iso3::translation(shift.x, shift.y, shift.z) * world.body_pose(b);
-                world.set_body_pose(b, pose);
-            }
+            robot.move_to(world, Vec3::new(x, y, z));
         }
         if let Some([x, y, z, yaw]) = self.mv {
             robot.move_upright(world, Vec3::new(x, y, z), yaw.to_radians());
