@@ -13,7 +13,7 @@
 
 use anyhow::Context;
 use clap::Parser;
-use fidelity::harness::{BallPlacement, Replay, ReplayOptions, SimPercept};
+use fidelity::harness::{BallPlacement, OriginalPlacement, Replay, ReplayOptions, SimPercept};
 use fidelity::scenarios::recordings_dir;
 use fidelity::transcript::Transcript;
 use physics::Vec3;
@@ -46,6 +46,10 @@ struct Args {
     /// Print our readings with this many significant digits instead of the table (see above).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=17))]
     digits: Option<u32>,
+    /// Place the robot as the original placed it in the fast-motion recordings P1-P5 (spawn, init, beam
+    /// with the seed-42 beam noise, all in single precision), as the fidelity scenarios do for them.
+    #[arg(long)]
+    original_placement: bool,
 }
 
 /// `v` as the `f32` a perceptor sends, with `digits` significant digits (scientific notation).
@@ -109,6 +113,9 @@ fn main() -> anyhow::Result<()> {
     };
     let t = Transcript::read(&path, "A1")?;
     let mut options = ReplayOptions::default();
+    if args.original_placement {
+        options.original_placement = Some(OriginalPlacement::seed42_first_left_agent());
+    }
     if let Some(b) = &args.ball {
         let first = Replay::new(&t, &options)?.next_message();
         options.ball = Some(BallPlacement {

@@ -101,6 +101,51 @@ pub struct ReplayOptions {
     pub ball: Option<BallPlacement>,
     /// World parameters; `None` uses the rcssserver3d defaults.
     pub world: Option<WorldParams>,
+    /// Place the robot as the original does, in single precision, from its spawn; `None` places it
+    /// upright at the beam pose in double precision.
+    pub original_placement: Option<OriginalPlacement>,
+}
+
+/// The original's placements of a robot before the recorded motion, all done by
+/// `SoccerBase::MoveAndRotateAgent` in `float` (see `nao::single`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OriginalPlacement {
+    /// Where the scene creates the torso (`nao_hetero.rsg`'s `TorsoInit`), facing world +y.
+    pub spawn: Vec3,
+    /// World steps between the creation and `init` (the robot falls freely meanwhile).
+    pub spawn_steps: u32,
+    /// `init`'s torso position and world yaw (degrees), realised before the accelerometer update of the
+    /// cycle of message (beam message - 1).
+    pub init: ([f32; 3], f32),
+    /// `beam`'s torso position and world yaw (degrees), with the original's beam noise.
+    pub beam: ([f32; 3], f32),
+}
+
+impl OriginalPlacement {
+    /// The placements of the fast-motion recordings P1-P5: one left-team agent on a fresh server with
+    /// seed 42, beamed to (-3, 0, 0). The spawn is `nao_hetero.rsg`'s `TorsoInit` (0, -1, 1.5), three world
+    /// steps before `init`; `init` puts the first left agent at `GameStateAspect::RequestInitPosition`'s
+    /// (-FieldLength/2 + 2 AgentRadius, FieldWidth/2 - 2 AgentRadius, AgentRadius) = (-14.2, 9.2, 0.4), turned
+    /// by `RequestInitOrientation`'s -90 degrees; the beam adds the server's beam noise (0.05 m, 10 degrees:
+    /// the first draws of its seeded generator), which moved the torso to (-3.0206511, -0.04944779, 0.4) and
+    /// turned it to -99.71841 degrees (each the `float` nearest these decimals). Those numbers were read from the original with an `LD_PRELOAD` logger of
+    /// `dBodySetPosition` / `dBodySetRotation` (docs/fidelity-hiprec.md, "Second pass").
+    pub fn seed42_first_left_agent() -> OriginalPlacement {
+        let (length, width, radius) = (30.0f32, 20.0f32, 0.4f32);
+        OriginalPlacement {
+            spawn: Vec3::new(0.0, -1.0, 1.5),
+            spawn_steps: 3,
+            init: (
+                [
+                    (-f64::from(length) / 2.0 + f64::from(radius * 2.0)) as f32,
+                    width / 2.0 - radius * 2.0,
+                    radius,
+                ],
+                -90.0,
+            ),
+            beam: ([-3.020_651, -0.049_447_79, radius], -99.718_41),
+        }
+    }
 }
 
 /// Our values for one server message.
@@ -138,6 +183,7 @@ pub struct Replay {
     /// The message whose cycle realises the beam, and the pose.
     beam: (u32, BeamPose),
     next_message: u32,
+    original_placement: Option<OriginalPlacement>,
 }
 
 impl Replay {
@@ -157,7 +203,18 @@ impl Replay {
             Vec3::new(pose.x, pose.y, BEAM_HEIGHT).into(),
             nao::upright(pose.yaw),
         );
-        let robot = Robot::build(&mut world, model, torso, CollisionGroup(1));
+        let robot = match options.original_placement {
+            None => Robot::build(&mut world, model, torso, CollisionGroup(1)),
+            Some(place) => {
+                let spawn = Iso3::from_parts(place.spawn.into(), nao::upright(0.0));
+                let mut robot = Robot::build(&mut world, model, spawn, CollisionGroup(1));
+                for _ in 0..place.spawn_steps {
+                    robot.update_accelerometer(&world, CYCLE, gravity);
+                    world.step(CYCLE)?;
+                }
+                robot
+            }
+        };
         // Until its placement the ball (the default ball of the recordings) waits at rest far
         // from the robot.
         let config = SimConfig::default();
@@ -186,6 +243,7 @@ impl Replay {
             schedule,
             beam: (beam_reply.saturating_add(COMMAND_LATENCY), pose),
             next_message: beam_reply.saturating_add(COMMAND_LATENCY - 1),
+            original_placement: options.original_placement,
         })
     }
 
@@ -198,15 +256,27 @@ impl Replay {
     /// for that message.
     pub fn step(&mut self) -> Result<SimPercept, ReplayError> {
         let index = self.next_message;
+        let (beam_message, pose) = self.beam;
+        if let Some(place) = self.original_placement
+            && index.saturating_add(1) == beam_message
+        {
+            self.robot
+                .move_and_rotate_single(&mut self.world, place.init.0, place.init.1);
+        }
         self.robot
             .update_accelerometer(&self.world, CYCLE, self.gravity);
-        let (beam_message, pose) = self.beam;
         if index == beam_message {
-            self.robot.move_upright(
-                &mut self.world,
-                Vec3::new(pose.x, pose.y, BEAM_HEIGHT),
-                pose.yaw,
-            );
+            match self.original_placement {
+                Some(place) => {
+                    self.robot
+                        .move_and_rotate_single(&mut self.world, place.beam.0, place.beam.1)
+                }
+                None => self.robot.move_upright(
+                    &mut self.world,
+                    Vec3::new(pose.x, pose.y, BEAM_HEIGHT),
+                    pose.yaw,
+                ),
+            }
         }
         if let Some(commands) = self.schedule.get(&index) {
             for (effector, velocity) in commands {
@@ -268,5 +338,29 @@ mod tests {
         assert!((right.yaw - std::f64::consts::PI).abs() < 1e-12);
         let clamped = BeamPose::from_beam(5.0, -30.0, 0.0, false);
         assert_eq!((clamped.x, clamped.y), (0.0, -10.0));
+    }
+
+    #[test]
+    fn the_recordings_placements_are_the_floats_the_original_set() {
+        // The values the original passed to dBodySetPosition for the torso (docs/fidelity-hiprec.md).
+        let p = OriginalPlacement::seed42_first_left_agent();
+        let wide = |v: [f32; 3]| v.map(f64::from);
+        assert_eq!(
+            wide(p.init.0),
+            [
+                -14.199_999_809_265_137,
+                9.199_999_809_265_137,
+                0.400_000_005_960_464_5
+            ]
+        );
+        assert_eq!(
+            wide(p.beam.0),
+            [
+                -3.020_651_102_066_04,
+                -0.049_447_789_788_246_155,
+                0.400_000_005_960_464_5
+            ]
+        );
+        assert_eq!(f64::from(p.beam.1), -99.718_406_677_246_1);
     }
 }

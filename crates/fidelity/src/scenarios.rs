@@ -654,6 +654,7 @@ fn kick(dir: &Path) -> Result<Report, ScenarioError> {
             velocity: Vec3::zeros(),
         }),
         world: None,
+        original_placement: None,
     };
     let last_message = t.percepts.last().map_or(LAST_MESSAGE, |p| p.index);
     let mut replay = Replay::new(&t, &options)?;

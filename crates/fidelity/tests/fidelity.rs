@@ -112,3 +112,41 @@ fn p5_type0_squat() {
 fn p4_type4_chirp_toes() {
     check(Scenario::ChirpToes);
 }
+
+/// P3's landing after the beam below the printed digit: the original, instrumented to print 9 significant
+/// digits (docs/fidelity-hiprec.md, "Second pass"), turns its torso about z at -1.671710e-4 deg/s in message 4
+/// and about x at 4.565241e-2 deg/s in message 7, and reads ACC z 29.4202614 m/s2 in message 3. The yaw comes
+/// from the single-precision placement (a placement in double precision leaves the robot symmetric: yaw rate
+/// 5e-14 deg/s, x rate off by 2e-4); the ACC from the spawn's fall that `init` stops.
+#[test]
+fn p3_landing_follows_the_originals_single_precision_placement() {
+    use fidelity::harness::{OriginalPlacement, Replay, ReplayOptions};
+    use fidelity::transcript::Transcript;
+    let Some(dir) = recordings_dir() else {
+        return;
+    };
+    let t = Transcript::read(&dir.join("P3_type3_chirp_hipyaw.txt"), "A1").expect("P3 transcript");
+    let options = ReplayOptions {
+        original_placement: Some(OriginalPlacement::seed42_first_left_agent()),
+        ..ReplayOptions::default()
+    };
+    let ours = Replay::new(&t, &options)
+        .and_then(|mut r| r.run_until(7))
+        .expect("replay");
+    let at = |k: u32| ours.iter().find(|p| p.index == k).expect("message");
+    let yaw_rate = at(4).gyr.z;
+    assert!(
+        (yaw_rate - -1.671_710e-4).abs() < 0.05 * 1.671_710e-4,
+        "GYR z at message 4: {yaw_rate:e} deg/s, the original -1.671710e-4"
+    );
+    let pitch_rate = at(7).gyr.x;
+    assert!(
+        (pitch_rate - 4.565_241e-2).abs() < 2e-6,
+        "GYR x at message 7: {pitch_rate:e} deg/s, the original 4.565241e-2"
+    );
+    let acc = at(3).acc.z;
+    assert!(
+        (acc - 29.420_261_4).abs() < 1e-4,
+        "ACC z at message 3: {acc}, the original 29.4202614"
+    );
+}

@@ -33,6 +33,7 @@
 
 pub mod model;
 pub mod robot;
+pub mod single;
 
 pub use model::{
     BodyModel, Collider, DragParams, FrpModel, HingeParams, JointModel, ModelError, PerceptorKind,

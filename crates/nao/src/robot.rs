@@ -365,6 +365,19 @@ impl Robot {
         self.model.total_mass()
     }
 
+    /// Moves the whole robot as the original's `SoccerBase::MoveAndRotateAgent` does, in its single
+    /// precision (see [`crate::single`]): the torso to `position`, turned to the world yaw `angle_deg`
+    /// (degrees; `beam`'s angle plus -90 for the left team), every body kept relative to it as read in
+    /// `float`, all velocities zero.
+    pub fn move_and_rotate_single(&self, world: &mut World, position: [f32; 3], angle_deg: f32) {
+        let poses: Vec<Iso3> = self.bodies.iter().map(|&b| world.body_pose(b)).collect();
+        let moved = crate::single::move_and_rotate(&poses, 0, position, angle_deg);
+        for (&body, pose) in self.bodies.iter().zip(moved) {
+            world.set_body_pose(body, pose);
+            world.set_body_velocity(body, Vec3::zeros(), Vec3::zeros());
+        }
+    }
+
     /// Moves the whole robot rigidly so that the torso stands upright at `position` facing `yaw` (world yaw of
     /// the robot frame), keeping all joint angles and zeroing every velocity, as `beam` and the trainer's agent
     /// move do in the original (`SoccerBase::MoveAndRotateAgent`).
