@@ -207,7 +207,7 @@ impl Replay {
             None => Robot::build(&mut world, model, torso, CollisionGroup(1)),
             Some(place) => {
                 let spawn = Iso3::from_parts(place.spawn.into(), nao::upright(0.0));
-                let mut robot = Robot::build(&mut world, model, spawn, CollisionGroup(1));
+                let mut robot = Robot::build_single(&mut world, model, spawn, CollisionGroup(1));
                 for _ in 0..place.spawn_steps {
                     robot.update_accelerometer(&world, CYCLE, gravity);
                     world.step(CYCLE)?;
@@ -260,6 +260,7 @@ impl Replay {
         if let Some(place) = self.original_placement
             && index.saturating_add(1) == beam_message
         {
+            self.robot.keep_torso_drag(&mut self.world);
             self.robot
                 .move_and_rotate_single(&mut self.world, place.init.0, place.init.1);
         }
@@ -268,6 +269,7 @@ impl Replay {
         if index == beam_message {
             match self.original_placement {
                 Some(place) => {
+                    self.robot.keep_torso_drag(&mut self.world);
                     self.robot
                         .move_and_rotate_single(&mut self.world, place.beam.0, place.beam.1)
                 }

@@ -5,7 +5,8 @@
 //! tests and the `fidelity` example both run them.
 
 use crate::harness::{
-    BallPlacement, BeamPose, CYCLE, Replay, ReplayError, ReplayOptions, SimPercept,
+    BallPlacement, BeamPose, CYCLE, OriginalPlacement, Replay, ReplayError, ReplayOptions,
+    SimPercept,
 };
 use crate::metrics::{Fidelity, compare, max_joint_error};
 use crate::transcript::Transcript;
@@ -302,7 +303,13 @@ fn upright_until(scenario: Scenario) -> u32 {
 /// [`crate::metrics::LOADED_FOOT`]), and 3 deg worst joint RMS through the fall to the end.
 fn fast_motion(scenario: Scenario, dir: &Path) -> Result<Report, ScenarioError> {
     let t = transcript(dir, scenario.name())?;
-    let (replay, ours) = replay(&t, &ReplayOptions::default(), LAST_MESSAGE)?;
+    // The recordings' placements as the original made them (single precision, the torso's drag kept;
+    // docs/fidelity-hiprec.md, "Second pass").
+    let options = ReplayOptions {
+        original_placement: Some(OriginalPlacement::seed42_first_left_agent()),
+        ..ReplayOptions::default()
+    };
+    let (replay, ours) = replay(&t, &options, LAST_MESSAGE)?;
     let model = replay.robot.model();
     let start = first_after_beam(&t);
     let until = upright_until(scenario);

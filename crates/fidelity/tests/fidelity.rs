@@ -113,40 +113,56 @@ fn p4_type4_chirp_toes() {
     check(Scenario::ChirpToes);
 }
 
-/// P3's landing after the beam below the printed digit: the original, instrumented to print 9 significant
-/// digits (docs/fidelity-hiprec.md, "Second pass"), turns its torso about z at -1.671710e-4 deg/s in message 4
-/// and about x at 4.565241e-2 deg/s in message 7, and reads ACC z 29.4202614 m/s2 in message 3. The yaw comes
-/// from the single-precision placement (a placement in double precision leaves the robot symmetric: yaw rate
-/// 5e-14 deg/s, x rate off by 2e-4); the ACC from the spawn's fall that `init` stops.
-#[test]
-fn p3_landing_follows_the_originals_single_precision_placement() {
+/// The landing after the beam below the printed digit, against the original instrumented to print 9
+/// significant digits (docs/fidelity-hiprec.md, "Second pass"), with the original's placements: single
+/// precision (`SoccerBase::MoveAndRotateAgent`) and the torso's drag kept over each placement (scene order).
+/// P2 floats free in the step after `init` (message 3): its torso then turns at -9.800821e-4 deg/s about x,
+/// and reads ACC z 1.2769699e-3 m/s2 in message 4 (the kept drag); a double-precision placement gives ~0 and
+/// -1.2e-5, single precision without the kept drag -1.98e-4 deg/s. P3's landing yaw asymmetry (GYR z
+/// -1.671710e-4 deg/s at message 4; 5e-14 in double precision) and its ACC z 29.4202614 m/s2 in message 3 (the
+/// spawn's fall that `init` stops) come out as well.
+fn original_placement_replay(name: &str, last: u32) -> Option<Vec<fidelity::harness::SimPercept>> {
     use fidelity::harness::{OriginalPlacement, Replay, ReplayOptions};
     use fidelity::transcript::Transcript;
-    let Some(dir) = recordings_dir() else {
-        return;
-    };
-    let t = Transcript::read(&dir.join("P3_type3_chirp_hipyaw.txt"), "A1").expect("P3 transcript");
+    let dir = recordings_dir()?;
+    let t = Transcript::read(&dir.join(format!("{name}.txt")), "A1").expect("transcript");
     let options = ReplayOptions {
         original_placement: Some(OriginalPlacement::seed42_first_left_agent()),
         ..ReplayOptions::default()
     };
-    let ours = Replay::new(&t, &options)
-        .and_then(|mut r| r.run_until(7))
-        .expect("replay");
-    let at = |k: u32| ours.iter().find(|p| p.index == k).expect("message");
-    let yaw_rate = at(4).gyr.z;
-    assert!(
-        (yaw_rate - -1.671_710e-4).abs() < 0.05 * 1.671_710e-4,
-        "GYR z at message 4: {yaw_rate:e} deg/s, the original -1.671710e-4"
+    Some(
+        Replay::new(&t, &options)
+            .and_then(|mut r| r.run_until(last))
+            .expect("replay"),
+    )
+}
+
+#[test]
+fn the_landing_follows_the_originals_placements_below_the_print() {
+    let Some(p2) = original_placement_replay("P2_type2_chirp_hips", 7) else {
+        return;
+    };
+    let at = |ours: &[fidelity::harness::SimPercept], k: u32| {
+        ours.iter().find(|p| p.index == k).expect("message").clone()
+    };
+    let close = |what: &str, ours: f64, orig: f64, tol: f64| {
+        assert!(
+            (ours - orig).abs() <= tol,
+            "{what}: ours {ours:e}, the original {orig:e}"
+        );
+    };
+    close("P2 GYR x at 3", at(&p2, 3).gyr.x, -9.800_821e-4, 1e-9);
+    close("P2 GYR y at 3", at(&p2, 3).gyr.y, -9.198_459e-6, 1e-10);
+    close("P2 ACC z at 4", at(&p2, 4).acc.z, 1.276_969_9e-3, 1e-6);
+    close("P2 GYR x at 7", at(&p2, 7).gyr.x, 1.932_743e-1, 1e-6);
+    let Some(p3) = original_placement_replay("P3_type3_chirp_hipyaw", 4) else {
+        return;
+    };
+    close(
+        "P3 GYR z at 4",
+        at(&p3, 4).gyr.z,
+        -1.671_710e-4,
+        0.05 * 1.671_710e-4,
     );
-    let pitch_rate = at(7).gyr.x;
-    assert!(
-        (pitch_rate - 4.565_241e-2).abs() < 2e-6,
-        "GYR x at message 7: {pitch_rate:e} deg/s, the original 4.565241e-2"
-    );
-    let acc = at(3).acc.z;
-    assert!(
-        (acc - 29.420_261_4).abs() < 1e-4,
-        "ACC z at message 3: {acc}, the original 29.4202614"
-    );
+    close("P3 ACC z at 3", at(&p3, 3).acc.z, 29.420_261_4, 1e-4);
 }

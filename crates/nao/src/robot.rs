@@ -114,6 +114,29 @@ impl Robot {
         torso_pose: Iso3,
         group: CollisionGroup,
     ) -> Robot {
+        Self::build_with(world, model, torso_pose, group, false)
+    }
+
+    /// As [`Robot::build`], with every part's world position rounded to `float` before the joints are
+    /// made, as the original's scene graph creates the bodies (`salt::Vector3f` world transforms handed to
+    /// `dBodySetPosition`); the joints are then anchored to those positions (ODE stores each anchor relative
+    /// to its body at creation), so the robot starts without joint errors, as in the original.
+    pub fn build_single(
+        world: &mut World,
+        model: &'static RobotModel,
+        torso_pose: Iso3,
+        group: CollisionGroup,
+    ) -> Robot {
+        Self::build_with(world, model, torso_pose, group, true)
+    }
+
+    fn build_with(
+        world: &mut World,
+        model: &'static RobotModel,
+        torso_pose: Iso3,
+        group: CollisionGroup,
+        single: bool,
+    ) -> Robot {
         let drag = model.drag();
         let surface = SurfaceParams {
             soft_erp: Some(model.surface().soft_erp),
@@ -124,8 +147,11 @@ impl Robot {
         let mut bodies = Vec::with_capacity(model.bodies().len());
         let mut geoms = Vec::with_capacity(model.bodies().len());
         for part in model.bodies() {
-            let pose = torso_pose
+            let mut pose = torso_pose
                 * Iso3::translation(part.position[0], part.position[1], part.position[2]);
+            if single {
+                pose.translation.vector = pose.translation.vector.map(|x| f64::from(x as f32));
+            }
             let mut desc = BodyDesc::new(pose, mass_props(&part.shape, part.mass));
             desc.linear_drag = drag.linear;
             desc.angular_drag = drag.angular;
@@ -363,6 +389,22 @@ impl Robot {
     /// Total mass of the robot's bodies in the world (kg).
     pub fn total_mass(&self) -> f64 {
         self.model.total_mass()
+    }
+
+    /// Keeps the torso's drag of the current velocities for the next step, as the original does when an
+    /// effector moves the robot: SimSpark runs `PrePhysicsUpdate` depth first in scene order
+    /// (`BaseNode::PrePhysicsUpdate`), and in `nao_hetero.rsg` the torso's `DragController` (F = -linear v,
+    /// tau = -angular w, `DragController::PrePhysicsUpdateInternal`, added to ODE's force accumulator) comes
+    /// before the agent's effectors (`init`, `beam`), every other part's after them. So the torso carries the
+    /// drag of its velocity before the placement into the step after it (moving a body leaves ODE's
+    /// accumulated force alone), while the other parts see their zeroed velocities. Call it just before the
+    /// placement.
+    pub fn keep_torso_drag(&self, world: &mut World) {
+        let torso = self.torso();
+        let drag = self.model.drag();
+        let (v, w) = (world.body_linvel(torso), world.body_angvel(torso));
+        world.add_force(torso, -v * drag.linear);
+        world.add_torque(torso, -w * drag.angular);
     }
 
     /// Moves the whole robot as the original's `SoccerBase::MoveAndRotateAgent` does, in its single

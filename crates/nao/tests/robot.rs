@@ -234,3 +234,40 @@ fn force_sensors_do_not_feel_the_geoms_they_are_told_not_to() {
     );
     assert!((unfelt - to_foot * from_rest).norm() < 1e-9, "{unfelt}");
 }
+
+/// `keep_torso_drag` before a placement: the torso's drag of its velocity before the move acts in the next
+/// step (the original's scene order runs the torso's DragController before the effectors), so the robot's
+/// momentum after that step differs from a plain placement by exactly the drag impulse, on the torso only.
+#[test]
+fn the_torso_keeps_its_drag_over_a_placement() {
+    use nao::{Robot, robot_model};
+    use physics::{CollisionGroup, Iso3, Vec3, World, WorldParams};
+    let run = |keep: bool| {
+        let mut world = World::new(WorldParams::default());
+        let model = robot_model(0).unwrap();
+        let robot = Robot::build(
+            &mut world,
+            model,
+            Iso3::translation(0.0, 0.0, 5.0),
+            CollisionGroup(1),
+        );
+        for &b in robot.bodies() {
+            world.set_body_velocity(b, Vec3::new(0.0, 0.0, -1.0), Vec3::zeros());
+        }
+        if keep {
+            robot.keep_torso_drag(&mut world);
+        }
+        robot.move_upright(&mut world, Vec3::new(0.0, 0.0, 5.0), 0.0);
+        world.step(0.02).unwrap();
+        let momentum: Vec3 = robot
+            .bodies()
+            .iter()
+            .map(|&b| world.body_linvel(b) * world.body_mass(b))
+            .sum();
+        momentum
+    };
+    let drag = robot_model(0).unwrap().drag().linear;
+    let extra = run(true) - run(false);
+    assert!((extra.z - drag * 1.0 * 0.02).abs() < 1e-12, "{extra}");
+    assert!(extra.x.abs() < 1e-15 && extra.y.abs() < 1e-15, "{extra}");
+}
