@@ -10,6 +10,11 @@
 //! at z = 0.4 at rest one cycle earlier, *before* that cycle's accelerometer update. The transcripts show both
 //! placements (ACC 29.42 at the first, and robots with long legs touching the ground a cycle before the beam).
 //! The replay starts there, at the beam pose, so that the first accelerometer readings after the beam match.
+//!
+//! With [`ReplayOptions::original_placement`] the replay instead makes the original's placements themselves:
+//! the robot created at its spawn with float positions, three free-fall steps, `init` and `beam` in single
+//! precision, each with the torso's drag of its velocity before the move kept for the next step (see
+//! [`OriginalPlacement`], `nao::single`, `Robot::keep_torso_drag`); the fast-motion scenarios use it.
 
 use crate::transcript::Transcript;
 use nao::{BEAM_HEIGHT, FrpValue, ModelError, Robot, robot_model};
