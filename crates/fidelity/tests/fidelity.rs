@@ -112,3 +112,57 @@ fn p5_type0_squat() {
 fn p4_type4_chirp_toes() {
     check(Scenario::ChirpToes);
 }
+
+/// The landing after the beam below the printed digit, against the original instrumented to print 9
+/// significant digits (docs/fidelity-hiprec.md, "Second pass"), with the original's placements: single
+/// precision (`SoccerBase::MoveAndRotateAgent`) and the torso's drag kept over each placement (scene order).
+/// P2 floats free in the step after `init` (message 3): its torso then turns at -9.800821e-4 deg/s about x,
+/// and reads ACC z 1.2769699e-3 m/s2 in message 4 (the kept drag); a double-precision placement gives ~0 and
+/// -1.2e-5, single precision without the kept drag -1.98e-4 deg/s. P3's landing yaw asymmetry (GYR z
+/// -1.671710e-4 deg/s at message 4; 5e-14 in double precision) and its ACC z 29.4202614 m/s2 in message 3 (the
+/// spawn's fall that `init` stops) come out as well.
+fn original_placement_replay(name: &str, last: u32) -> Option<Vec<fidelity::harness::SimPercept>> {
+    use fidelity::harness::{OriginalPlacement, Replay, ReplayOptions};
+    use fidelity::transcript::Transcript;
+    let dir = recordings_dir()?;
+    let t = Transcript::read(&dir.join(format!("{name}.txt")), "A1").expect("transcript");
+    let options = ReplayOptions {
+        original_placement: Some(OriginalPlacement::seed42_first_left_agent()),
+        ..ReplayOptions::default()
+    };
+    Some(
+        Replay::new(&t, &options)
+            .and_then(|mut r| r.run_until(last))
+            .expect("replay"),
+    )
+}
+
+#[test]
+fn the_landing_follows_the_originals_placements_below_the_print() {
+    let Some(p2) = original_placement_replay("P2_type2_chirp_hips", 7) else {
+        return;
+    };
+    let at = |ours: &[fidelity::harness::SimPercept], k: u32| {
+        ours.iter().find(|p| p.index == k).expect("message").clone()
+    };
+    let close = |what: &str, ours: f64, orig: f64, tol: f64| {
+        assert!(
+            (ours - orig).abs() <= tol,
+            "{what}: ours {ours:e}, the original {orig:e}"
+        );
+    };
+    close("P2 GYR x at 3", at(&p2, 3).gyr.x, -9.800_821e-4, 1e-9);
+    close("P2 GYR y at 3", at(&p2, 3).gyr.y, -9.198_459e-6, 1e-10);
+    close("P2 ACC z at 4", at(&p2, 4).acc.z, 1.276_969_9e-3, 1e-6);
+    close("P2 GYR x at 7", at(&p2, 7).gyr.x, 1.932_743e-1, 1e-6);
+    let Some(p3) = original_placement_replay("P3_type3_chirp_hipyaw", 4) else {
+        return;
+    };
+    close(
+        "P3 GYR z at 4",
+        at(&p3, 4).gyr.z,
+        -1.671_710e-4,
+        0.05 * 1.671_710e-4,
+    );
+    close("P3 ACC z at 3", at(&p3, 3).acc.z, 29.420_261_4, 1e-4);
+}
