@@ -409,9 +409,10 @@ impl Robot {
     pub fn move_and_rotate_single(&self, world: &mut World, position: [f32; 3], angle_deg: f32) {
         let poses: Vec<Iso3> = self.bodies.iter().map(|&b| world.body_pose(b)).collect();
         let moved = crate::single::move_and_rotate(&poses, 0, position, angle_deg);
+        // Like `move_upright`, the original's move wakes nothing (ODE's bare setters).
         for (&body, pose) in self.bodies.iter().zip(moved) {
-            world.set_body_pose(body, pose);
-            world.set_body_velocity(body, Vec3::zeros(), Vec3::zeros());
+            world.place_body(body, pose);
+            world.stop_body(body);
         }
     }
 
