@@ -217,15 +217,12 @@ fn ball_contacts(sim: &Simulation, agent: soccer::AgentId, message: u32) {
         let Some(g) = robot.geoms()[b] else {
             continue;
         };
-        let force: physics::Vec3 = world
+        let (force, n) = world
             .geom_contacts(g)
             .filter(|c| c.other == ball.geom)
-            .map(|c| -c.force)
-            .sum();
-        let n = world
-            .geom_contacts(g)
-            .filter(|c| c.other == ball.geom)
-            .count();
+            .fold((physics::Vec3::zeros(), 0), |(f, n), c| {
+                (f - c.force, n + 1)
+            });
         if n == 0 {
             continue;
         }

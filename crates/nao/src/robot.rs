@@ -423,11 +423,7 @@ impl Robot {
     pub fn move_upright(&self, world: &mut World, position: Vec3, yaw: f64) {
         let target = Iso3::from_parts(position.into(), upright(yaw));
         let relative = target * self.torso_pose(world).inverse();
-        for &body in &self.bodies {
-            let pose = relative * world.body_pose(body);
-            world.place_body(body, pose);
-            world.stop_body(body);
-        }
+        self.move_rigidly(world, relative);
     }
 
     /// Moves the whole robot rigidly without turning it so that its torso is at `torso`, zeroing every
@@ -435,8 +431,14 @@ impl Robot {
     /// ...)`, the referee's repositioning).
     pub fn move_to(&self, world: &mut World, torso: Vec3) {
         let shift = torso - self.torso_pose(world).translation.vector;
+        self.move_rigidly(world, Iso3::translation(shift.x, shift.y, shift.z));
+    }
+
+    /// Applies the rigid move `relative` to every body and stops it, waking nothing (the original's
+    /// agent moves: ODE's bare setters, no `dBodyEnable`).
+    fn move_rigidly(&self, world: &mut World, relative: Iso3) {
         for &body in &self.bodies {
-            let pose = Iso3::translation(shift.x, shift.y, shift.z) * world.body_pose(body);
+            let pose = relative * world.body_pose(body);
             world.place_body(body, pose);
             world.stop_body(body);
         }

@@ -185,16 +185,22 @@ fn ball_dropped_from_one_metre_bounces_like_the_original() {
     );
 }
 
-#[test]
-fn auto_disable_freezes_a_resting_ball_but_never_one_in_mid_air() {
-    // On the ground: idle for ten steps -> asleep, velocities zeroed; a push wakes it.
+/// A ball resting on the ground for 40 steps, by then asleep (ODE's auto-disable: idle for ten steps).
+fn sleeping_ball() -> (World, physics::BodyId, physics::GeomId) {
     let mut world = World::new(WorldParams::default());
     add_ground(&mut world);
-    let (ball, _) = add_ball(&mut world, Vec3::new(0.0, 0.0, BALL_RADIUS));
+    let (ball, geom) = add_ball(&mut world, Vec3::new(0.0, 0.0, BALL_RADIUS));
     for _ in 0..40 {
         world.step(0.02).unwrap();
     }
     assert!(!world.body_enabled(ball), "resting ball sleeps");
+    (world, ball, geom)
+}
+
+#[test]
+fn auto_disable_freezes_a_resting_ball_but_never_one_in_mid_air() {
+    // On the ground: idle for ten steps -> asleep, velocities zeroed; a push wakes it.
+    let (mut world, ball, _) = sleeping_ball();
     world.set_body_velocity(ball, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros());
     assert!(world.body_enabled(ball));
     world.step(0.02).unwrap();
@@ -218,13 +224,7 @@ fn auto_disable_freezes_a_resting_ball_but_never_one_in_mid_air() {
 fn placing_a_sleeping_body_leaves_it_asleep_where_it_is_put() {
     // ODE's dBodySetPosition wakes nothing: a ball at rest moved into the air hangs there, frozen, while
     // set_body_pose (which also enables it, like dBodyEnable) lets it fall.
-    let mut world = World::new(WorldParams::default());
-    add_ground(&mut world);
-    let (ball, geom) = add_ball(&mut world, Vec3::new(0.0, 0.0, BALL_RADIUS));
-    for _ in 0..40 {
-        world.step(0.02).unwrap();
-    }
-    assert!(!world.body_enabled(ball), "resting ball sleeps");
+    let (mut world, ball, geom) = sleeping_ball();
     let up = physics::Iso3::translation(1.0, 0.0, 0.5);
     world.place_body(ball, up);
     world.stop_body(ball);
