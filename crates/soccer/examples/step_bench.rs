@@ -134,6 +134,7 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
     let gravity = world.params().gravity;
     let started = Instant::now();
     let cpu_started = thread_cpu_seconds();
+    let (mut island_steps, mut iterations) = (0usize, 0usize);
     for step in 0..args.steps {
         let t = step as f64 * 0.02;
         for (r, robot) in team.iter_mut().enumerate() {
@@ -145,6 +146,9 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
             }
         }
         world.step(0.02)?;
+        let stats = world.stats();
+        island_steps += stats.islands;
+        iterations += stats.factorizations;
         for robot in team.iter_mut() {
             robot.update_force_sensors(&world, &[ball.geom]);
         }
@@ -175,9 +179,10 @@ fn run_once(args: &Args, robots: usize) -> anyhow::Result<f64> {
     }
     let per_step = 1e6 / (args.steps as f64 * robots as f64);
     eprintln!(
-        "(robots={robots}: cpu {:.2} us, wall {:.2} us per robot step; {awake} robot bodies awake at the end, {fallen} robots fallen)",
+        "(robots={robots}: cpu {:.2} us, wall {:.2} us per robot step; {awake} robot bodies awake at the end, {fallen} robots fallen; {:.2} active-set iterations per island step)",
         elapsed * per_step,
-        wall * per_step
+        wall * per_step,
+        iterations as f64 / island_steps.max(1) as f64
     );
     Ok(elapsed * 1e6 / (args.steps as f64 * robots as f64))
 }
