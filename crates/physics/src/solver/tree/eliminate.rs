@@ -7,7 +7,7 @@ use super::TreeSolver;
 use super::layout::Layout;
 use crate::solver::ConstraintNode;
 use crate::solver::active_set::RowState;
-use crate::solver::dense;
+use crate::solver::dense::{self, positive_finite};
 use crate::{Mat3, Vec3};
 
 /// A symmetric 6x6 block `[[a, b], [b^T, c]]` (linear rows first).
@@ -23,6 +23,35 @@ impl Sym6 {
     #[inline(always)]
     fn mul(&self, l: &Vec3, w: &Vec3) -> (Vec3, Vec3) {
         (self.a * l + self.b * w, self.b.tr_mul(l) + self.c * w)
+    }
+
+    /// `D (0, p)`: the rotation's column combination (`(B p, C p)`).
+    #[inline(always)]
+    fn mul_rotation(&self, p: &Vec3) -> (Vec3, Vec3) {
+        (self.b * p, self.c * p)
+    }
+
+    /// A body's mass matrix about a reference point `rho` away from its centre of mass
+    /// (`rho` = centre minus reference): `Z^-T diag(m, I) Z^-1` with `Z^-1 = [[I, -R], [0, I]]`,
+    /// `R = [rho]x`, i.e. `[[m, -m R], [m R, I - m R R]]`, `-R R = |rho|^2 - rho rho^T`.
+    fn body_about(mass: f64, inertia: &Mat3, rho: &Vec3) -> Sym6 {
+        let mut a = Mat3::zeros();
+        a[(0, 0)] = mass;
+        a[(1, 1)] = mass;
+        a[(2, 2)] = mass;
+        let mr = rho * mass;
+        // -m R: (-m R)_{ij} with R = [[0, -z, y], [z, 0, -x], [-y, x, 0]].
+        let b = Mat3::new(0.0, mr.z, -mr.y, -mr.z, 0.0, mr.x, mr.y, -mr.x, 0.0);
+        let rr = rho.dot(rho);
+        let mut c = *inertia;
+        for i in 0..3 {
+            for j in i..3 {
+                let v = c[(i, j)] + if i == j { mass * rr } else { 0.0 } - mr[i] * rho[j];
+                c[(i, j)] = v;
+                c[(j, i)] = v;
+            }
+        }
+        Sym6 { a, b, c }
     }
 
     /// `D += k v v^T`.
@@ -173,6 +202,7 @@ impl TreeSolver {
             dirty,
             ..
         } = self;
+        let layout: &Layout = layout;
         let Layout {
             edges,
             order,
@@ -191,15 +221,7 @@ impl TreeSolver {
             if !dirty[k] {
                 continue;
             }
-            let mut a = Mat3::zeros();
-            a[(0, 0)] = body.mass;
-            a[(1, 1)] = body.mass;
-            a[(2, 2)] = body.mass;
-            let d = Sym6 {
-                a,
-                b: Mat3::zeros(),
-                c: body.inertia,
-            };
+            let d = Sym6::body_about(body.mass, &body.inertia, &layout.reference_shift(k));
             if incremental {
                 pivot[k] = d;
                 rhs[k] = (Vec3::zeros(), Vec3::zeros());
@@ -228,6 +250,12 @@ impl TreeSolver {
                 }
             }
         }
+        // Those forces about each body's reference point: Z^-T (f, tau) = (f, tau + rho x f).
+        for (k, r) in rhs.iter_mut().enumerate() {
+            if dirty[k] {
+                r.1 += layout.reference_shift(k).cross(&r.0);
+            }
+        }
         // Leaves: (M + J^T (C/h)^-1 J) x = r + J^T (C/h)^-1 b on their body.
         for &ci in leaves.iter() {
             let node = &nodes[ci];
@@ -235,12 +263,13 @@ impl TreeSolver {
             if !dirty[k] {
                 continue;
             }
+            let rho = layout.reference_shift(k);
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
                 }
                 let w = 1.0 / cfm_h[ci][r];
-                let (l, g) = row_of(&node.ja, r);
+                let (l, g) = row_about(&node.ja, r, &rho);
                 pivot[k].add_outer(w, &l, &g);
                 let f = w * b[ci][r];
                 rhs[k].0 += l * f;
@@ -293,10 +322,10 @@ impl TreeSolver {
                 bj[5] = 0.0;
             }
             let (bl, ba) = split(&bj);
-            // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
+            // u = J_c^-1 b = sigma (b_l, P^T b_a) about the anchor (where S_c vanishes).
             // P: the orthonormal angular block of the joint's rows 3..6 (body a's sign).
             let pb = node.ja.fixed_view::<3, 3>(3, 3).tr_mul(&ba);
-            let u = ((bl - edge.s_child.cross(&pb)) * edge.sigma, pb * edge.sigma);
+            let u = (bl * edge.sigma, pb * edge.sigma);
             // Every row keeps its CFM: the child as the joint sees it is (D^-1 + K)^-1 with
             // K = J_c^-1 C J_c^-T. The anchor rows' part is diag(c_0, c_1, c_2, 0, 0, 0) (a translation
             // of the child moves the anchor rows only), by Woodbury with a 3x3 inverse; the back
@@ -310,14 +339,13 @@ impl TreeSolver {
                 return false;
             }
             // The angular rows keep theirs too (ODE gives every row its CFM): one rank-one
-            // softening each.
+            // softening each, along a pure rotation about the anchor.
             for r in angular_rows(clamped) {
                 let c = cfm_h[edge.node][r];
-                if c != 0.0 {
-                    let u = angular_row_motion(node, edge, r);
-                    if !soften_along(&mut pivot[child], &mut rhs[child], c, &u) {
-                        return false;
-                    }
+                if c != 0.0
+                    && !soften_rotation(&mut pivot[child], &mut rhs[child], c, &row_axis(node, r))
+                {
+                    return false;
                 }
             }
             let d_c = &pivot[child];
@@ -328,15 +356,15 @@ impl TreeSolver {
             let mut projected = None;
             let mut free_axis = None;
             if clamped {
-                // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
-                let ax = Vec3::new(node.ja[(5, 3)], node.ja[(5, 4)], node.ja[(5, 5)]);
-                let s = (-(edge.s_child.cross(&ax)), ax);
-                let g = d_c.mul(&s.0, &s.1);
-                let d = s.0.dot(&g.0) + s.1.dot(&g.1);
-                if !(d > 0.0 && d.is_finite()) {
+                // The free rotation about the axis through the anchor: s = J_c^-1 e_6 = (0, axis).
+                let ax = row_axis(node, 5);
+                let s = (Vec3::zeros(), ax);
+                let g = d_c.mul_rotation(&ax);
+                let d = ax.dot(&g.1);
+                if !positive_finite(d) {
                     return false;
                 }
-                let sr = s.0.dot(&r_c.0) + s.1.dot(&r_c.1);
+                let sr = ax.dot(&r_c.1);
                 let gu = g.0.dot(&u.0) + g.1.dot(&u.1);
                 let eta = (sr - gu) / d;
                 let mut art = *d_c;
@@ -405,18 +433,17 @@ impl TreeSolver {
                 cfm_h[edge.node][2],
             );
             let mut xc = (cl - c_anchor.component_mul(&yl), ca);
+            let node = &nodes[edge.node];
             for r in angular_rows(terms.free_axis.is_some()) {
                 let c = cfm_h[edge.node][r];
                 if c != 0.0 {
-                    let u = angular_row_motion(&nodes[edge.node], edge, r);
-                    let k = c * (u.0.dot(&yl) + u.1.dot(&ya));
-                    xc.0 -= u.0 * k;
-                    xc.1 -= u.1 * k;
+                    let p = row_axis(node, r);
+                    xc.1 -= p * (c * p.dot(&ya));
                 }
             }
             x[child] = xc;
-            let p = nodes[edge.node].ja.fixed_view::<3, 3>(3, 3);
-            let la = p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
+            let p = node.ja.fixed_view::<3, 3>(3, 3);
+            let la = p * ya * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = crate::solver::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
             if terms.free_axis.is_some() {
@@ -428,17 +455,20 @@ impl TreeSolver {
         for &ci in leaves.iter() {
             let node = &nodes[ci];
             let (xl, xa) = x[node.a];
+            let rho = layout.reference_shift(node.a);
             let mut lam = crate::solver::ldl::V6::zeros();
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
                 }
-                let (l, g) = row_of(&node.ja, r);
+                let (l, g) = row_about(&node.ja, r, &rho);
                 lam[r] = (b[ci][r] - l.dot(&xl) - g.dot(&xa)) / cfm_h[ci][r];
             }
             out[nb + ci] = lam;
         }
+        // Back from reference coordinates: x = Z^-1 x'' = (x_l - rho x x_a, x_a).
         for (k, (l, a)) in x.iter().enumerate() {
+            let l = l - layout.reference_shift(k).cross(a);
             out[k] = crate::solver::ldl::V6::new(l.x, l.y, l.z, a.x, a.y, a.z);
         }
         true
@@ -454,7 +484,7 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
     let g00 = a[(0, 0)] + 1.0 / c[0];
     let g11 = a[(1, 1)] + 1.0 / c[1];
     let g22 = a[(2, 2)] + 1.0 / c[2];
-    if !(g00 > 0.0 && g00.is_finite()) {
+    if !positive_finite(g00) {
         return false;
     }
     let l00 = g00.sqrt();
@@ -462,14 +492,14 @@ fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
     let l10 = a[(1, 0)] * i00;
     let l20 = a[(2, 0)] * i00;
     let p11 = g11 - l10 * l10;
-    if !(p11 > 0.0 && p11.is_finite()) {
+    if !positive_finite(p11) {
         return false;
     }
     let l11 = p11.sqrt();
     let i11 = 1.0 / l11;
     let l21 = (a[(2, 1)] - l20 * l10) * i11;
     let p22 = g22 - l20 * l20 - l21 * l21;
-    if !(p22 > 0.0 && p22.is_finite()) {
+    if !positive_finite(p22) {
         return false;
     }
     let l22 = p22.sqrt();
@@ -522,27 +552,26 @@ fn angular_rows(clamped: bool) -> std::ops::Range<usize> {
     3..if clamped { 5 } else { 6 }
 }
 
-/// `u_r = J_c^-1 e_r` up to the sign `sigma` (which a compliance `c u u^T` does not see) for an angular
-/// row `r` (3..6): the child's motion that moves row `r` alone, the rotation about the row's direction
-/// `p_r` through the anchor, `(-(s_child x p_r), p_r)`.
-fn angular_row_motion(node: &ConstraintNode, edge: &super::layout::Edge, r: usize) -> (Vec3, Vec3) {
-    let p = Vec3::new(node.ja[(r, 3)], node.ja[(r, 4)], node.ja[(r, 5)]);
-    (-(edge.s_child.cross(&p)), p)
+/// The direction `p_r` of angular row `r` (3..6; body a's sign): about the anchor, the motion that
+/// moves row `r` alone is the rotation `(0, p_r)` (`J_c^-1 e_r` up to the sign `sigma`, which a
+/// compliance `c u u^T` does not see).
+fn row_axis(node: &ConstraintNode, r: usize) -> Vec3 {
+    Vec3::new(node.ja[(r, 3)], node.ja[(r, 4)], node.ja[(r, 5)])
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + c u u^T)^-1` and
-/// `(I + c D u u^T)^-1 r` (Sherman-Morrison): with `g = D u`, `D - g g^T / (1/c + u^T g)` and
-/// `r - g (u^T r) / (1/c + u^T g)`; the symmetric blocks' entries once per pair. False if the
-/// denominator is not positive.
+/// `(I + c D u u^T)^-1 r` for the rotation `u = (0, p)` (Sherman-Morrison): with `g = D u`,
+/// `D - g g^T / (1/c + u^T g)` and `r - g (u^T r) / (1/c + u^T g)`; the symmetric blocks' entries
+/// once per pair. False if the denominator is not positive.
 #[inline(always)]
-fn soften_along(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, u: &(Vec3, Vec3)) -> bool {
-    let g = d.mul(&u.0, &u.1);
-    let den = 1.0 / c + u.0.dot(&g.0) + u.1.dot(&g.1);
-    if !(den > 0.0 && den.is_finite()) {
+fn soften_rotation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, p: &Vec3) -> bool {
+    let g = d.mul_rotation(p);
+    let den = 1.0 / c + p.dot(&g.1);
+    if !positive_finite(den) {
         return false;
     }
     let inv = 1.0 / den;
-    let k = (u.0.dot(&r.0) + u.1.dot(&r.1)) * inv;
+    let k = p.dot(&r.1) * inv;
     r.0 -= g.0 * k;
     r.1 -= g.1 * k;
     let (gl, ga) = (g.0 * inv, g.1 * inv);
@@ -568,6 +597,13 @@ fn row_of(j: &nalgebra::Matrix6<f64>, r: usize) -> (Vec3, Vec3) {
         Vec3::new(j[(r, 0)], j[(r, 1)], j[(r, 2)]),
         Vec3::new(j[(r, 3)], j[(r, 4)], j[(r, 5)]),
     )
+}
+
+/// Row `r` of a body's Jacobian block about its reference point: `J Z^-1`, the angular part
+/// `g + rho x l` (`rho` the body's centre of mass minus its reference point).
+fn row_about(j: &nalgebra::Matrix6<f64>, r: usize, rho: &Vec3) -> (Vec3, Vec3) {
+    let (l, g) = row_of(j, r);
+    (l, g + rho.cross(&l))
 }
 
 /// `v += lam * (row r of J)^T`.

@@ -16,10 +16,16 @@ pub(super) struct Edge {
     pub(super) parent: Option<usize>,
     /// +1 if the child is the node's body a, -1 if it is body b.
     pub(super) sigma: f64,
-    /// `S` of the child side, a cross product: `S_child v = s_child x v`.
+    /// `S` of the child side, a cross product: `S_child v = s_child x v` (the child's centre of mass
+    /// minus the anchor). It is the child's reference shift: the elimination describes the child's
+    /// motion at this joint's anchor, where `S_child` vanishes.
     pub(super) s_child: Vec3,
-    /// `T = S_parent - S_child` likewise: `T v = t x v`.
+    /// `S` of the parent side likewise, about the parent's reference point (its own joint's anchor,
+    /// or its centre of mass at the root): `T v = t x v`, so that `J_child^-1 J_parent` is
+    /// `-[[I, T], [0, I]]` in reference coordinates. Set by `Layout::set_reference_shifts`.
     pub(super) t: Vec3,
+    /// `S_parent` about the parent's centre of mass (what `t` is made from).
+    s_parent: Vec3,
 }
 
 /// The elimination layout of one island shape.
@@ -38,6 +44,28 @@ pub(super) struct Layout {
     pub(super) leaves: Vec<usize>,
     /// True when the world is the root (a joint to the static world).
     pub(super) world_root: bool,
+}
+
+impl Layout {
+    /// The reference shift of body `k` (its centre of mass minus its reference point): its parent
+    /// joint's `s_child`, zero for a root body without one.
+    pub(super) fn reference_shift(&self, k: usize) -> Vec3 {
+        match self.parent_edge[k] {
+            usize::MAX => Vec3::zeros(),
+            e => self.edges[e].s_child,
+        }
+    }
+
+    /// Every edge's `t`: its parent side's `S` about the parent's reference point.
+    fn set_reference_shifts(&mut self) {
+        for e in 0..self.edges.len() {
+            let edge = self.edges[e];
+            let parent_shift = edge
+                .parent
+                .map_or(Vec3::zeros(), |p| self.reference_shift(p));
+            self.edges[e].t = edge.s_parent - parent_shift;
+        }
+    }
 }
 
 /// The vector `s` of the anchor rows' angular block `S = [s]x` (`S v = s x v`; rows 0..3, columns
@@ -147,6 +175,7 @@ impl TreeSolver {
                 None => return false,
             }
         }
+        self.layout.set_reference_shifts();
         true
     }
 
@@ -244,7 +273,11 @@ impl TreeSolver {
         }
         self.fill = visited;
         // With nb - 1 body joints, reaching every body means the joints form a spanning tree.
-        self.layout.order.len() == nb
+        if self.layout.order.len() != nb {
+            return false;
+        }
+        self.layout.set_reference_shifts();
+        true
     }
 
     /// The contact nodes as leaves: each on one body and the static world, with a positive CFM on
@@ -276,7 +309,8 @@ impl TreeSolver {
             parent,
             sigma,
             s_child,
-            t: s_parent - s_child,
+            t: Vec3::zeros(),
+            s_parent,
         })
     }
 }
