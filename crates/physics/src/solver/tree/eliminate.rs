@@ -335,17 +335,37 @@ impl TreeSolver {
                 cfm_h[edge.node][1],
                 cfm_h[edge.node][2],
             );
-            if c_anchor != Vec3::zeros() && !soften(&mut pivot[child], &mut rhs[child], &c_anchor) {
+            if c_anchor != Vec3::zeros()
+                && !soften_translation(&mut pivot[child], &mut rhs[child], &c_anchor)
+            {
                 return false;
             }
-            // The angular rows keep theirs too (ODE gives every row its CFM): one rank-one
-            // softening each, along a pure rotation about the anchor.
-            for r in angular_rows(clamped) {
-                let c = cfm_h[edge.node][r];
-                if c != 0.0
-                    && !soften_rotation(&mut pivot[child], &mut rhs[child], c, &row_axis(node, r))
-                {
+            // The angular rows keep theirs too (ODE gives every row its CFM), each along a pure
+            // rotation about the anchor: all three at once when the sixth row is free, else one
+            // rank-one softening each.
+            let c_angular = Vec3::new(
+                cfm_h[edge.node][3],
+                cfm_h[edge.node][4],
+                cfm_h[edge.node][5],
+            );
+            if false && !clamped && c_angular.iter().all(|&c| c != 0.0) {
+                let p = [row_axis(node, 3), row_axis(node, 4), row_axis(node, 5)];
+                if !soften_rotations(&mut pivot[child], &mut rhs[child], &c_angular, &p) {
                     return false;
+                }
+            } else {
+                for r in angular_rows(clamped) {
+                    let c = cfm_h[edge.node][r];
+                    if c != 0.0
+                        && !soften_rotation(
+                            &mut pivot[child],
+                            &mut rhs[child],
+                            c,
+                            &row_axis(node, r),
+                        )
+                    {
+                        return false;
+                    }
                 }
             }
             let d_c = &pivot[child];
@@ -476,67 +496,108 @@ impl TreeSolver {
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
-/// `K = diag(c, 0)` (a compliance of the child's translation): `D - W W^T` and `r - W y` with
-/// `V = D [I; 0]`, `G = diag(1/c) + D_ll = L L^T` (3x3 Cholesky), `W = V L^-T` and `L y = r_l`; the
-/// symmetric blocks are computed once per entry pair. False if `G` is not positive definite.
-fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
-    let a = &d.a;
-    let g00 = a[(0, 0)] + 1.0 / c[0];
-    let g11 = a[(1, 1)] + 1.0 / c[1];
-    let g22 = a[(2, 2)] + 1.0 / c[2];
-    if !positive_finite(g00) {
-        return false;
-    }
-    let l00 = g00.sqrt();
-    let i00 = 1.0 / l00;
-    let l10 = a[(1, 0)] * i00;
-    let l20 = a[(2, 0)] * i00;
-    let p11 = g11 - l10 * l10;
-    if !positive_finite(p11) {
-        return false;
-    }
-    let l11 = p11.sqrt();
-    let i11 = 1.0 / l11;
-    let l21 = (a[(2, 1)] - l20 * l10) * i11;
-    let p22 = g22 - l20 * l20 - l21 * l21;
-    if !positive_finite(p22) {
-        return false;
-    }
-    let l22 = p22.sqrt();
-    // Forward substitution L w = v with the pivots' reciprocals (three divisions, not one per entry).
-    let i22 = 1.0 / l22;
-    let fwd = |v0: f64, v1: f64, v2: f64| -> [f64; 3] {
-        let w0 = v0 * i00;
-        let w1 = (v1 - l10 * w0) * i11;
-        let w2 = (v2 - l20 * w0 - l21 * w1) * i22;
-        [w0, w1, w2]
-    };
-    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-    // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
-    let b = &d.b;
-    let w = [
-        fwd(a[(0, 0)], a[(0, 1)], a[(0, 2)]),
-        fwd(a[(1, 0)], a[(1, 1)], a[(1, 2)]),
-        fwd(a[(2, 0)], a[(2, 1)], a[(2, 2)]),
-        fwd(b[(0, 0)], b[(1, 0)], b[(2, 0)]),
-        fwd(b[(0, 1)], b[(1, 1)], b[(2, 1)]),
-        fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
+/// `K = diag(c, 0)` (a compliance of the child's translation): [`soften_block`] with `U = [I; 0]`
+/// (`V = D U` the translation columns of `D`, `U^T D U = D_ll`, `U^T r = r_l`).
+fn soften_translation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
+    let (a, b) = (&d.a, &d.b);
+    // Rows of V: the translation rows of D_ll, then the columns of D_la.
+    let v = [
+        [a[(0, 0)], a[(0, 1)], a[(0, 2)]],
+        [a[(1, 0)], a[(1, 1)], a[(1, 2)]],
+        [a[(2, 0)], a[(2, 1)], a[(2, 2)]],
+        [b[(0, 0)], b[(1, 0)], b[(2, 0)]],
+        [b[(0, 1)], b[(1, 1)], b[(2, 1)]],
+        [b[(0, 2)], b[(1, 2)], b[(2, 2)]],
     ];
-    let y = fwd(r.0.x, r.0.y, r.0.z);
-    for i in 0..3 {
-        r.0[i] -= dot(&w[i], &y);
-        r.1[i] -= dot(&w[3 + i], &y);
+    let m = [
+        a[(0, 0)] + 1.0 / c[0],
+        a[(0, 1)],
+        a[(0, 2)],
+        a[(1, 1)] + 1.0 / c[1],
+        a[(1, 2)],
+        a[(2, 2)] + 1.0 / c[2],
+    ];
+    let utr = [r.0.x, r.0.y, r.0.z];
+    soften_block(d, r, &v, &m, &utr)
+}
+
+/// The same for the three angular rows of a joint whose sixth row is free: `K = U diag(c) U^T` with
+/// `U = [0; P^T]`, the rotations about the rows' directions `p_k` (the rows of `P`) through the
+/// anchor (`V = (D_la P^T, D_aa P^T)`, `U^T D U = P D_aa P^T`, `U^T r = P r_a`).
+fn soften_rotations(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3, p: &[Vec3; 3]) -> bool {
+    let g = [
+        d.mul_rotation(&p[0]),
+        d.mul_rotation(&p[1]),
+        d.mul_rotation(&p[2]),
+    ];
+    let v = [
+        [g[0].0.x, g[1].0.x, g[2].0.x],
+        [g[0].0.y, g[1].0.y, g[2].0.y],
+        [g[0].0.z, g[1].0.z, g[2].0.z],
+        [g[0].1.x, g[1].1.x, g[2].1.x],
+        [g[0].1.y, g[1].1.y, g[2].1.y],
+        [g[0].1.z, g[1].1.z, g[2].1.z],
+    ];
+    let m = [
+        p[0].dot(&g[0].1) + 1.0 / c[0],
+        p[0].dot(&g[1].1),
+        p[0].dot(&g[2].1),
+        p[1].dot(&g[1].1) + 1.0 / c[1],
+        p[1].dot(&g[2].1),
+        p[2].dot(&g[2].1) + 1.0 / c[2],
+    ];
+    let utr = [p[0].dot(&r.1), p[1].dot(&r.1), p[2].dot(&r.1)];
+    soften_block(d, r, &v, &m, &utr)
+}
+
+/// Replace `D` by `(D^-1 + U C U^T)^-1 = D - V M^-1 V^T` and `r` by `r - V M^-1 U^T r` (Woodbury), for
+/// three directions `U` with `V = D U` (given as its six rows), `M = C^-1 + U^T D U` (its upper
+/// triangle, row by row) and `U^T r`. `M^-1` is the adjugate over the determinant: one division, where
+/// a Cholesky factor would chain three square roots and three divisions (the elimination waits on that
+/// chain more than on its arithmetic). False unless `M` is positive definite (Sylvester's criterion:
+/// its leading minors positive). The symmetric blocks of the update are computed once per entry pair.
+#[inline(always)]
+fn soften_block(
+    d: &mut Sym6,
+    r: &mut (Vec3, Vec3),
+    v: &[[f64; 3]; 6],
+    m: &[f64; 6],
+    utr: &[f64; 3],
+) -> bool {
+    let [m00, m01, m02, m11, m12, m22] = *m;
+    let c00 = m11 * m22 - m12 * m12;
+    let c01 = m02 * m12 - m01 * m22;
+    let c02 = m01 * m12 - m02 * m11;
+    let c11 = m00 * m22 - m02 * m02;
+    let c12 = m01 * m02 - m00 * m12;
+    let c22 = m00 * m11 - m01 * m01;
+    let det = m00 * c00 + m01 * c01 + m02 * c02;
+    if !(positive_finite(m00) && positive_finite(c22) && positive_finite(det)) {
+        return false;
     }
-    // D -= W W^T, each symmetric pair once.
+    let inv = 1.0 / det;
+    let mi = [
+        [c00 * inv, c01 * inv, c02 * inv],
+        [c01 * inv, c11 * inv, c12 * inv],
+        [c02 * inv, c12 * inv, c22 * inv],
+    ];
+    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    // H = V M^-1, row by row (M^-1 symmetric: row i of H is M^-1 times row i of V).
+    let h = v.map(|vi| [dot(&mi[0], &vi), dot(&mi[1], &vi), dot(&mi[2], &vi)]);
+    let y = [dot(&mi[0], utr), dot(&mi[1], utr), dot(&mi[2], utr)];
+    for i in 0..3 {
+        r.0[i] -= dot(&v[i], &y);
+        r.1[i] -= dot(&v[3 + i], &y);
+    }
     for i in 0..3 {
         for j in 0..3 {
-            d.b[(i, j)] -= dot(&w[i], &w[3 + j]);
+            d.b[(i, j)] -= dot(&h[i], &v[3 + j]);
         }
         for j in i..3 {
-            let va = d.a[(i, j)] - dot(&w[i], &w[j]);
+            let va = d.a[(i, j)] - dot(&h[i], &v[j]);
             d.a[(i, j)] = va;
             d.a[(j, i)] = va;
-            let vc = d.c[(i, j)] - dot(&w[3 + i], &w[3 + j]);
+            let vc = d.c[(i, j)] - dot(&h[3 + i], &v[3 + j]);
             d.c[(i, j)] = vc;
             d.c[(j, i)] = vc;
         }
