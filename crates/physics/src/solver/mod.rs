@@ -99,6 +99,10 @@ pub(crate) struct ConstraintNode {
     /// writing into the node it had last step then writes only what changes; every other row write
     /// (`push`) clears it.
     pub hinge_constants: Option<(bool, u64)>,
+    /// A contact's point relative to body a's centre of mass, when every row acts there (the angular
+    /// part of each row on body a is `point_a x` its linear part): the tree solver takes such a node's
+    /// rows on its body together. `None` for every other node.
+    pub point_a: Option<crate::Vec3>,
 }
 
 impl ConstraintNode {
@@ -115,6 +119,7 @@ impl ConstraintNode {
             b,
             rigid: false,
             hinge_constants: None,
+            point_a: None,
         }
     }
 
@@ -125,6 +130,7 @@ impl ConstraintNode {
         self.a = a;
         self.b = b;
         self.rigid = false;
+        self.point_a = None;
     }
 
     /// Clear the rows beyond `len` to what `new` holds (the solver relies on zero padding rows).

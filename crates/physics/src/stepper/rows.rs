@@ -190,4 +190,5 @@ fn contact_rows(
         row.hi = mu;
         node.push(row);
     }
+    node.point_a = Some(ra);
 }

@@ -108,6 +108,26 @@ impl Sym6 {
         self.a += e.a;
     }
 
+    /// `D += X^T [[L, 0], [0, 0]] X` (`add_shifted` of a block with only its linear part `L`,
+    /// symmetric): the blocks `L`, `L T` and `T^T L T`.
+    #[inline(always)]
+    fn add_linear_shifted(&mut self, l: &Mat3, t: &Vec3) {
+        let row = |m: &Mat3, i: usize| Vec3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]);
+        // Rows of L T, then the columns of T^T L T.
+        let lt = [row(l, 0).cross(t), row(l, 1).cross(t), row(l, 2).cross(t)];
+        let lt_col = |j: usize| Vec3::new(lt[0][j], lt[1][j], lt[2][j]);
+        let tlt = [lt_col(0).cross(t), lt_col(1).cross(t), lt_col(2).cross(t)];
+        for i in 0..3 {
+            for j in i..3 {
+                let v = self.c[(i, j)] + (tlt[j][i] + tlt[i][j]) * 0.5;
+                self.c[(i, j)] = v;
+                self.c[(j, i)] = v;
+            }
+        }
+        self.b += Mat3::from_rows(&[lt[0].transpose(), lt[1].transpose(), lt[2].transpose()]);
+        self.a += l;
+    }
+
     /// The full 6x6 array (column-major `m[col][row]`).
     fn to_cols(self) -> [[f64; 6]; 6] {
         let mut m = [[0.0; 6]; 6];
@@ -264,6 +284,27 @@ impl TreeSolver {
                 continue;
             }
             let rho = layout.reference_shift(k);
+            if let Some(point) = node.point_a {
+                // Every row acts at one point `q` (about the reference point): the rows' sum is
+                // that of the linear parts `L = sum w l l^T` shifted to `q`, X^T [[L, 0], [0, 0]] X
+                // with `T = [-q]x`, and the right-hand side `(f, q x f)`, `f = sum w b l`.
+                let q = point + rho;
+                let mut lin = Mat3::zeros();
+                let mut f = Vec3::zeros();
+                for r in 0..node.len {
+                    if states[ci][r] != RowState::Free {
+                        continue;
+                    }
+                    let w = 1.0 / cfm_h[ci][r];
+                    let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
+                    add_outer_sym3(&mut lin, w, &l);
+                    f += l * (w * b[ci][r]);
+                }
+                pivot[k].add_linear_shifted(&lin, &-q);
+                rhs[k].0 += f;
+                rhs[k].1 += q.cross(&f);
+                continue;
+            }
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
@@ -477,6 +518,19 @@ impl TreeSolver {
             let (xl, xa) = x[node.a];
             let rho = layout.reference_shift(node.a);
             let mut lam = crate::solver::ldl::V6::zeros();
+            if let Some(point) = node.point_a {
+                // J x at one point: l . (x_l + x_a x q) for every row.
+                let v = xl + xa.cross(&(point + rho));
+                for r in 0..node.len {
+                    if states[ci][r] != RowState::Free {
+                        continue;
+                    }
+                    let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
+                    lam[r] = (b[ci][r] - l.dot(&v)) / cfm_h[ci][r];
+                }
+                out[nb + ci] = lam;
+                continue;
+            }
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
@@ -650,6 +704,19 @@ fn soften_rotation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, p: &Vec3) -> bool
         }
     }
     true
+}
+
+/// `m += k l l^T` for a symmetric `m`, each pair once.
+#[inline(always)]
+fn add_outer_sym3(m: &mut Mat3, k: f64, l: &Vec3) {
+    let kl = l * k;
+    for i in 0..3 {
+        for j in i..3 {
+            let v = m[(i, j)] + kl[i] * l[j];
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
 }
 
 /// Row `r` of a Jacobian block as (linear, angular) parts.
