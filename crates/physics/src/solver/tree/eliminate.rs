@@ -381,32 +381,14 @@ impl TreeSolver {
             {
                 return false;
             }
-            // The angular rows keep theirs too (ODE gives every row its CFM), each along a pure
-            // rotation about the anchor: all three at once when the sixth row is free, else one
-            // rank-one softening each.
-            let c_angular = Vec3::new(
-                cfm_h[edge.node][3],
-                cfm_h[edge.node][4],
-                cfm_h[edge.node][5],
-            );
-            if false && !clamped && c_angular.iter().all(|&c| c != 0.0) {
-                let p = [row_axis(node, 3), row_axis(node, 4), row_axis(node, 5)];
-                if !soften_rotations(&mut pivot[child], &mut rhs[child], &c_angular, &p) {
+            // The angular rows keep theirs too (ODE gives every row its CFM): one rank-one
+            // softening each, along a pure rotation about the anchor.
+            for r in angular_rows(clamped) {
+                let c = cfm_h[edge.node][r];
+                if c != 0.0
+                    && !soften_rotation(&mut pivot[child], &mut rhs[child], c, &row_axis(node, r))
+                {
                     return false;
-                }
-            } else {
-                for r in angular_rows(clamped) {
-                    let c = cfm_h[edge.node][r];
-                    if c != 0.0
-                        && !soften_rotation(
-                            &mut pivot[child],
-                            &mut rhs[child],
-                            c,
-                            &row_axis(node, r),
-                        )
-                    {
-                        return false;
-                    }
                 }
             }
             let d_c = &pivot[child];
@@ -575,38 +557,10 @@ fn soften_translation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
     soften_block(d, r, &v, &m, &utr)
 }
 
-/// The same for the three angular rows of a joint whose sixth row is free: `K = U diag(c) U^T` with
-/// `U = [0; P^T]`, the rotations about the rows' directions `p_k` (the rows of `P`) through the
-/// anchor (`V = (D_la P^T, D_aa P^T)`, `U^T D U = P D_aa P^T`, `U^T r = P r_a`).
-fn soften_rotations(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3, p: &[Vec3; 3]) -> bool {
-    let g = [
-        d.mul_rotation(&p[0]),
-        d.mul_rotation(&p[1]),
-        d.mul_rotation(&p[2]),
-    ];
-    let v = [
-        [g[0].0.x, g[1].0.x, g[2].0.x],
-        [g[0].0.y, g[1].0.y, g[2].0.y],
-        [g[0].0.z, g[1].0.z, g[2].0.z],
-        [g[0].1.x, g[1].1.x, g[2].1.x],
-        [g[0].1.y, g[1].1.y, g[2].1.y],
-        [g[0].1.z, g[1].1.z, g[2].1.z],
-    ];
-    let m = [
-        p[0].dot(&g[0].1) + 1.0 / c[0],
-        p[0].dot(&g[1].1),
-        p[0].dot(&g[2].1),
-        p[1].dot(&g[1].1) + 1.0 / c[1],
-        p[1].dot(&g[2].1),
-        p[2].dot(&g[2].1) + 1.0 / c[2],
-    ];
-    let utr = [p[0].dot(&r.1), p[1].dot(&r.1), p[2].dot(&r.1)];
-    soften_block(d, r, &v, &m, &utr)
-}
-
 /// Replace `D` by `(D^-1 + U C U^T)^-1 = D - V M^-1 V^T` and `r` by `r - V M^-1 U^T r` (Woodbury), for
 /// three directions `U` with `V = D U` (given as its six rows), `M = C^-1 + U^T D U` (its upper
-/// triangle, row by row) and `U^T r`. `M^-1` is the adjugate over the determinant: one division, where
+/// triangle, row by row) and `U^T r`. (Taking a joint's three angular rows together this way cost
+/// more instructions than three rank-one updates and gained no time, docs/benchmarks.md.) `M^-1` is the adjugate over the determinant: one division, where
 /// a Cholesky factor would chain three square roots and three divisions (the elimination waits on that
 /// chain more than on its arithmetic). False unless `M` is positive definite (Sylvester's criterion:
 /// its leading minors positive). The symmetric blocks of the update are computed once per entry pair.
