@@ -283,39 +283,25 @@ impl TreeSolver {
             if !dirty[k] {
                 continue;
             }
-            let rho = layout.reference_shift(k);
-            if let Some(point) = node.point_a {
-                // Every row acts at one point `q` (about the reference point): the rows' sum is
-                // that of the linear parts `L = sum w l l^T` shifted to `q`, X^T [[L, 0], [0, 0]] X
-                // with `T = [-q]x`, and the right-hand side `(f, q x f)`, `f = sum w b l`.
-                let q = point + rho;
-                let mut lin = Mat3::zeros();
-                let mut f = Vec3::zeros();
-                for r in 0..node.len {
-                    if states[ci][r] != RowState::Free {
-                        continue;
-                    }
-                    let w = 1.0 / cfm_h[ci][r];
-                    let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
-                    add_outer_sym3(&mut lin, w, &l);
-                    f += l * (w * b[ci][r]);
-                }
-                pivot[k].add_linear_shifted(&lin, &-q);
-                rhs[k].0 += f;
-                rhs[k].1 += q.cross(&f);
-                continue;
-            }
+            // Every row acts at one point `q` (about the reference point; the layout admits no other
+            // leaf): the rows' sum is that of their linear parts `L = sum w l l^T` shifted to `q`,
+            // X^T [[L, 0], [0, 0]] X with `T = [-q]x`, and the right-hand side `(f, q x f)` with
+            // `f = sum w b l`.
+            let q = leaf_point(node, layout.reference_shift(k));
+            let mut lin = Mat3::zeros();
+            let mut f = Vec3::zeros();
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
                 }
                 let w = 1.0 / cfm_h[ci][r];
-                let (l, g) = row_about(&node.ja, r, &rho);
-                pivot[k].add_outer(w, &l, &g);
-                let f = w * b[ci][r];
-                rhs[k].0 += l * f;
-                rhs[k].1 += g * f;
+                let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
+                add_outer_sym3(&mut lin, w, &l);
+                f += l * (w * b[ci][r]);
             }
+            pivot[k].add_linear_shifted(&lin, &-q);
+            rhs[k].0 += f;
+            rhs[k].1 += q.cross(&f);
         }
         // Children before parents: fold each child and its joint into the parent.
         // A full solve writes every edge's terms (every child is dirty), so they need no clearing.
@@ -498,27 +484,15 @@ impl TreeSolver {
         for &ci in leaves.iter() {
             let node = &nodes[ci];
             let (xl, xa) = x[node.a];
-            let rho = layout.reference_shift(node.a);
+            // J x at the leaf's point: l . (x_l + x_a x q) for every row.
+            let v = xl + xa.cross(&leaf_point(node, layout.reference_shift(node.a)));
             let mut lam = crate::solver::ldl::V6::zeros();
-            if let Some(point) = node.point_a {
-                // J x at one point: l . (x_l + x_a x q) for every row.
-                let v = xl + xa.cross(&(point + rho));
-                for r in 0..node.len {
-                    if states[ci][r] != RowState::Free {
-                        continue;
-                    }
-                    let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
-                    lam[r] = (b[ci][r] - l.dot(&v)) / cfm_h[ci][r];
-                }
-                out[nb + ci] = lam;
-                continue;
-            }
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
                 }
-                let (l, g) = row_about(&node.ja, r, &rho);
-                lam[r] = (b[ci][r] - l.dot(&xl) - g.dot(&xa)) / cfm_h[ci][r];
+                let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
+                lam[r] = (b[ci][r] - l.dot(&v)) / cfm_h[ci][r];
             }
             out[nb + ci] = lam;
         }
@@ -681,11 +655,11 @@ fn row_of(j: &nalgebra::Matrix6<f64>, r: usize) -> (Vec3, Vec3) {
     )
 }
 
-/// Row `r` of a body's Jacobian block about its reference point: `J Z^-1`, the angular part
-/// `g + rho x l` (`rho` the body's centre of mass minus its reference point).
-fn row_about(j: &nalgebra::Matrix6<f64>, r: usize, rho: &Vec3) -> (Vec3, Vec3) {
-    let (l, g) = row_of(j, r);
-    (l, g + rho.cross(&l))
+/// A leaf's point about its body's reference point: `point_a` (relative to the centre of mass) plus
+/// the body's reference shift `rho` (the centre minus the reference point). The layout admits only
+/// leaves with a point.
+fn leaf_point(node: &ConstraintNode, rho: Vec3) -> Vec3 {
+    node.point_a.unwrap_or_default() + rho
 }
 
 /// `v += lam * (row r of J)^T`.

@@ -280,12 +280,16 @@ impl TreeSolver {
         true
     }
 
-    /// The contact nodes as leaves: each on one body and the static world, with a positive CFM on
-    /// every row (false otherwise).
+    /// The contact nodes as leaves: each on one body and the static world, all its rows acting at
+    /// one point (`point_a`), with a positive CFM on every row (false otherwise).
     fn collect_leaves(nodes: &[ConstraintNode], leaves: &mut Vec<usize>) -> bool {
         leaves.clear();
         for (ci, node) in nodes.iter().enumerate().filter(|(_, n)| !n.rigid) {
-            if node.b.is_some() || !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
+            let on_one_point = node.point_a.is_some();
+            if node.b.is_some()
+                || !on_one_point
+                || !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0)
+            {
                 return false;
             }
             leaves.push(ci);
