@@ -506,11 +506,15 @@ impl TreeSolver {
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
-/// `K = diag(c, 0)` (a compliance of the child's translation): [`soften_block`] with `U = [I; 0]`
-/// (`V = D U` the translation columns of `D`, `U^T D U = D_ll`, `U^T r = r_l`).
+/// `K = diag(c, 0)` (a compliance of the child's translation), by Woodbury: `D - V M^-1 V^T` and
+/// `r - V M^-1 r_l` with `V = D [I; 0]` (the translation columns of `D`) and `M = diag(1/c) + D_ll`.
+/// `M^-1` is the adjugate over the determinant: one division, where a Cholesky factor chains three
+/// square roots and three divisions (the elimination waits on that chain more than on its arithmetic,
+/// docs/benchmarks.md). False unless `M` is positive definite (Sylvester's criterion: its leading
+/// minors positive). The symmetric blocks of the update are computed once per entry pair.
 fn soften_translation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
     let (a, b) = (&d.a, &d.b);
-    // Rows of V: the translation rows of D_ll, then the columns of D_la.
+    // Rows of V: the rows of D_ll, then the columns of D_la.
     let v = [
         [a[(0, 0)], a[(0, 1)], a[(0, 2)]],
         [a[(1, 0)], a[(1, 1)], a[(1, 2)]],
@@ -519,34 +523,9 @@ fn soften_translation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
         [b[(0, 1)], b[(1, 1)], b[(2, 1)]],
         [b[(0, 2)], b[(1, 2)], b[(2, 2)]],
     ];
-    let m = [
-        a[(0, 0)] + 1.0 / c[0],
-        a[(0, 1)],
-        a[(0, 2)],
-        a[(1, 1)] + 1.0 / c[1],
-        a[(1, 2)],
-        a[(2, 2)] + 1.0 / c[2],
-    ];
+    let (m00, m01, m02) = (a[(0, 0)] + 1.0 / c[0], a[(0, 1)], a[(0, 2)]);
+    let (m11, m12, m22) = (a[(1, 1)] + 1.0 / c[1], a[(1, 2)], a[(2, 2)] + 1.0 / c[2]);
     let utr = [r.0.x, r.0.y, r.0.z];
-    soften_block(d, r, &v, &m, &utr)
-}
-
-/// Replace `D` by `(D^-1 + U C U^T)^-1 = D - V M^-1 V^T` and `r` by `r - V M^-1 U^T r` (Woodbury), for
-/// three directions `U` with `V = D U` (given as its six rows), `M = C^-1 + U^T D U` (its upper
-/// triangle, row by row) and `U^T r`. (Taking a joint's three angular rows together this way cost
-/// more instructions than three rank-one updates and gained no time, docs/benchmarks.md.) `M^-1` is the adjugate over the determinant: one division, where
-/// a Cholesky factor would chain three square roots and three divisions (the elimination waits on that
-/// chain more than on its arithmetic). False unless `M` is positive definite (Sylvester's criterion:
-/// its leading minors positive). The symmetric blocks of the update are computed once per entry pair.
-#[inline(always)]
-fn soften_block(
-    d: &mut Sym6,
-    r: &mut (Vec3, Vec3),
-    v: &[[f64; 3]; 6],
-    m: &[f64; 6],
-    utr: &[f64; 3],
-) -> bool {
-    let [m00, m01, m02, m11, m12, m22] = *m;
     let c00 = m11 * m22 - m12 * m12;
     let c01 = m02 * m12 - m01 * m22;
     let c02 = m01 * m12 - m02 * m11;
@@ -566,7 +545,7 @@ fn soften_block(
     let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
     // H = V M^-1, row by row (M^-1 symmetric: row i of H is M^-1 times row i of V).
     let h = v.map(|vi| [dot(&mi[0], &vi), dot(&mi[1], &vi), dot(&mi[2], &vi)]);
-    let y = [dot(&mi[0], utr), dot(&mi[1], utr), dot(&mi[2], utr)];
+    let y = [dot(&mi[0], &utr), dot(&mi[1], &utr), dot(&mi[2], &utr)];
     for i in 0..3 {
         r.0[i] -= dot(&v[i], &y);
         r.1[i] -= dot(&v[3 + i], &y);

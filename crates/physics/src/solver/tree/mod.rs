@@ -12,16 +12,22 @@
 //!
 //! Every joint's Jacobian has the form `J_a = [[I, S_a], [0, P]]`, `J_b = -[[I, S_b], [0, P]]` (rows:
 //! three anchor rows, then two alignment rows and the motor/stop row, whose angular parts `P` are
-//! orthonormal), so `J_child^-1 J_parent = -[[I, T], [0, I]]` with `T = S_parent - S_child` is a pure
-//! spatial shift. The rows' compliance `K = J_c^-1 C J_c^-T` is `diag(c, 0)` for the anchor rows (a
-//! compliance of the child's translation) plus `c_r u_r u_r^T` for each angular row `r`, with
-//! `u_r = J_c^-1 e_r` the rotation about the row's direction through the anchor. Eliminating a child
-//! body and its joint softens the child's accumulated inertia `D` to `(D^-1 + K)^-1` (Woodbury with a
-//! 3x3 inverse for the anchor rows, then one Sherman-Morrison update per angular row in the system),
-//! projects it off the free axis when the sixth row is clamped (which is exact after the softening: the
-//! free axis carries no compliance), and adds `X^T D X` to the parent, all with 3x3 products. Children
-//! come before parents; the root body's 6x6 system is solved by Cholesky; the back substitution gives
-//! every body's constraint acceleration and every free row's force.
+//! orthonormal; `S v = s x v` with `s` the body's centre of mass minus the anchor). The elimination
+//! describes each body's motion at its reference point, the anchor of the joint to its parent (the
+//! root body's centre of mass when it has none): with `Z = [[I, [rho]x], [0, I]]` (`rho` the centre
+//! minus the reference point) the body's mass matrix is `Z^-T M Z^-1`, its rows' Jacobians `J Z^-1`, and
+//! a child's joint reads `J_c = sigma [[I, 0], [0, P]]`. So `J_child^-1 J_parent = -[[I, T], [0, I]]`
+//! is a pure spatial shift (`T = [t]x`, `t` the parent side's `s` about the parent's reference point),
+//! and the rows' compliance `K = J_c^-1 C J_c^-T` is `diag(c, 0)` for the anchor rows (a compliance of
+//! the child's translation) plus `c_r u_r u_r^T` for each angular row `r`, with `u_r = (0, p_r)` the
+//! rotation about the row's direction through the anchor. Eliminating a child body and its joint
+//! softens the child's accumulated inertia `D` to `(D^-1 + K)^-1` (Woodbury with a 3x3 inverse for the
+//! anchor rows, then one Sherman-Morrison update per angular row in the system), projects it off the
+//! free axis when the sixth row is clamped (which is exact after the softening: the free axis carries no
+//! compliance), and adds `X^T D X` to the parent, all with 3x3 products. A contact (a leaf) acts at one
+//! point, so its rows together are their linear parts shifted there. Children come before parents; the
+//! root body's 6x6 system is solved by Cholesky; the back substitution gives every body's constraint
+//! acceleration (taken back to its centre of mass) and every free row's force.
 //!
 //! `layout` checks the tree form and lays out the elimination (cached per island shape),
 //! `eliminate` folds children into parents and substitutes back; the root's 6x6 solve uses the dense

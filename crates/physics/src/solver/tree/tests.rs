@@ -105,3 +105,27 @@ fn partial_resolves_equal_full_solves_with_a_free_root_body() {
         "the active set must change within steps"
     );
 }
+
+/// A contact on one body as the stepper writes it: a normal row and two friction rows at one point.
+fn contact_node(says_its_point: bool) -> crate::solver::ConstraintNode {
+    let mut node = crate::solver::ConstraintNode::new(0, None);
+    let r = Vec3::new(0.1, -0.05, -0.2);
+    for dir in [Vec3::z(), Vec3::x(), Vec3::y()] {
+        let mut row = crate::solver::Row::equality(1e-5);
+        row.set_a(&dir, &r.cross(&dir));
+        node.push(row);
+    }
+    node.finish();
+    node.point_a = says_its_point.then_some(r);
+    node
+}
+
+#[test]
+fn a_leaf_is_taken_only_when_its_rows_act_at_one_point() {
+    let mut solver = super::TreeSolver::default();
+    assert!(solver.prepare(1, &[contact_node(true)]));
+    assert!(
+        !solver.prepare(1, &[contact_node(false)]),
+        "a leaf without a point must send the island to the general solver"
+    );
+}
