@@ -226,7 +226,6 @@ impl TreeSolver {
         let Layout {
             edges,
             order,
-            parent_edge,
             leaves,
             world_root,
             ..
@@ -312,12 +311,10 @@ impl TreeSolver {
                 free_axis: None,
             },
         );
-        for &child in order.iter().rev() {
-            let e = parent_edge[child];
-            if e == usize::MAX {
-                continue;
-            }
-            let edge = &edges[e];
+        // The edges are in breadth-first order (layout), so backwards every child comes before
+        // its parent.
+        for (e, edge) in edges.iter().enumerate().rev() {
+            let child = edge.child;
             if !dirty[child] {
                 // Unchanged subtree: the child's softened pivot and right-hand side and the edge's
                 // terms are the last solve's. A changed parent takes it in again, by the same
@@ -427,13 +424,8 @@ impl TreeSolver {
             x[root] = sol;
         }
         // Parents before children: each body's acceleration and its joint's forces.
-        for &child in order.iter() {
-            let e = parent_edge[child];
-            if e == usize::MAX {
-                continue;
-            }
-            let edge = &edges[e];
-            let terms = &terms[e];
+        for (edge, terms) in edges.iter().zip(terms.iter()) {
+            let child = edge.child;
             // X x_p = -(x_l + T x_a, x_a).
             let (xl, xa) = match edge.parent {
                 Some(p) => {
