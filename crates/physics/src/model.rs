@@ -18,6 +18,10 @@ pub struct Model {
     pub(crate) joints: Vec<Joint>,
     /// Per body: the bodies joined to it by a joint (sorted), which it never collides with.
     pub(crate) connected: Vec<Vec<u32>>,
+    /// Per body: the smallest body of its joint component (the bodies joined to it through joints,
+    /// directly or not). This is the union-find forest of the joints alone, each body pointing at
+    /// its root, so a step only has to join the contacts' bodies to it.
+    pub(crate) joint_root: Vec<usize>,
     /// A number no other geom set has had (taken anew from a process-wide counter whenever a geom is
     /// added): a [`crate::Stepper`]'s broad-phase order is reused only for the geoms it was built for.
     pub(crate) geoms_id: u64,
@@ -40,6 +44,7 @@ impl Model {
             geoms: Vec::new(),
             joints: Vec::new(),
             connected: Vec::new(),
+            joint_root: Vec::new(),
             geoms_id: fresh_geoms_id(),
         }
     }

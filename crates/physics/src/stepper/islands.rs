@@ -79,15 +79,10 @@ impl Stepper {
         let nb = state.bodies.len();
         let mut parent = std::mem::take(&mut self.parent);
         parent.clear();
-        parent.extend(0..nb);
-        for j in &model.joints {
-            if j.body_a == usize::MAX {
-                continue;
-            }
-            if let Some(b) = j.body_b {
-                union(&mut parent, j.body_a, b);
-            }
-        }
+        // The joints' components are the model's (each body points at its root, the smallest
+        // body of its component); the contacts join them. Every root is the smallest body of its
+        // set, whatever the order of the unions, so the islands are those of uniting all pairs.
+        parent.extend_from_slice(&model.joint_root);
         for c in &state.contacts {
             if let (Some(a), Some(b)) = contact_bodies(model, c) {
                 union(&mut parent, a, b);

@@ -15,9 +15,17 @@ fn static_body() -> BodyState {
     ))
 }
 
-/// Record that bodies `a` and `b` are joined (they never collide).
+/// Record that bodies `a` and `b` are joined (they never collide, and they share an island).
 fn connect(model: &mut Model, a: usize, b: Option<usize>) {
     if let Some(b) = b {
+        // Merge the two joint components under the smaller root (the smallest body of both).
+        let (ra, rb) = (model.joint_root[a], model.joint_root[b]);
+        let (keep, gone) = (ra.min(rb), ra.max(rb));
+        for r in model.joint_root.iter_mut() {
+            if *r == gone {
+                *r = keep;
+            }
+        }
         for (x, y) in [(a, b), (b, a)] {
             let list = &mut model.connected[x];
             if let Err(p) = list.binary_search(&(y as u32)) {
@@ -33,6 +41,7 @@ impl World {
         let (model, state) = self.model_mut();
         model.bodies.push(BodyModel::from_desc(&desc));
         model.connected.push(Vec::new());
+        model.joint_root.push(model.joint_root.len());
         state.bodies.push(BodyState::from_desc(&desc));
         BodyId((model.bodies.len() - 1) as u32)
     }
@@ -100,5 +109,30 @@ impl World {
         let ji = model.joints.len() - 1;
         state.refresh_hinge_angle(model, ji);
         JointId(ji as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{BodyDesc, HingeDesc, Iso3, MassProps, Point3, Vec3, World, WorldParams};
+
+    /// The joint components the islands start from: each body's root is the smallest body joined
+    /// to it, also when a joint merges two components whose roots are not its bodies.
+    #[test]
+    fn joint_roots_are_the_smallest_body_of_each_joint_component() {
+        let mut world = World::new(WorldParams::default());
+        let bodies: Vec<_> = (0..6)
+            .map(|i| {
+                let pose = Iso3::translation(i as f64, 0.0, 0.0);
+                world.add_body(BodyDesc::new(pose, MassProps::sphere(1.0, 0.1)))
+            })
+            .collect();
+        let hinge = |a: usize, b: Option<usize>| {
+            HingeDesc::new(bodies[a], b.map(|b| bodies[b]), Point3::origin(), Vec3::z())
+        };
+        for (a, b) in [(3, Some(4)), (2, Some(1)), (4, Some(2)), (0, None)] {
+            world.add_hinge(hinge(a, b));
+        }
+        assert_eq!(world.model().joint_root, vec![0, 1, 1, 1, 1, 5]);
     }
 }
