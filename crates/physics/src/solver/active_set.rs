@@ -160,6 +160,19 @@ fn rigid_times(node: &ConstraintNode, xa: &V6, xb: Option<&V6>) -> V6 {
     V6::new(lin.x, lin.y, lin.z, pa.x, pa.y, pa.z)
 }
 
+/// `v.clamp(lo, hi)` for bounds with `lo <= hi` (every row's: see `joint.rs` and `rows.rs`), without
+/// `f64::clamp`'s check of that (a panic path in the hot loop); a NaN `v` stays NaN as there.
+#[inline(always)]
+fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
+    if v < lo {
+        lo
+    } else if v > hi {
+        hi
+    } else {
+        v
+    }
+}
+
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
     match state {
         RowState::Free => 0.0,
@@ -207,25 +220,33 @@ pub(crate) fn solve_island(
         }
         let mut cfm = V6::from_element(1.0);
         let len = node.len.min(6);
-        let (st, lam) = (&mut states[ci], &mut lambda[ci]);
-        for r in 0..len {
-            cfm[r] = node.cfm[r] * inv_h;
-            bmax = bmax.max(b[r].abs());
-            // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that
-            // is infinite (or a row now unbounded there) starts free.
-            let bound = bound_of(node, r, st[r]);
-            if bound.is_finite() {
-                lam[r] = bound;
+        // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that is
+        // infinite (or a row now unbounded there) starts free, as do the padding rows. The node's
+        // states and forces are written whole (a loop over the padding rows alone became three
+        // `memset` calls).
+        let guess = states[ci];
+        let mut st = [RowState::Free; 6];
+        let mut lam = [0.0; 6];
+        for r in 0..6 {
+            if r < len {
+                cfm[r] = node.cfm[r] * inv_h;
+                // `f64::max` as a comparison (bmax is never NaN, so a NaN `b` is skipped either
+                // way); `max` spends eight instructions on NaN handling.
+                let mag = b[r].abs();
+                if mag > bmax {
+                    bmax = mag;
+                }
+                let bound = bound_of(node, r, guess[r]);
+                if bound.is_finite() {
+                    st[r] = guess[r];
+                    lam[r] = bound;
+                }
             } else {
-                st[r] = RowState::Free;
-                lam[r] = 0.0;
+                b[r] = 0.0;
             }
         }
-        for r in len..6 {
-            b[r] = 0.0;
-            st[r] = RowState::Free;
-            lam[r] = 0.0;
-        }
+        states[ci] = st;
+        lambda[ci] = lam;
         ws.b.push(b);
         ws.cfm_h.push(cfm);
         if !tree {
@@ -240,7 +261,7 @@ pub(crate) fn solve_island(
     let max_iter = 4 * 6 * nc + 20;
     let mut factorizations = 0;
     let mut changed: Option<usize> = None;
-    ws.trial.clear();
+    // Every trial entry is written before it is read (rows below `len`), so old values may stay.
     ws.trial.resize(nc, [0.0; 6]);
     loop {
         if factorizations >= max_iter {
@@ -304,7 +325,7 @@ pub(crate) fn solve_island(
                 for r in 0..node.len.min(6) {
                     if st[r] == RowState::Free {
                         let v = lam[r] + alpha * (trial[r] - lam[r]);
-                        lam[r] = v.clamp(node.lo[r], node.hi[r]);
+                        lam[r] = clamp(v, node.lo[r], node.hi[r]);
                     }
                 }
             }
@@ -319,7 +340,7 @@ pub(crate) fn solve_island(
         for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
             for r in 0..node.len.min(6) {
                 if st[r] == RowState::Free {
-                    lam[r] = trial[r].clamp(node.lo[r], node.hi[r]);
+                    lam[r] = clamp(trial[r], node.lo[r], node.hi[r]);
                 } else {
                     any_clamped = true;
                 }
