@@ -106,15 +106,28 @@ pub(super) fn warm_starts(
     states: &mut Vec<[RowState; 6]>,
 ) {
     states.clear();
+    let last = &state.contact_states;
+    // The island's contacts come in index order, whose keys increase (pairs in order, then the
+    // index within the pair), and the last step's states are sorted by key: one merge walk finds
+    // them. A key below the last one (never, but cheap to allow) starts the walk over.
+    let mut at = 0;
+    let mut prev = None;
     for o in origins.iter() {
         states.push(match *o {
             NodeOrigin::Joint(ji) => state.joint_states[ji],
             NodeOrigin::Contact(ci, _) => {
                 let key = keys[ci];
-                state
-                    .contact_states
-                    .binary_search_by_key(&key, |x| x.0)
-                    .map_or([RowState::Free; 6], |p| state.contact_states[p].1)
+                if prev.is_some_and(|p| key < p) {
+                    at = 0;
+                }
+                prev = Some(key);
+                while at < last.len() && last[at].0 < key {
+                    at += 1;
+                }
+                match last.get(at) {
+                    Some(&(k, s)) if k == key => s,
+                    _ => [RowState::Free; 6],
+                }
             }
         });
     }
