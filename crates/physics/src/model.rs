@@ -25,14 +25,17 @@ pub struct Model {
     /// A number no other geom set has had (taken anew from a process-wide counter whenever a geom is
     /// added): a [`crate::Stepper`]'s broad-phase order is reused only for the geoms it was built for.
     pub(crate) geoms_id: u64,
+    /// Likewise for the joint set (a new number whenever a joint is added): a stepper keeps its
+    /// grouping of the joints by island while the joints and the islands stay the same.
+    pub(crate) joints_id: u64,
 }
 
-/// Source of [`Model::geoms_id`].
-static NEXT_GEOMS_ID: AtomicU64 = AtomicU64::new(1);
+/// Source of [`Model::geoms_id`] and [`Model::joints_id`].
+static NEXT_SET_ID: AtomicU64 = AtomicU64::new(1);
 
-/// A fresh geom-set number.
-pub(crate) fn fresh_geoms_id() -> u64 {
-    NEXT_GEOMS_ID.fetch_add(1, Ordering::Relaxed)
+/// A fresh geom-set or joint-set number.
+pub(crate) fn fresh_set_id() -> u64 {
+    NEXT_SET_ID.fetch_add(1, Ordering::Relaxed)
 }
 
 impl Model {
@@ -45,7 +48,8 @@ impl Model {
             joints: Vec::new(),
             connected: Vec::new(),
             joint_root: Vec::new(),
-            geoms_id: fresh_geoms_id(),
+            geoms_id: fresh_set_id(),
+            joints_id: fresh_set_id(),
         }
     }
 

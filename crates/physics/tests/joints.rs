@@ -295,3 +295,43 @@ fn a_body_woken_through_its_island_keeps_its_idle_count_as_in_ode() {
     assert!(drift > 1e-7, "centre of mass drifted only {drift} m");
     assert!(drift < 1e-4, "centre of mass drifted {drift} m");
 }
+
+#[test]
+fn a_joint_added_between_steps_acts_though_the_islands_stay_the_same() {
+    // Two falling bodies hinged together: one island before and after a fixed joint to the world is
+    // added, so only the new joint set tells the stepper to group the joints anew.
+    let mut world = World::new(awake_params());
+    // Unpowered hinges (the default motor would hold the bodies).
+    let free = |b: BodyId, parent: Option<BodyId>, anchor: na::Point3<f64>| HingeDesc {
+        max_force: 0.0,
+        ..HingeDesc::new(b, parent, anchor, Vec3::y())
+    };
+    let mass = MassProps::cuboid(1.0, Vec3::new(0.02, 0.02, 0.02));
+    let a = world.add_body(BodyDesc::new(
+        na::Isometry3::translation(0.3, 0.0, 0.0),
+        mass,
+    ));
+    let b = world.add_body(BodyDesc::new(
+        na::Isometry3::translation(0.6, 0.0, 0.0),
+        mass,
+    ));
+    world.add_hinge(free(a, None, na::Point3::origin()));
+    world.add_hinge(free(b, Some(a), na::Point3::new(0.45, 0.0, 0.0)));
+    for _ in 0..5 {
+        world.step(0.02).unwrap();
+    }
+    assert!(
+        world.body_linvel(b).z < -0.1,
+        "body b must fall before it is fixed"
+    );
+    world.add_fixed(b, None);
+    for _ in 0..5 {
+        world.step(0.02).unwrap();
+    }
+    let v = world.body_linvel(b);
+    assert!(
+        v.norm() < 1e-2,
+        "the fixed joint holds body b, speed {}",
+        v.norm()
+    );
+}

@@ -18,6 +18,11 @@ use crate::{Mat3, PhysicsError, SurfaceParams, Vec3};
 pub(super) struct IslandLists {
     /// Island of each body, numbered in order of the island's smallest body.
     body_island: Vec<usize>,
+    /// The body islands `members` and `joints` were grouped for, with the joint set
+    /// (`Model::joints_id`): while neither changes (a robot standing on its feet), the grouping
+    /// stays.
+    grouped_island: Vec<usize>,
+    grouped_joints: Option<u64>,
     /// Island number of each union-find root.
     root_slot: Vec<usize>,
     members: Grouped,
@@ -105,18 +110,22 @@ impl Stepper {
             lists.body_island.push(lists.root_slot[r]);
         }
         let body_island = &lists.body_island;
-        lists
-            .members
-            .build(island_count, body_island.iter().copied().zip(0..nb));
-        lists.joints.build(
-            island_count,
-            model
-                .joints
-                .iter()
-                .enumerate()
-                .filter(|(_, j)| j.body_a != usize::MAX)
-                .map(|(ji, j)| (body_island[j.body_a], ji)),
-        );
+        if lists.grouped_joints != Some(model.joints_id) || lists.grouped_island != *body_island {
+            lists
+                .members
+                .build(island_count, body_island.iter().copied().zip(0..nb));
+            lists.joints.build(
+                island_count,
+                model
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, j)| j.body_a != usize::MAX)
+                    .map(|(ji, j)| (body_island[j.body_a], ji)),
+            );
+            lists.grouped_island.clone_from(body_island);
+            lists.grouped_joints = Some(model.joints_id);
+        }
         lists.contacts.build(
             island_count,
             state.contacts.iter().enumerate().filter_map(|(ci, c)| {

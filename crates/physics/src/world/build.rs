@@ -3,7 +3,7 @@
 use super::World;
 use crate::body::{BodyModel, BodyState};
 use crate::joint::{Fixed, Hinge, Joint, JointKind};
-use crate::model::{Model, fresh_geoms_id};
+use crate::model::{Model, fresh_set_id};
 use crate::solver::RowState;
 use crate::{BodyDesc, BodyId, GeomDesc, GeomId, HingeDesc, Iso3, JointId};
 
@@ -53,7 +53,7 @@ impl World {
             desc.body = None;
         }
         model.geoms.push(desc);
-        model.geoms_id = fresh_geoms_id();
+        model.geoms_id = fresh_set_id();
         state.geom_poses.push(desc.offset);
         state.geom_enabled.push(true);
         let gi = model.geoms.len() - 1;
@@ -98,6 +98,7 @@ impl World {
         if valid {
             connect(model, a, b);
         }
+        model.joints_id = fresh_set_id();
         model.joints.push(Joint {
             body_a: a,
             body_b: b,
