@@ -66,8 +66,8 @@ pub(crate) struct Hinge {
     pub axis_a: Vec3,
     /// Axis in body b's frame (world if static).
     pub axis_b: Vec3,
-    /// Orientation of a relative to b at creation.
-    pub rel0: Quat,
+    /// Inverse of the orientation of a relative to b at creation (the angle needs only the inverse).
+    pub rel0_inv: Quat,
 }
 
 /// The scalars of a hinge's motor/stop row.
@@ -158,14 +158,14 @@ impl Hinge {
             anchor_b,
             axis_a,
             axis_b,
-            rel0: relative_rotation(a, b),
+            rel0_inv: relative_rotation(a, b).inverse(),
         }
     }
 
     /// The hinge angle like `dJointGetHingeAngle`: rotation of a relative to b about the axis since
     /// creation, in (-pi, pi].
     pub fn angle(&self, a: &Body, b: Option<&Body>) -> f64 {
-        let delta = relative_rotation(a, b) * self.rel0.inverse();
+        let delta = relative_rotation(a, b) * self.rel0_inv;
         let q = delta.quaternion();
         let (mut s, mut v) = (q.w, q.imag());
         // Pick the representative whose vector part points along the axis (ODE does the same).
@@ -247,34 +247,17 @@ impl Hinge {
             node.hinge_constants = constants;
         }
         // The angular columns: S = [r x e_i] on the anchor rows, then p, q and the axis (zero if
-        // there is no motor/stop row); body b's are the negatives with r2.
-        let ang_a = [
-            [0.0, r1.z, -r1.y],
-            [-r1.z, 0.0, r1.x],
-            [r1.y, -r1.x, 0.0],
-            [p.x, p.y, p.z],
-            [q.x, q.y, q.z],
-            [axis.x, axis.y, axis.z],
-        ];
-        for (r, row) in ang_a.iter().enumerate() {
-            for (k, &v) in row.iter().enumerate() {
-                node.ja[(r, 3 + k)] = v;
-            }
-        }
+        // there is no motor/stop row); body b's are the negatives with r2. Each column is written
+        // whole (the blocks are column-major: `data.0[c][r]` is row r of column c).
+        let ja = &mut node.ja.data.0;
+        ja[3] = [0.0, -r1.z, r1.y, p.x, q.x, axis.x];
+        ja[4] = [r1.z, 0.0, -r1.x, p.y, q.y, axis.y];
+        ja[5] = [-r1.y, r1.x, 0.0, p.z, q.z, axis.z];
         if has_b {
-            let ang_b = [
-                [-0.0, -r2.z, r2.y],
-                [r2.z, -0.0, -r2.x],
-                [-r2.y, r2.x, -0.0],
-                [-p.x, -p.y, -p.z],
-                [-q.x, -q.y, -q.z],
-                [-axis.x, -axis.y, -axis.z],
-            ];
-            for (r, row) in ang_b.iter().enumerate() {
-                for (k, &v) in row.iter().enumerate() {
-                    node.jb[(r, 3 + k)] = v;
-                }
-            }
+            let jb = &mut node.jb.data.0;
+            jb[3] = [-0.0, r2.z, -r2.y, -p.x, -q.x, -axis.x];
+            jb[4] = [-r2.z, -0.0, r2.x, -p.y, -q.y, -axis.y];
+            jb[5] = [r2.y, -r2.x, -0.0, -p.z, -q.z, -axis.z];
         }
         let row5 = limot.unwrap_or(LimotRow {
             c: 0.0,

@@ -89,13 +89,20 @@ pub(super) fn after_step(model: &Model, state: &mut State, h: f64) -> Result<(),
     }
 }
 
-/// Refresh the angles of hinges with an awake body (sleeping bodies did not move this step).
+/// Refresh the angles of hinges with an awake body (sleeping bodies did not move this step). Fixed
+/// joints and hinges that never act keep their angle of 0.
 fn refresh_moving_hinge_angles(model: &Model, state: &mut State) {
-    for ji in 0..model.joints.len() {
-        let j = &model.joints[ji];
-        let awake = |b: usize| state.bodies.get(b).is_some_and(|x| x.enabled);
-        if awake(j.body_a) || j.body_b.is_some_and(awake) {
-            state.refresh_hinge_angle(model, ji);
+    let bodies = &state.bodies;
+    for (ji, j) in model.joints.iter().enumerate() {
+        let JointKind::Hinge(h) = &j.kind else {
+            continue;
+        };
+        let Some(a) = bodies.get(j.body_a) else {
+            continue;
+        };
+        let b = j.body_b.and_then(|b| bodies.get(b));
+        if a.enabled || b.is_some_and(|b| b.enabled) {
+            state.hinge_angles[ji] = h.angle(a, b);
         }
     }
 }
