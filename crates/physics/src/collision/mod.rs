@@ -102,14 +102,8 @@ impl WorldPlane {
     }
 }
 
-fn flipped(mut v: Vec<RawContact>) -> Vec<RawContact> {
-    for c in v.iter_mut() {
-        c.normal = -c.normal;
-    }
-    v
-}
-
-/// Contacts between two shapes at their world poses, normals pointing into the first. At most `max`.
+/// Contacts between two shapes at their world poses, normals pointing into the first. At most `max`,
+/// appended to `out` (each test writes into it: a contact list per pair would be an allocation).
 pub(crate) fn collide(
     sa: &Shape,
     pa: &Iso3,
@@ -120,69 +114,98 @@ pub(crate) fn collide(
 ) {
     use primitives::*;
     let start = out.len();
-    let found: Vec<RawContact> = match (sa, sb) {
-        (Shape::Plane { .. }, Shape::Plane { .. }) => Vec::new(),
-        (_, Shape::Plane { normal, d }) => shape_plane(sa, pa, normal, *d, pb),
-        (Shape::Plane { normal, d }, _) => flipped(shape_plane(sb, pb, normal, *d, pa)),
-        (Shape::Sphere { radius: ra }, Shape::Sphere { radius: rb }) => {
-            sphere_sphere(&pa.translation.vector, *ra, &pb.translation.vector, *rb)
-                .into_iter()
-                .collect()
+    // Whether the test took the shapes swapped (its normals point into the second shape then).
+    let swapped = match (sa, sb) {
+        (Shape::Plane { .. }, Shape::Plane { .. }) => false,
+        (_, Shape::Plane { normal, d }) => {
+            shape_plane(sa, pa, normal, *d, pb, out);
+            false
         }
-        (Shape::Sphere { radius }, Shape::Box { half_extents }) => sphere_box(
-            &pa.translation.vector,
-            *radius,
-            pb,
-            half_extents,
-            InsidePoint::Centre,
-        )
-        .into_iter()
-        .collect(),
-        (Shape::Box { half_extents }, Shape::Sphere { radius }) => flipped(
-            sphere_box(
+        (Shape::Plane { normal, d }, _) => {
+            shape_plane(sb, pb, normal, *d, pa, out);
+            true
+        }
+        (Shape::Sphere { radius: ra }, Shape::Sphere { radius: rb }) => {
+            out.extend(sphere_sphere(
+                &pa.translation.vector,
+                *ra,
+                &pb.translation.vector,
+                *rb,
+            ));
+            false
+        }
+        (Shape::Sphere { radius }, Shape::Box { half_extents }) => {
+            out.extend(sphere_box(
+                &pa.translation.vector,
+                *radius,
+                pb,
+                half_extents,
+                InsidePoint::Centre,
+            ));
+            false
+        }
+        (Shape::Box { half_extents }, Shape::Sphere { radius }) => {
+            out.extend(sphere_box(
                 &pb.translation.vector,
                 *radius,
                 pa,
                 half_extents,
                 InsidePoint::Centre,
-            )
-            .into_iter()
-            .collect(),
-        ),
+            ));
+            true
+        }
         (
             Shape::Capsule {
                 radius,
                 half_length,
             },
             Shape::Sphere { radius: rs },
-        ) => capsule_sphere(pa, *radius, *half_length, &pb.translation.vector, *rs)
-            .into_iter()
-            .collect(),
+        ) => {
+            out.extend(capsule_sphere(
+                pa,
+                *radius,
+                *half_length,
+                &pb.translation.vector,
+                *rs,
+            ));
+            false
+        }
         (
             Shape::Sphere { radius: rs },
             Shape::Capsule {
                 radius,
                 half_length,
             },
-        ) => flipped(
-            capsule_sphere(pb, *radius, *half_length, &pa.translation.vector, *rs)
-                .into_iter()
-                .collect(),
-        ),
+        ) => {
+            out.extend(capsule_sphere(
+                pb,
+                *radius,
+                *half_length,
+                &pa.translation.vector,
+                *rs,
+            ));
+            true
+        }
         (
             Shape::Capsule {
                 radius,
                 half_length,
             },
             Shape::Box { half_extents },
-        ) => capsule_box(pa, *radius, *half_length, pb, half_extents),
+        ) => {
+            out.extend(capsule_box(pa, *radius, *half_length, pb, half_extents));
+            false
+        }
         (
             Shape::Box { half_extents },
             Shape::Capsule {
                 radius,
                 half_length,
             },
-        ) => flipped(capsule_box(pb, *radius, *half_length, pa, half_extents)),
+        ) => {
+            out.extend(capsule_box(pb, *radius, *half_length, pa, half_extents));
+            true
+        }
         (
             Shape::Capsule {
                 radius: r1,
@@ -192,14 +215,22 @@ pub(crate) fn collide(
                 radius: r2,
                 half_length: h2,
             },
-        ) => capsule_capsule(pa, *r1, *h1, pb, *r2, *h2)
-            .into_iter()
-            .collect(),
+        ) => {
+            out.extend(capsule_capsule(pa, *r1, *h1, pb, *r2, *h2));
+            false
+        }
         (Shape::Box { half_extents: ea }, Shape::Box { half_extents: eb }) => {
-            boxes::box_box(pa, ea, pb, eb)
+            out.extend(boxes::box_box(pa, ea, pb, eb));
+            false
         }
     };
-    out.extend(found.into_iter().take(max));
+    // The first `max` found (flipping a normal does not depend on which are kept).
+    out.truncate(start + max);
+    if swapped {
+        for c in &mut out[start..] {
+            c.normal = -c.normal;
+        }
+    }
     // Never hand a non-finite contact to the solver.
     let mut i = start;
     while i < out.len() {

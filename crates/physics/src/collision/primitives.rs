@@ -4,22 +4,23 @@
 use super::RawContact;
 use crate::{Iso3, Shape, Vec3};
 
-/// Contacts of any bounded shape with the half-space `n . p <= d` (plane pose `plane_pose` applied).
+/// Contacts of any bounded shape with the half-space `n . p <= d` (plane pose `plane_pose` applied),
+/// appended to `out`.
 pub(crate) fn shape_plane(
     shape: &Shape,
     pose: &Iso3,
     normal: &Vec3,
     d: f64,
     plane_pose: &Iso3,
-) -> Vec<RawContact> {
+    out: &mut Vec<RawContact>,
+) {
     let len = normal.norm();
     if len.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return Vec::new();
+        return;
     }
     // The plane in world coordinates.
     let n = plane_pose.rotation * (normal / len);
     let d = d / len + n.dot(&plane_pose.translation.vector);
-    let mut out = Vec::new();
     match *shape {
         Shape::Plane { .. } => {}
         Shape::Sphere { radius } => {
@@ -94,7 +95,6 @@ pub(crate) fn shape_plane(
             }
         }
     }
-    out
 }
 
 /// Sphere a against sphere b.
