@@ -69,16 +69,17 @@ impl Stepper {
             }
             self.boxes_for_geoms = Some(model.geoms_id);
         }
-        // Sweep along the horizontal axis with the larger spread (robots standing in a row share x).
-        let spread = |k: usize| {
-            let (lo, hi) = boxes
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
-                    (lo.min(b.0[k]), hi.max(b.0[k]))
-                });
-            hi - lo
-        };
-        let axis = if spread(1) > spread(0) { 1 } else { 0 };
+        // Sweep along the horizontal axis with the larger spread (robots standing in a row share x),
+        // both spreads taken in one pass.
+        let (mut lo_x, mut hi_x) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut lo_y, mut hi_y) = (f64::INFINITY, f64::NEG_INFINITY);
+        for b in boxes.iter() {
+            lo_x = lo_x.min(b.0.x);
+            hi_x = hi_x.max(b.0.x);
+            lo_y = lo_y.min(b.0.y);
+            hi_y = hi_y.max(b.0.y);
+        }
+        let axis = if hi_y - lo_y > hi_x - lo_x { 1 } else { 0 };
         let (o1, o2) = if axis == 0 { (1, 2) } else { (0, 2) };
         // Sorted by (low end, geom index), a total order, so the result does not depend on the order
         // the boxes come in; they come in last step's order, so an insertion sort has little to do.
