@@ -14,6 +14,7 @@ impl Stepper {
         state.contacts.clear();
         self.contact_keys.clear();
         self.contact_surfaces.clear();
+        self.contact_bodies.clear();
         let pairs = self.candidate_pairs(model, state);
         let max = model.params.max_contacts_per_pair.min(16);
         let mut raw = std::mem::take(&mut self.raw);
@@ -32,6 +33,7 @@ impl Stepper {
                 continue;
             }
             let surface = SurfaceParams::mix(&ga.surface, &gb.surface);
+            let bodies = (model.geom_body_index(i), model.geom_body_index(j));
             for (k, c) in raw.iter().enumerate() {
                 state.contacts.push(Contact {
                     geom_a: GeomId(i as u32),
@@ -43,6 +45,7 @@ impl Stepper {
                 });
                 self.contact_keys.push((i as u32, j as u32, k as u32));
                 self.contact_surfaces.push(surface);
+                self.contact_bodies.push(bodies);
             }
         }
         self.raw = raw;
@@ -56,12 +59,4 @@ impl Stepper {
                 .flat_map(|(ci, c)| [(c.geom_a.index(), ci), (c.geom_b.index(), ci)]),
         );
     }
-}
-
-/// The bodies of contact `c`'s geoms (`None` for a static geom).
-pub(super) fn contact_bodies(model: &Model, c: &Contact) -> (Option<usize>, Option<usize>) {
-    (
-        model.geom_body_index(c.geom_a.index()),
-        model.geom_body_index(c.geom_b.index()),
-    )
 }

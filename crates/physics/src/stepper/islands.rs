@@ -2,7 +2,6 @@
 //! awake island (its rows, its LCP, the force feedback and the integration).
 
 use super::Stepper;
-use super::collide::contact_bodies;
 use super::integrate::{V6, integrate, inv_mass_times, island_body};
 use super::rows::{self, Assembly, NodeOrigin};
 use crate::grouped::Grouped;
@@ -52,6 +51,8 @@ pub(super) struct Island<'a> {
     pub joints: &'a [usize],
     pub contacts: &'a [usize],
     pub local: &'a [usize],
+    /// The bodies of every contact of the step (indexed as `State::contacts`).
+    pub contact_bodies: &'a [super::ContactBodies],
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -88,8 +89,8 @@ impl Stepper {
         // body of its component); the contacts join them. Every root is the smallest body of its
         // set, whatever the order of the unions, so the islands are those of uniting all pairs.
         parent.extend_from_slice(&model.joint_root);
-        for c in &state.contacts {
-            if let (Some(a), Some(b)) = contact_bodies(model, c) {
+        for &bodies in &self.contact_bodies {
+            if let (Some(a), Some(b)) = bodies {
                 union(&mut parent, a, b);
             }
         }
@@ -128,10 +129,10 @@ impl Stepper {
         }
         lists.contacts.build(
             island_count,
-            state.contacts.iter().enumerate().filter_map(|(ci, c)| {
-                let (ba, bb) = contact_bodies(model, c);
-                ba.or(bb).map(|body| (body_island[body], ci))
-            }),
+            self.contact_bodies
+                .iter()
+                .enumerate()
+                .filter_map(|(ci, &(ba, bb))| ba.or(bb).map(|body| (body_island[body], ci))),
         );
         let mut new_contact_states = std::mem::take(&mut self.contact_states_next);
         new_contact_states.clear();
@@ -155,6 +156,7 @@ impl Stepper {
                 joints: lists.joints.group(isl),
                 contacts: lists.contacts.group(isl),
                 local: &local,
+                contact_bodies: &self.contact_bodies,
             };
             let buffers = Buffers {
                 ws: &mut self.ws,

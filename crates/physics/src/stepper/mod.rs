@@ -30,15 +30,20 @@ use crate::state::{ContactKey, State};
 use crate::{PhysicsError, SurfaceParams, Vec3};
 use islands::{IslandLists, IslandScratch};
 
+/// The bodies of a contact's geoms a and b (`None` for a static geom).
+type ContactBodies = (Option<usize>, Option<usize>);
+
 /// Buffers reused from step to step; never part of a snapshot. A world steps with its own
 /// ([`crate::World::stepper_mut`] moves one between worlds or keeps it across a restore).
 #[derive(Debug, Default)]
 pub struct Stepper {
     ws: Workspace,
     raw: Vec<RawContact>,
-    /// This step's contacts' warm-start keys and mixed surfaces (parallel to `State::contacts`).
+    /// This step's contacts' warm-start keys, mixed surfaces and bodies (`None`: a static geom),
+    /// parallel to `State::contacts`.
     contact_keys: Vec<ContactKey>,
     contact_surfaces: Vec<SurfaceParams>,
+    contact_bodies: Vec<ContactBodies>,
     parent: Vec<usize>,
     island_of: Vec<usize>,
     local: Vec<usize>,

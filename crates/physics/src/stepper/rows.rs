@@ -1,6 +1,5 @@
 //! Row assembly: the constraint nodes of one island's joints and contacts, and their warm starts.
 
-use super::collide::contact_bodies;
 use super::islands::Island;
 use crate::collision::Contact;
 use crate::joint::{JointKind, plane_space};
@@ -81,7 +80,7 @@ pub(super) fn assemble(
     }
     for &ci in island.contacts {
         let c = &state.contacts[ci];
-        let (ba, bb) = contact_bodies(model, c);
+        let (ba, bb) = island.contact_bodies[ci];
         // Body a of the node must be dynamic; flip the normal if geom a is static.
         let (na, nbody, normal, a_is_geom_a) = match (ba, bb) {
             (Some(a), b) => (a, b, c.normal, true),

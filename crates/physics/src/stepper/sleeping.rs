@@ -1,7 +1,6 @@
 //! Sleeping: ODE's auto-disable of bodies that stayed idle (waking is `BodyState::wake`).
 
 use super::Stepper;
-use super::collide::contact_bodies;
 use crate::Vec3;
 use crate::model::Model;
 use crate::state::State;
@@ -28,8 +27,7 @@ impl Stepper {
                 }
             }
         }
-        for c in &state.contacts {
-            let (a, b) = contact_bodies(model, c);
+        for &(a, b) in &self.contact_bodies {
             for body in [a, b].into_iter().flatten() {
                 attached[body] = true;
             }
