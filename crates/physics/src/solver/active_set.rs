@@ -42,6 +42,9 @@ pub(crate) struct Workspace {
     cfm_h: Vec<V6>,
     rhs: Vec<V6>,
     trial: Vec<[f64; 6]>,
+    /// The forces to take if the trial point is feasible: the free rows' trial forces clamped to
+    /// their bounds, the clamped rows' forces as they are (filled with `trial`).
+    accepted: Vec<[f64; 6]>,
     edges: Vec<(usize, usize)>,
     dirty: Vec<usize>,
     /// Recently used structures keyed by node count and edge list (a robot standing on the same
@@ -263,6 +266,7 @@ pub(crate) fn solve_island(
     let mut changed: Option<usize> = None;
     // Every trial entry is written before it is read (rows below `len`), so old values may stay.
     ws.trial.resize(nc, [0.0; 6]);
+    ws.accepted.resize(nc, [0.0; 6]);
     loop {
         if factorizations >= max_iter {
             return Some(Outcome {
@@ -287,20 +291,25 @@ pub(crate) fn solve_island(
         if !solved {
             return None;
         }
-        // Newton point of the free rows.
+        // Newton point of the free rows, and what to take if it turns out feasible (one pass).
         let mut alpha = 1.0;
         let mut blocking: Option<(usize, usize, RowState)> = None;
+        let mut any_clamped = false;
         let rows = nodes.iter().zip(states.iter()).zip(lambda.iter());
         let targets = ws.trial.iter_mut().zip(&ws.rhs[nb..]);
-        for (ci, (((node, st), lam), (trial, out))) in rows.zip(targets).enumerate() {
+        let rows = rows.zip(targets).zip(ws.accepted.iter_mut());
+        for (ci, ((((node, st), lam), (trial, out)), accepted)) in rows.enumerate() {
+            let mut take = *lam;
             for r in 0..node.len.min(6) {
                 if st[r] != RowState::Free {
                     trial[r] = lam[r];
+                    any_clamped = true;
                     continue;
                 }
                 let target = out[r];
                 trial[r] = target;
                 let (lo, hi) = (node.lo[r], node.hi[r]);
+                take[r] = clamp(target, lo, hi);
                 let cur = lam[r];
                 let slack = 1e-12 * (1.0 + cur.abs());
                 if target < lo - slack {
@@ -317,6 +326,7 @@ pub(crate) fn solve_island(
                     }
                 }
             }
+            *accepted = take;
         }
         if let Some((bc, br, bstate)) = blocking {
             let alpha = alpha.clamp(0.0, 1.0);
@@ -335,17 +345,7 @@ pub(crate) fn solve_island(
             continue;
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
-        let mut any_clamped = false;
-        let rows = nodes.iter().zip(states.iter());
-        for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
-            for r in 0..node.len.min(6) {
-                if st[r] == RowState::Free {
-                    lam[r] = clamp(trial[r], node.lo[r], node.hi[r]);
-                } else {
-                    any_clamped = true;
-                }
-            }
-        }
+        lambda[..nc].copy_from_slice(&ws.accepted);
         if !any_clamped {
             return Some(Outcome {
                 factorizations,
