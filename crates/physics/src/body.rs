@@ -147,12 +147,14 @@ impl BodyState {
 }
 
 /// True if every number is finite, without a branch per number: `x * 0` is zero for a finite `x`
-/// and NaN for an infinite or NaN one, and a NaN survives the sum.
+/// and NaN for an infinite or NaN one, and a NaN survives any sum. The products are summed in four
+/// independent lanes (the order does not matter for the answer), which the compiler can pack two
+/// to an instruction.
 #[inline(always)]
 fn all_finite(xs: &[f64]) -> bool {
-    let mut sum = 0.0;
-    for &x in xs {
-        sum += x * 0.0;
+    let mut lanes = [0.0; 4];
+    for (i, &x) in xs.iter().enumerate() {
+        lanes[i % 4] += x * 0.0;
     }
-    sum == 0.0
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) == 0.0
 }
