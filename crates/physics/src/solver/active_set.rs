@@ -102,23 +102,23 @@ pub(crate) struct Outcome {
     pub capped: bool,
 }
 
-/// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case), else
-/// recomputed from `lambda` (after hitting the iteration cap) with `inv_mass_times(k, f)`, body
-/// `k`'s `M^-1 f` (the island bodies carry no inverse inertia: only this rare case needs one).
-pub(crate) fn constraint_accelerations(
+/// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case: the
+/// solver's buffer itself), else recomputed from `lambda` into `out` (after hitting the iteration
+/// cap) with `inv_mass_times(k, f)`, body `k`'s `M^-1 f` (the island bodies carry no inverse
+/// inertia: only this rare case needs one).
+pub(crate) fn constraint_accelerations<'a>(
     bodies: &[IslandBody],
     inv_mass_times: impl Fn(usize, &V6) -> V6,
     nodes: &[ConstraintNode],
     lambda: &[[f64; 6]],
-    ws: &Workspace,
+    ws: &'a Workspace,
     outcome: &Outcome,
-    out: &mut Vec<V6>,
-) {
-    out.clear();
+    out: &'a mut Vec<V6>,
+) -> &'a [V6] {
     if !outcome.capped && ws.rhs.len() >= bodies.len() {
-        out.extend_from_slice(&ws.rhs[..bodies.len()]);
-        return;
+        return &ws.rhs[..bodies.len()];
     }
+    out.clear();
     out.resize(bodies.len(), V6::zeros());
     let mut force = vec![V6::zeros(); bodies.len()];
     for (k, node) in nodes.iter().enumerate() {
@@ -131,6 +131,7 @@ pub(crate) fn constraint_accelerations(
     for k in 0..bodies.len() {
         out[k] = inv_mass_times(k, &force[k]);
     }
+    out
 }
 
 /// Row `r` of `J v`, summed over the columns in order as nalgebra's matrix-vector product sums them

@@ -242,12 +242,14 @@ fn step_island(
         ));
     }
     let nodes = &nodes[..used];
-    // The solver sets every force of `lambda` and `constraint_accelerations` every entry of
-    // `constraint_force`; an island without constraints gets none.
+    // The solver sets every force of `lambda`, and `constraint_accelerations` gives every body's
+    // constraint acceleration (the solver's own buffer, as a rule); an island without constraints
+    // gets none.
     lambda.resize(nodes.len(), [0.0; 6]);
-    if nodes.is_empty() {
+    let constraint_acc: &[V6] = if nodes.is_empty() {
         constraint_force.clear();
         constraint_force.resize(bodies.len(), V6::zeros());
+        constraint_force
     } else {
         rows::warm_starts(state, keys, origins, states);
         let outcome = solve_island(
@@ -269,7 +271,7 @@ fn step_island(
             let (lin, ang) = (f.fixed_rows::<3>(0).into(), f.fixed_rows::<3>(3).into());
             inv_mass_times(&all_bodies[bodies[k]], &rots[k], &lin, &ang)
         };
-        constraint_accelerations(
+        let acc = constraint_accelerations(
             island_bodies,
             inv_mass_times,
             nodes,
@@ -294,11 +296,12 @@ fn step_island(
                 }
             }
         }
-    }
+        acc
+    };
     // Semi-implicit Euler: velocities first, then positions with the new velocities.
     for (k, &bi) in bodies.iter().enumerate() {
         // v += h M^-1 (f_ext + J^T lambda), the constraint part as the solver computed it.
-        let acc = island_bodies[k].free_acc + constraint_force[k];
+        let acc = island_bodies[k].free_acc + constraint_acc[k];
         integrate(&mut state.bodies[bi], &acc, h);
     }
     Ok(())
