@@ -141,6 +141,31 @@ impl ConstraintNode {
         }
     }
 
+    /// Set the node's rows to `rows` (at most six) and its padding rows to what `new` holds, as
+    /// pushing each row and then `finish` would, but writing each block whole.
+    #[inline(always)]
+    pub fn set_rows(&mut self, rows: &[Row]) {
+        self.hinge_constants = None;
+        let mut ja = [[0.0; 6]; 6];
+        let mut jb = [[0.0; 6]; 6];
+        let (mut c, mut cfm, mut lo, mut hi) = ([0.0; 6], [1.0; 6], [0.0; 6], [0.0; 6]);
+        let rows = &rows[..rows.len().min(6)];
+        for (r, row) in rows.iter().enumerate() {
+            for j in 0..6 {
+                ja[j][r] = row.ja[j];
+                jb[j][r] = row.jb[j];
+            }
+            c[r] = row.c;
+            cfm[r] = row.cfm;
+            lo[r] = row.lo;
+            hi[r] = row.hi;
+        }
+        self.ja.data.0 = ja;
+        self.jb.data.0 = jb;
+        (self.c, self.cfm, self.lo, self.hi) = (c, cfm, lo, hi);
+        self.len = rows.len();
+    }
+
     /// Append a row (silently ignored beyond six; callers never produce more).
     pub fn push(&mut self, row: Row) {
         self.hinge_constants = None;

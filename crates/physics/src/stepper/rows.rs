@@ -90,7 +90,6 @@ pub(super) fn assemble(
         let surface = &surfaces[ci];
         let node = next_node(nodes, &mut used, local[na], nbody.map(|b| local[b]));
         contact_rows(model, state, c, surface, na, nbody, &normal, fps, node);
-        node.finish();
         origins.push(NodeOrigin::Contact(ci, a_is_geom_a));
     }
     used
@@ -149,7 +148,8 @@ fn next_node<'a>(
 }
 
 /// A contact's three rows on body `a` (dynamic) and `b`: the normal row (soft ERP/CFM, the
-/// surface layer, bounce) and two friction rows bounded by `mu` with the slip as CFM.
+/// surface layer, bounce) and two friction rows bounded by `mu` with the slip as CFM (the node's
+/// rows set whole, padding rows included).
 #[allow(clippy::too_many_arguments)]
 fn contact_rows(
     model: &Model,
@@ -192,14 +192,14 @@ fn contact_rows(
             n_row.c = n_row.c.max(-bounce * outgoing);
         }
     }
-    node.push(n_row);
     let (t1, t2) = plane_space(normal);
     let slip = surface.slip.unwrap_or(world_cfm);
     let mu = surface.mu.max(0.0);
-    for t in [t1, t2] {
-        let mut row = make(&t, slip);
+    let friction = |t: &Vec3| {
+        let mut row = make(t, slip);
         row.lo = -mu;
         row.hi = mu;
-        node.push(row);
-    }
+        row
+    };
+    node.set_rows(&[n_row, friction(&t1), friction(&t2)]);
 }
