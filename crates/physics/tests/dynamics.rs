@@ -250,3 +250,34 @@ fn placing_a_sleeping_body_leaves_it_asleep_where_it_is_put() {
         "a woken ball falls"
     );
 }
+
+#[test]
+fn a_ball_dropped_onto_a_resting_ball_stays_on_it() {
+    // Apart, each ball is its own island (touching only the static ground); once they touch, one
+    // island holds both, and the contact between them carries the upper ball's weight.
+    let mut world = World::new(awake_params());
+    let ground = add_ground(&mut world);
+    let (lower, lower_geom) = add_ball(&mut world, Vec3::new(0.0, 0.0, BALL_RADIUS));
+    let (upper, upper_geom) = add_ball(&mut world, Vec3::new(0.0, 0.0, 3.0 * BALL_RADIUS + 0.02));
+    let between = |world: &World| {
+        world.contacts().iter().any(|c| {
+            let pair = [c.geom_a, c.geom_b];
+            pair.contains(&lower_geom) && pair.contains(&upper_geom)
+        })
+    };
+    let mut touched = false;
+    for _ in 0..100 {
+        world.step(0.02).unwrap();
+        touched |= between(&world);
+    }
+    assert!(touched, "the balls must touch");
+    assert!(between(&world), "the upper ball must end on the lower one");
+    let gap = world.body_pose(upper).translation.z - world.body_pose(lower).translation.z;
+    assert!(
+        (gap - 2.0 * BALL_RADIUS).abs() < 2e-3,
+        "centre distance {gap} (two radii {})",
+        2.0 * BALL_RADIUS
+    );
+    assert!(world.body_linvel(upper).norm() < 1e-2);
+    assert!(world.geom_contacts(ground).count() > 0);
+}

@@ -22,6 +22,10 @@ pub(super) struct IslandLists {
     /// stays.
     grouped_island: Vec<usize>,
     grouped_joints: Option<u64>,
+    /// `Some((joints_id, body count))` when the last step's islands were the joint components
+    /// alone (no contact between two bodies): a step whose contacts join no two bodies either, with
+    /// the same joints and bodies, has the same islands and groupings of bodies and joints.
+    joints_only: Option<(u64, usize)>,
     /// Island number of each union-find root.
     root_slot: Vec<usize>,
     members: Grouped,
@@ -83,50 +87,16 @@ impl Stepper {
         h: f64,
     ) -> Result<(), PhysicsError> {
         let nb = state.bodies.len();
-        let mut parent = std::mem::take(&mut self.parent);
-        parent.clear();
-        // The joints' components are the model's (each body points at its root, the smallest
-        // body of its component); the contacts join them. Every root is the smallest body of its
-        // set, whatever the order of the unions, so the islands are those of uniting all pairs.
-        parent.extend_from_slice(&model.joint_root);
-        for &bodies in &self.contact_bodies {
-            if let (Some(a), Some(b)) = bodies {
-                union(&mut parent, a, b);
-            }
-        }
-        // Island members in body order; islands in order of their smallest body.
-        let mut island_of = std::mem::take(&mut self.island_of);
-        island_of.clear();
-        island_of.extend((0..nb).map(|i| find(&mut parent, i)));
         let mut lists = std::mem::take(&mut self.islands);
-        lists.root_slot.clear();
-        lists.root_slot.resize(nb, usize::MAX);
-        lists.body_island.clear();
-        let mut island_count = 0;
-        for &r in island_of.iter() {
-            if lists.root_slot[r] == usize::MAX {
-                lists.root_slot[r] = island_count;
-                island_count += 1;
-            }
-            lists.body_island.push(lists.root_slot[r]);
+        let joins = |&(a, b): &super::ContactBodies| a.is_some() && b.is_some();
+        let joints_only = !self.contact_bodies.iter().any(joins);
+        let key = (model.joints_id, nb);
+        if !(joints_only && lists.joints_only == Some(key)) {
+            self.find_islands(model, nb, &mut lists);
+            lists.joints_only = joints_only.then_some(key);
         }
+        let island_count = lists.members.groups();
         let body_island = &lists.body_island;
-        if lists.grouped_joints != Some(model.joints_id) || lists.grouped_island != *body_island {
-            lists
-                .members
-                .build(island_count, body_island.iter().copied().zip(0..nb));
-            lists.joints.build(
-                island_count,
-                model
-                    .joints
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, j)| j.body_a != usize::MAX)
-                    .map(|(ji, j)| (body_island[j.body_a], ji)),
-            );
-            lists.grouped_island.clone_from(body_island);
-            lists.grouped_joints = Some(model.joints_id);
-        }
         lists.contacts.build(
             island_count,
             self.contact_bodies
@@ -173,10 +143,59 @@ impl Stepper {
         new_contact_states.sort_unstable_by_key(|x| x.0);
         self.contact_states_next = std::mem::replace(&mut state.contact_states, new_contact_states);
         self.islands = lists;
-        self.parent = parent;
-        self.island_of = island_of;
         self.local = local;
         result
+    }
+}
+
+impl Stepper {
+    /// Number the islands (`lists.body_island`) and group the bodies and joints by island.
+    fn find_islands(&mut self, model: &Model, nb: usize, lists: &mut IslandLists) {
+        let mut parent = std::mem::take(&mut self.parent);
+        parent.clear();
+        // The joints' components are the model's (each body points at its root, the smallest
+        // body of its component); the contacts join them. Every root is the smallest body of its
+        // set, whatever the order of the unions, so the islands are those of uniting all pairs.
+        parent.extend_from_slice(&model.joint_root);
+        for &bodies in &self.contact_bodies {
+            if let (Some(a), Some(b)) = bodies {
+                union(&mut parent, a, b);
+            }
+        }
+        // Island members in body order; islands in order of their smallest body.
+        let mut island_of = std::mem::take(&mut self.island_of);
+        island_of.clear();
+        island_of.extend((0..nb).map(|i| find(&mut parent, i)));
+        lists.root_slot.clear();
+        lists.root_slot.resize(nb, usize::MAX);
+        lists.body_island.clear();
+        let mut island_count = 0;
+        for &r in island_of.iter() {
+            if lists.root_slot[r] == usize::MAX {
+                lists.root_slot[r] = island_count;
+                island_count += 1;
+            }
+            lists.body_island.push(lists.root_slot[r]);
+        }
+        let body_island = &lists.body_island;
+        if lists.grouped_joints != Some(model.joints_id) || lists.grouped_island != *body_island {
+            lists
+                .members
+                .build(island_count, body_island.iter().copied().zip(0..nb));
+            lists.joints.build(
+                island_count,
+                model
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, j)| j.body_a != usize::MAX)
+                    .map(|(ji, j)| (body_island[j.body_a], ji)),
+            );
+            lists.grouped_island.clone_from(body_island);
+            lists.grouped_joints = Some(model.joints_id);
+        }
+        self.parent = parent;
+        self.island_of = island_of;
     }
 }
 
