@@ -127,6 +127,10 @@ impl Stepper {
 /// boxes in last step's order).
 fn insertion_sort_by<T: Copy>(v: &mut [T], mut cmp: impl FnMut(&T, &T) -> std::cmp::Ordering) {
     for k in 1..v.len() {
+        // In place already (the common case): nothing to move.
+        if cmp(&v[k - 1], &v[k]) != std::cmp::Ordering::Greater {
+            continue;
+        }
         let x = v[k];
         let mut at = k;
         while at > 0 && cmp(&v[at - 1], &x) == std::cmp::Ordering::Greater {
