@@ -240,7 +240,12 @@ pub(crate) fn solve_island(
                 if mag > bmax {
                     bmax = mag;
                 }
-                let bound = bound_of(node, r, guess[r]);
+                // A free guess starts free at zero (as `st` and `lam` hold already).
+                let bound = match guess[r] {
+                    RowState::Free => continue,
+                    RowState::Lo => node.lo[r],
+                    RowState::Hi => node.hi[r],
+                };
                 if bound.is_finite() {
                     st[r] = guess[r];
                     lam[r] = bound;
