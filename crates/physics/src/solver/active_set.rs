@@ -315,6 +315,12 @@ pub(crate) fn solve_island(
                 let target = out[r];
                 trial[r] = target;
                 let (lo, hi) = (node.lo[r], node.hi[r]);
+                if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                    // An unbounded row (most joint rows) never blocks and clamps to itself:
+                    // neither test below can hold, whatever `cur` and `target` are.
+                    take[r] = target;
+                    continue;
+                }
                 take[r] = clamp(target, lo, hi);
                 let cur = lam[r];
                 let slack = 1e-12 * (1.0 + cur.abs());
