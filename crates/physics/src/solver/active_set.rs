@@ -271,8 +271,12 @@ pub(crate) fn solve_island(
     let mut factorizations = 0;
     let mut changed: Option<usize> = None;
     // Every trial entry is written before it is read (rows below `len`), so old values may stay.
-    ws.trial.resize(nc, [0.0; 6]);
-    ws.accepted.resize(nc, [0.0; 6]);
+    // Grown only: an island with fewer nodes uses the first `nc` (a robot's island and the ball's
+    // alternate every step).
+    if ws.trial.len() < nc {
+        ws.trial.resize(nc, [0.0; 6]);
+        ws.accepted.resize(nc, [0.0; 6]);
+    }
     loop {
         if factorizations >= max_iter {
             return Some(Outcome {
@@ -302,8 +306,8 @@ pub(crate) fn solve_island(
         let mut blocking: Option<(usize, usize, RowState)> = None;
         let mut any_clamped = false;
         let rows = nodes.iter().zip(states.iter()).zip(lambda.iter());
-        let targets = ws.trial.iter_mut().zip(&ws.rhs[nb..]);
-        let rows = rows.zip(targets).zip(ws.accepted.iter_mut());
+        let targets = ws.trial[..nc].iter_mut().zip(&ws.rhs[nb..]);
+        let rows = rows.zip(targets).zip(ws.accepted[..nc].iter_mut());
         for (ci, ((((node, st), lam), (trial, out)), accepted)) in rows.enumerate() {
             let mut take = *lam;
             for r in 0..node.len.min(6) {
@@ -357,7 +361,7 @@ pub(crate) fn solve_island(
             continue;
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
-        lambda[..nc].copy_from_slice(&ws.accepted);
+        lambda[..nc].copy_from_slice(&ws.accepted[..nc]);
         if !any_clamped {
             return Some(Outcome {
                 factorizations,
