@@ -43,7 +43,7 @@ pub(crate) struct Workspace {
     rhs: Vec<V6>,
     trial: Vec<[f64; 6]>,
     /// The forces to take if the trial point is feasible: the free rows' trial forces clamped to
-    /// their bounds, the clamped rows' forces as they are (filled with `trial`).
+    /// their bounds, the clamped rows' forces as they are (filled by the trial pass).
     accepted: Vec<[f64; 6]>,
     edges: Vec<(usize, usize)>,
     dirty: Vec<usize>,

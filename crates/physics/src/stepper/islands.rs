@@ -146,9 +146,7 @@ impl Stepper {
         self.local = local;
         result
     }
-}
 
-impl Stepper {
     /// Number the islands (`lists.body_island`) and group the bodies and joints by island.
     fn find_islands(&mut self, model: &Model, nb: usize, lists: &mut IslandLists) {
         let mut parent = std::mem::take(&mut self.parent);
