@@ -2,7 +2,6 @@
 //! awake island (its rows, its LCP, the force feedback and the integration).
 
 use super::Stepper;
-use super::collide::contact_bodies;
 use super::integrate::{V6, integrate, inv_mass_times, island_body};
 use super::rows::{self, Assembly, NodeOrigin};
 use crate::grouped::Grouped;
@@ -18,6 +17,15 @@ use crate::{Mat3, PhysicsError, SurfaceParams, Vec3};
 pub(super) struct IslandLists {
     /// Island of each body, numbered in order of the island's smallest body.
     body_island: Vec<usize>,
+    /// The body islands `members` and `joints` were grouped for, with the joint set
+    /// (`Model::joints_id`): while neither changes (a robot standing on its feet), the grouping
+    /// stays.
+    grouped_island: Vec<usize>,
+    grouped_joints: Option<u64>,
+    /// `Some((joints_id, body count))` when the last step's islands were the joint components
+    /// alone (no contact between two bodies): a step whose contacts join no two bodies either, with
+    /// the same joints and bodies, has the same islands and groupings of bodies and joints.
+    joints_only: Option<(u64, usize)>,
     /// Island number of each union-find root.
     root_slot: Vec<usize>,
     members: Grouped,
@@ -47,6 +55,8 @@ pub(super) struct Island<'a> {
     pub joints: &'a [usize],
     pub contacts: &'a [usize],
     pub local: &'a [usize],
+    /// The bodies of every contact of the step (indexed as `State::contacts`).
+    pub contact_bodies: &'a [super::ContactBodies],
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -77,57 +87,22 @@ impl Stepper {
         h: f64,
     ) -> Result<(), PhysicsError> {
         let nb = state.bodies.len();
-        let mut parent = std::mem::take(&mut self.parent);
-        parent.clear();
-        parent.extend(0..nb);
-        for j in &model.joints {
-            if j.body_a == usize::MAX {
-                continue;
-            }
-            if let Some(b) = j.body_b {
-                union(&mut parent, j.body_a, b);
-            }
-        }
-        for c in &state.contacts {
-            if let (Some(a), Some(b)) = contact_bodies(model, c) {
-                union(&mut parent, a, b);
-            }
-        }
-        // Island members in body order; islands in order of their smallest body.
-        let mut island_of = std::mem::take(&mut self.island_of);
-        island_of.clear();
-        island_of.extend((0..nb).map(|i| find(&mut parent, i)));
         let mut lists = std::mem::take(&mut self.islands);
-        lists.root_slot.clear();
-        lists.root_slot.resize(nb, usize::MAX);
-        lists.body_island.clear();
-        let mut island_count = 0;
-        for &r in island_of.iter() {
-            if lists.root_slot[r] == usize::MAX {
-                lists.root_slot[r] = island_count;
-                island_count += 1;
-            }
-            lists.body_island.push(lists.root_slot[r]);
+        let joins = |&(a, b): &super::ContactBodies| a.is_some() && b.is_some();
+        let joints_only = !self.contact_bodies.iter().any(joins);
+        let key = (model.joints_id, nb);
+        if !(joints_only && lists.joints_only == Some(key)) {
+            self.find_islands(model, nb, &mut lists);
+            lists.joints_only = joints_only.then_some(key);
         }
+        let island_count = lists.members.groups();
         let body_island = &lists.body_island;
-        lists
-            .members
-            .build(island_count, body_island.iter().copied().zip(0..nb));
-        lists.joints.build(
-            island_count,
-            model
-                .joints
-                .iter()
-                .enumerate()
-                .filter(|(_, j)| j.body_a != usize::MAX)
-                .map(|(ji, j)| (body_island[j.body_a], ji)),
-        );
         lists.contacts.build(
             island_count,
-            state.contacts.iter().enumerate().filter_map(|(ci, c)| {
-                let (ba, bb) = contact_bodies(model, c);
-                ba.or(bb).map(|body| (body_island[body], ci))
-            }),
+            self.contact_bodies
+                .iter()
+                .enumerate()
+                .filter_map(|(ci, &(ba, bb))| ba.or(bb).map(|body| (body_island[body], ci))),
         );
         let mut new_contact_states = std::mem::take(&mut self.contact_states_next);
         new_contact_states.clear();
@@ -151,6 +126,7 @@ impl Stepper {
                 joints: lists.joints.group(isl),
                 contacts: lists.contacts.group(isl),
                 local: &local,
+                contact_bodies: &self.contact_bodies,
             };
             let buffers = Buffers {
                 ws: &mut self.ws,
@@ -167,10 +143,57 @@ impl Stepper {
         new_contact_states.sort_unstable_by_key(|x| x.0);
         self.contact_states_next = std::mem::replace(&mut state.contact_states, new_contact_states);
         self.islands = lists;
-        self.parent = parent;
-        self.island_of = island_of;
         self.local = local;
         result
+    }
+
+    /// Number the islands (`lists.body_island`) and group the bodies and joints by island.
+    fn find_islands(&mut self, model: &Model, nb: usize, lists: &mut IslandLists) {
+        let mut parent = std::mem::take(&mut self.parent);
+        parent.clear();
+        // The joints' components are the model's (each body points at its root, the smallest
+        // body of its component); the contacts join them. Every root is the smallest body of its
+        // set, whatever the order of the unions, so the islands are those of uniting all pairs.
+        parent.extend_from_slice(&model.joint_root);
+        for &bodies in &self.contact_bodies {
+            if let (Some(a), Some(b)) = bodies {
+                union(&mut parent, a, b);
+            }
+        }
+        // Island members in body order; islands in order of their smallest body.
+        let mut island_of = std::mem::take(&mut self.island_of);
+        island_of.clear();
+        island_of.extend((0..nb).map(|i| find(&mut parent, i)));
+        lists.root_slot.clear();
+        lists.root_slot.resize(nb, usize::MAX);
+        lists.body_island.clear();
+        let mut island_count = 0;
+        for &r in island_of.iter() {
+            if lists.root_slot[r] == usize::MAX {
+                lists.root_slot[r] = island_count;
+                island_count += 1;
+            }
+            lists.body_island.push(lists.root_slot[r]);
+        }
+        let body_island = &lists.body_island;
+        if lists.grouped_joints != Some(model.joints_id) || lists.grouped_island != *body_island {
+            lists
+                .members
+                .build(island_count, body_island.iter().copied().zip(0..nb));
+            lists.joints.build(
+                island_count,
+                model
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, j)| j.body_a != usize::MAX)
+                    .map(|(ji, j)| (body_island[j.body_a], ji)),
+            );
+            lists.grouped_island.clone_from(body_island);
+            lists.grouped_joints = Some(model.joints_id);
+        }
+        self.parent = parent;
+        self.island_of = island_of;
     }
 }
 
@@ -236,12 +259,14 @@ fn step_island(
         ));
     }
     let nodes = &nodes[..used];
-    // The solver sets every force of `lambda` and `constraint_accelerations` every entry of
-    // `constraint_force`; an island without constraints gets none.
+    // The solver sets every force of `lambda`, and `constraint_accelerations` gives every body's
+    // constraint acceleration (the solver's own buffer, as a rule); an island without constraints
+    // gets none.
     lambda.resize(nodes.len(), [0.0; 6]);
-    if nodes.is_empty() {
+    let constraint_acc: &[V6] = if nodes.is_empty() {
         constraint_force.clear();
         constraint_force.resize(bodies.len(), V6::zeros());
+        constraint_force
     } else {
         rows::warm_starts(state, keys, origins, states);
         let outcome = solve_island(
@@ -263,7 +288,7 @@ fn step_island(
             let (lin, ang) = (f.fixed_rows::<3>(0).into(), f.fixed_rows::<3>(3).into());
             inv_mass_times(&all_bodies[bodies[k]], &rots[k], &lin, &ang)
         };
-        constraint_accelerations(
+        let acc = constraint_accelerations(
             island_bodies,
             inv_mass_times,
             nodes,
@@ -288,11 +313,12 @@ fn step_island(
                 }
             }
         }
-    }
+        acc
+    };
     // Semi-implicit Euler: velocities first, then positions with the new velocities.
     for (k, &bi) in bodies.iter().enumerate() {
         // v += h M^-1 (f_ext + J^T lambda), the constraint part as the solver computed it.
-        let acc = island_bodies[k].free_acc + constraint_force[k];
+        let acc = island_bodies[k].free_acc + constraint_acc[k];
         integrate(&mut state.bodies[bi], &acc, h);
     }
     Ok(())

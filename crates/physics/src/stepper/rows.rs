@@ -1,6 +1,5 @@
 //! Row assembly: the constraint nodes of one island's joints and contacts, and their warm starts.
 
-use super::collide::contact_bodies;
 use super::islands::Island;
 use crate::collision::Contact;
 use crate::joint::{JointKind, plane_space};
@@ -81,7 +80,7 @@ pub(super) fn assemble(
     }
     for &ci in island.contacts {
         let c = &state.contacts[ci];
-        let (ba, bb) = contact_bodies(model, c);
+        let (ba, bb) = island.contact_bodies[ci];
         // Body a of the node must be dynamic; flip the normal if geom a is static.
         let (na, nbody, normal, a_is_geom_a) = match (ba, bb) {
             (Some(a), b) => (a, b, c.normal, true),
@@ -91,7 +90,6 @@ pub(super) fn assemble(
         let surface = &surfaces[ci];
         let node = next_node(nodes, &mut used, local[na], nbody.map(|b| local[b]));
         contact_rows(model, state, c, surface, na, nbody, &normal, fps, node);
-        node.finish();
         origins.push(NodeOrigin::Contact(ci, a_is_geom_a));
     }
     used
@@ -106,15 +104,28 @@ pub(super) fn warm_starts(
     states: &mut Vec<[RowState; 6]>,
 ) {
     states.clear();
+    let last = &state.contact_states;
+    // The island's contacts come in index order, whose keys increase (pairs in order, then the
+    // index within the pair), and the last step's states are sorted by key: one merge walk finds
+    // them. A key below the last one (never, but cheap to allow) starts the walk over.
+    let mut at = 0;
+    let mut prev = None;
     for o in origins.iter() {
         states.push(match *o {
             NodeOrigin::Joint(ji) => state.joint_states[ji],
             NodeOrigin::Contact(ci, _) => {
                 let key = keys[ci];
-                state
-                    .contact_states
-                    .binary_search_by_key(&key, |x| x.0)
-                    .map_or([RowState::Free; 6], |p| state.contact_states[p].1)
+                if prev.is_some_and(|p| key < p) {
+                    at = 0;
+                }
+                prev = Some(key);
+                while at < last.len() && last[at].0 < key {
+                    at += 1;
+                }
+                match last.get(at) {
+                    Some(&(k, s)) if k == key => s,
+                    _ => [RowState::Free; 6],
+                }
             }
         });
     }
@@ -137,7 +148,8 @@ fn next_node<'a>(
 }
 
 /// A contact's three rows on body `a` (dynamic) and `b`: the normal row (soft ERP/CFM, the
-/// surface layer, bounce) and two friction rows bounded by `mu` with the slip as CFM.
+/// surface layer, bounce) and two friction rows bounded by `mu` with the slip as CFM (the node's
+/// rows set whole, padding rows included).
 #[allow(clippy::too_many_arguments)]
 fn contact_rows(
     model: &Model,
@@ -180,15 +192,15 @@ fn contact_rows(
             n_row.c = n_row.c.max(-bounce * outgoing);
         }
     }
-    node.push(n_row);
     let (t1, t2) = plane_space(normal);
     let slip = surface.slip.unwrap_or(world_cfm);
     let mu = surface.mu.max(0.0);
-    for t in [t1, t2] {
-        let mut row = make(&t, slip);
+    let friction = |t: &Vec3| {
+        let mut row = make(t, slip);
         row.lo = -mu;
         row.hi = mu;
-        node.push(row);
-    }
+        row
+    };
+    node.set_rows(&[n_row, friction(&t1), friction(&t2)]);
     node.point_a = Some(ra);
 }
