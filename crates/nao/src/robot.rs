@@ -352,10 +352,10 @@ impl Robot {
         // Sleeping feet are scanned too: a robot moved while asleep stays asleep (`World::place_body`), and a
         // foot lifted off the ground that way loses its reading, as in the original, whose contact list
         // is rebuilt by every collision pass while the forces of a sleeping foot's contacts stay as they were.
-        let mut sums = vec![ContactSum::default(); frps.len()];
         // Each sensor's contacts through the world's per-geom index (in contact order, so the sums
         // are the same as over a scan of all contacts, which cost every robot the whole field's).
-        for (sum, frp) in sums.iter_mut().zip(frps) {
+        for (index, frp) in frps.iter().enumerate() {
+            let mut sum = ContactSum::default();
             if let Some(g) = self.geoms[frp.body] {
                 for contact in world.geom_contacts(g) {
                     if !unfelt.contains(&contact.other) {
@@ -363,9 +363,7 @@ impl Robot {
                     }
                 }
             }
-        }
-        for (index, sum) in sums.iter().enumerate() {
-            let body = self.bodies[frps[index].body];
+            let body = self.bodies[frp.body];
             let fresh = sum.value(&world.body_pose(body));
             self.frp_values[index] = match (fresh, self.frp_values[index]) {
                 (Some(_), Some(stale)) if !world.body_enabled(body) => Some(stale),
