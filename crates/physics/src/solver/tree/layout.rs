@@ -89,16 +89,14 @@ impl TreeSolver {
         // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
         for n in nodes.iter().filter(|n| n.rigid) {
             let c = &n.cfm;
-            let soft = c[0] > 0.0
-                && c[1] > 0.0
-                && c[2] > 0.0
-                && c[0].is_finite()
-                && c[1].is_finite()
-                && c[2].is_finite();
+            // (For a positive number, finite is below infinity: two comparisons where `is_finite`
+            // takes integer work.)
+            let inf = f64::INFINITY;
+            let soft =
+                c[0] > 0.0 && c[1] > 0.0 && c[2] > 0.0 && c[0] < inf && c[1] < inf && c[2] < inf;
             let hard = c[0] == 0.0 && c[1] == 0.0 && c[2] == 0.0;
             // Each angular row is softened on its own (a rank-one update), so any CFM >= 0 will do.
-            let angular =
-                c[3] >= 0.0 && c[4] >= 0.0 && c[5] >= 0.0 && (c[3] + c[4] + c[5]).is_finite();
+            let angular = c[3] >= 0.0 && c[4] >= 0.0 && c[5] >= 0.0 && c[3] + c[4] + c[5] < inf;
             if n.len != 6 || !(soft || hard) || !angular {
                 return false;
             }
@@ -169,13 +167,21 @@ impl TreeSolver {
             self.layout.leaves.clear();
             return false;
         }
-        for edge in self.layout.edges.iter_mut() {
-            match Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent) {
-                Some(e) => *edge = e,
-                None => return false,
-            }
+        // Breadth-first: a parent's edge is refreshed before its children's, whose `t` reads the
+        // parent's reference shift.
+        let layout = &mut self.layout;
+        for e in 0..layout.edges.len() {
+            let edge = layout.edges[e];
+            let Some(fresh) = Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent)
+            else {
+                return false;
+            };
+            layout.edges[e] = fresh;
+            let parent_shift = edge
+                .parent
+                .map_or(Vec3::zeros(), |p| layout.reference_shift(p));
+            layout.edges[e].t = fresh.s_parent - parent_shift;
         }
-        self.layout.set_reference_shifts();
         true
     }
 
