@@ -42,6 +42,9 @@ pub(crate) struct Workspace {
     cfm_h: Vec<V6>,
     rhs: Vec<V6>,
     trial: Vec<[f64; 6]>,
+    /// The forces to take if the trial point is feasible: the free rows' trial forces clamped to
+    /// their bounds, the clamped rows' forces as they are (filled by the trial pass).
+    accepted: Vec<[f64; 6]>,
     edges: Vec<(usize, usize)>,
     dirty: Vec<usize>,
     /// Recently used structures keyed by node count and edge list (a robot standing on the same
@@ -99,23 +102,23 @@ pub(crate) struct Outcome {
     pub capped: bool,
 }
 
-/// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case), else
-/// recomputed from `lambda` (after hitting the iteration cap) with `inv_mass_times(k, f)`, body
-/// `k`'s `M^-1 f` (the island bodies carry no inverse inertia: only this rare case needs one).
-pub(crate) fn constraint_accelerations(
+/// `M^-1 J^T lambda` per body: from the last solve when it produced `lambda` (the normal case: the
+/// solver's buffer itself), else recomputed from `lambda` into `out` (after hitting the iteration
+/// cap) with `inv_mass_times(k, f)`, body `k`'s `M^-1 f` (the island bodies carry no inverse
+/// inertia: only this rare case needs one).
+pub(crate) fn constraint_accelerations<'a>(
     bodies: &[IslandBody],
     inv_mass_times: impl Fn(usize, &V6) -> V6,
     nodes: &[ConstraintNode],
     lambda: &[[f64; 6]],
-    ws: &Workspace,
+    ws: &'a Workspace,
     outcome: &Outcome,
-    out: &mut Vec<V6>,
-) {
-    out.clear();
+    out: &'a mut Vec<V6>,
+) -> &'a [V6] {
     if !outcome.capped && ws.rhs.len() >= bodies.len() {
-        out.extend_from_slice(&ws.rhs[..bodies.len()]);
-        return;
+        return &ws.rhs[..bodies.len()];
     }
+    out.clear();
     out.resize(bodies.len(), V6::zeros());
     let mut force = vec![V6::zeros(); bodies.len()];
     for (k, node) in nodes.iter().enumerate() {
@@ -128,6 +131,7 @@ pub(crate) fn constraint_accelerations(
     for k in 0..bodies.len() {
         out[k] = inv_mass_times(k, &force[k]);
     }
+    out
 }
 
 /// Row `r` of `J v`, summed over the columns in order as nalgebra's matrix-vector product sums them
@@ -158,6 +162,19 @@ fn rigid_times(node: &ConstraintNode, xa: &V6, xb: Option<&V6>) -> V6 {
     let p = node.ja.fixed_view::<3, 3>(3, 3);
     let pa = p * ang;
     V6::new(lin.x, lin.y, lin.z, pa.x, pa.y, pa.z)
+}
+
+/// `v.clamp(lo, hi)` for bounds with `lo <= hi` (every row's: see `joint.rs` and `rows.rs`), without
+/// `f64::clamp`'s check of that (a panic path in the hot loop); a NaN `v` stays NaN as there.
+#[inline(always)]
+fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
+    if v < lo {
+        lo
+    } else if v > hi {
+        hi
+    } else {
+        v
+    }
 }
 
 fn bound_of(node: &ConstraintNode, r: usize, state: RowState) -> f64 {
@@ -207,25 +224,38 @@ pub(crate) fn solve_island(
         }
         let mut cfm = V6::from_element(1.0);
         let len = node.len.min(6);
-        let (st, lam) = (&mut states[ci], &mut lambda[ci]);
-        for r in 0..len {
-            cfm[r] = node.cfm[r] * inv_h;
-            bmax = bmax.max(b[r].abs());
-            // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that
-            // is infinite (or a row now unbounded there) starts free.
-            let bound = bound_of(node, r, st[r]);
-            if bound.is_finite() {
-                lam[r] = bound;
+        // Feasible start: clamped rows at their bound, free rows at zero. A guessed bound that is
+        // infinite (or a row now unbounded there) starts free, as do the padding rows. The node's
+        // states and forces are written whole (a loop over the padding rows alone became three
+        // `memset` calls).
+        let guess = states[ci];
+        let mut st = [RowState::Free; 6];
+        let mut lam = [0.0; 6];
+        for r in 0..6 {
+            if r < len {
+                cfm[r] = node.cfm[r] * inv_h;
+                // `f64::max` as a comparison (bmax is never NaN, so a NaN `b` is skipped either
+                // way); `max` spends eight instructions on NaN handling.
+                let mag = b[r].abs();
+                if mag > bmax {
+                    bmax = mag;
+                }
+                // A free guess starts free at zero (as `st` and `lam` hold already).
+                let bound = match guess[r] {
+                    RowState::Free => continue,
+                    RowState::Lo => node.lo[r],
+                    RowState::Hi => node.hi[r],
+                };
+                if bound.is_finite() {
+                    st[r] = guess[r];
+                    lam[r] = bound;
+                }
             } else {
-                st[r] = RowState::Free;
-                lam[r] = 0.0;
+                b[r] = 0.0;
             }
         }
-        for r in len..6 {
-            b[r] = 0.0;
-            st[r] = RowState::Free;
-            lam[r] = 0.0;
-        }
+        states[ci] = st;
+        lambda[ci] = lam;
         ws.b.push(b);
         ws.cfm_h.push(cfm);
         if !tree {
@@ -240,8 +270,13 @@ pub(crate) fn solve_island(
     let max_iter = 4 * 6 * nc + 20;
     let mut factorizations = 0;
     let mut changed: Option<usize> = None;
-    ws.trial.clear();
-    ws.trial.resize(nc, [0.0; 6]);
+    // Every trial entry is written before it is read (rows below `len`), so old values may stay.
+    // Grown only: an island with fewer nodes uses the first `nc` (a robot's island and the ball's
+    // alternate every step).
+    if ws.trial.len() < nc {
+        ws.trial.resize(nc, [0.0; 6]);
+        ws.accepted.resize(nc, [0.0; 6]);
+    }
     loop {
         if factorizations >= max_iter {
             return Some(Outcome {
@@ -266,20 +301,31 @@ pub(crate) fn solve_island(
         if !solved {
             return None;
         }
-        // Newton point of the free rows.
+        // Newton point of the free rows, and what to take if it turns out feasible (one pass).
         let mut alpha = 1.0;
         let mut blocking: Option<(usize, usize, RowState)> = None;
+        let mut any_clamped = false;
         let rows = nodes.iter().zip(states.iter()).zip(lambda.iter());
-        let targets = ws.trial.iter_mut().zip(&ws.rhs[nb..]);
-        for (ci, (((node, st), lam), (trial, out))) in rows.zip(targets).enumerate() {
+        let targets = ws.trial[..nc].iter_mut().zip(&ws.rhs[nb..]);
+        let rows = rows.zip(targets).zip(ws.accepted[..nc].iter_mut());
+        for (ci, ((((node, st), lam), (trial, out)), accepted)) in rows.enumerate() {
+            let mut take = *lam;
             for r in 0..node.len.min(6) {
                 if st[r] != RowState::Free {
                     trial[r] = lam[r];
+                    any_clamped = true;
                     continue;
                 }
                 let target = out[r];
                 trial[r] = target;
                 let (lo, hi) = (node.lo[r], node.hi[r]);
+                if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                    // An unbounded row (most joint rows) never blocks and clamps to itself:
+                    // neither test below can hold, whatever `cur` and `target` are.
+                    take[r] = target;
+                    continue;
+                }
+                take[r] = clamp(target, lo, hi);
                 let cur = lam[r];
                 let slack = 1e-12 * (1.0 + cur.abs());
                 if target < lo - slack {
@@ -296,6 +342,7 @@ pub(crate) fn solve_island(
                     }
                 }
             }
+            *accepted = take;
         }
         if let Some((bc, br, bstate)) = blocking {
             let alpha = alpha.clamp(0.0, 1.0);
@@ -304,7 +351,7 @@ pub(crate) fn solve_island(
                 for r in 0..node.len.min(6) {
                     if st[r] == RowState::Free {
                         let v = lam[r] + alpha * (trial[r] - lam[r]);
-                        lam[r] = v.clamp(node.lo[r], node.hi[r]);
+                        lam[r] = clamp(v, node.lo[r], node.hi[r]);
                     }
                 }
             }
@@ -314,17 +361,7 @@ pub(crate) fn solve_island(
             continue;
         }
         // The Newton point is feasible: take it, then check the clamped rows' multipliers.
-        let mut any_clamped = false;
-        let rows = nodes.iter().zip(states.iter());
-        for ((node, st), (lam, trial)) in rows.zip(lambda.iter_mut().zip(&ws.trial)) {
-            for r in 0..node.len.min(6) {
-                if st[r] == RowState::Free {
-                    lam[r] = trial[r].clamp(node.lo[r], node.hi[r]);
-                } else {
-                    any_clamped = true;
-                }
-            }
-        }
+        lambda[..nc].copy_from_slice(&ws.accepted[..nc]);
         if !any_clamped {
             return Some(Outcome {
                 factorizations,

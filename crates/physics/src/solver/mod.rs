@@ -99,6 +99,10 @@ pub(crate) struct ConstraintNode {
     /// writing into the node it had last step then writes only what changes; every other row write
     /// (`push`) clears it.
     pub hinge_constants: Option<(bool, u64)>,
+    /// A contact's point relative to body a's centre of mass, when every row acts there (the angular
+    /// part of each row on body a is `point_a x` its linear part): the tree solver takes such a node's
+    /// rows on its body together. `None` for every other node.
+    pub point_a: Option<crate::Vec3>,
 }
 
 impl ConstraintNode {
@@ -115,6 +119,7 @@ impl ConstraintNode {
             b,
             rigid: false,
             hinge_constants: None,
+            point_a: None,
         }
     }
 
@@ -125,6 +130,7 @@ impl ConstraintNode {
         self.a = a;
         self.b = b;
         self.rigid = false;
+        self.point_a = None;
     }
 
     /// Clear the rows beyond `len` to what `new` holds (the solver relies on zero padding rows).
@@ -139,6 +145,31 @@ impl ConstraintNode {
             self.lo[r] = 0.0;
             self.hi[r] = 0.0;
         }
+    }
+
+    /// Set the node's rows to `rows` (at most six) and its padding rows to what `new` holds, as
+    /// pushing each row and then `finish` would, but writing each block whole.
+    #[inline(always)]
+    pub fn set_rows(&mut self, rows: &[Row]) {
+        self.hinge_constants = None;
+        let mut ja = [[0.0; 6]; 6];
+        let mut jb = [[0.0; 6]; 6];
+        let (mut c, mut cfm, mut lo, mut hi) = ([0.0; 6], [1.0; 6], [0.0; 6], [0.0; 6]);
+        let rows = &rows[..rows.len().min(6)];
+        for (r, row) in rows.iter().enumerate() {
+            for j in 0..6 {
+                ja[j][r] = row.ja[j];
+                jb[j][r] = row.jb[j];
+            }
+            c[r] = row.c;
+            cfm[r] = row.cfm;
+            lo[r] = row.lo;
+            hi[r] = row.hi;
+        }
+        self.ja.data.0 = ja;
+        self.jb.data.0 = jb;
+        (self.c, self.cfm, self.lo, self.hi) = (c, cfm, lo, hi);
+        self.len = rows.len();
     }
 
     /// Append a row (silently ignored beyond six; callers never produce more).

@@ -7,7 +7,7 @@ use super::TreeSolver;
 use super::layout::Layout;
 use crate::solver::ConstraintNode;
 use crate::solver::active_set::RowState;
-use crate::solver::dense;
+use crate::solver::dense::{self, positive_finite};
 use crate::{Mat3, Vec3};
 
 /// A symmetric 6x6 block `[[a, b], [b^T, c]]` (linear rows first).
@@ -23,6 +23,35 @@ impl Sym6 {
     #[inline(always)]
     fn mul(&self, l: &Vec3, w: &Vec3) -> (Vec3, Vec3) {
         (self.a * l + self.b * w, self.b.tr_mul(l) + self.c * w)
+    }
+
+    /// `D (0, p)`: the rotation's column combination (`(B p, C p)`).
+    #[inline(always)]
+    fn mul_rotation(&self, p: &Vec3) -> (Vec3, Vec3) {
+        (self.b * p, self.c * p)
+    }
+
+    /// A body's mass matrix about a reference point `rho` away from its centre of mass
+    /// (`rho` = centre minus reference): `Z^-T diag(m, I) Z^-1` with `Z^-1 = [[I, -R], [0, I]]`,
+    /// `R = [rho]x`, i.e. `[[m, -m R], [m R, I - m R R]]`, `-R R = |rho|^2 - rho rho^T`.
+    fn body_about(mass: f64, inertia: &Mat3, rho: &Vec3) -> Sym6 {
+        let mut a = Mat3::zeros();
+        a[(0, 0)] = mass;
+        a[(1, 1)] = mass;
+        a[(2, 2)] = mass;
+        let mr = rho * mass;
+        // -m R: (-m R)_{ij} with R = [[0, -z, y], [z, 0, -x], [-y, x, 0]].
+        let b = Mat3::new(0.0, mr.z, -mr.y, -mr.z, 0.0, mr.x, mr.y, -mr.x, 0.0);
+        let rr = rho.dot(rho);
+        let mut c = *inertia;
+        for i in 0..3 {
+            for j in i..3 {
+                let v = c[(i, j)] + if i == j { mass * rr } else { 0.0 } - mr[i] * rho[j];
+                c[(i, j)] = v;
+                c[(j, i)] = v;
+            }
+        }
+        Sym6 { a, b, c }
     }
 
     /// `D += k v v^T`.
@@ -77,6 +106,26 @@ impl Sym6 {
         );
         self.b += Mat3::from_rows(&[at[0].transpose(), at[1].transpose(), at[2].transpose()]);
         self.a += e.a;
+    }
+
+    /// `D += X^T [[L, 0], [0, 0]] X` (`add_shifted` of a block with only its linear part `L`,
+    /// symmetric): the blocks `L`, `L T` and `T^T L T`.
+    #[inline(always)]
+    fn add_linear_shifted(&mut self, l: &Mat3, t: &Vec3) {
+        let row = |m: &Mat3, i: usize| Vec3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]);
+        // Rows of L T, then the columns of T^T L T.
+        let lt = [row(l, 0).cross(t), row(l, 1).cross(t), row(l, 2).cross(t)];
+        let lt_col = |j: usize| Vec3::new(lt[0][j], lt[1][j], lt[2][j]);
+        let tlt = [lt_col(0).cross(t), lt_col(1).cross(t), lt_col(2).cross(t)];
+        for i in 0..3 {
+            for j in i..3 {
+                let v = self.c[(i, j)] + (tlt[j][i] + tlt[i][j]) * 0.5;
+                self.c[(i, j)] = v;
+                self.c[(j, i)] = v;
+            }
+        }
+        self.b += Mat3::from_rows(&[lt[0].transpose(), lt[1].transpose(), lt[2].transpose()]);
+        self.a += l;
     }
 
     /// The full 6x6 array (column-major `m[col][row]`).
@@ -173,10 +222,10 @@ impl TreeSolver {
             dirty,
             ..
         } = self;
+        let layout: &Layout = layout;
         let Layout {
             edges,
             order,
-            parent_edge,
             leaves,
             world_root,
             ..
@@ -191,15 +240,7 @@ impl TreeSolver {
             if !dirty[k] {
                 continue;
             }
-            let mut a = Mat3::zeros();
-            a[(0, 0)] = body.mass;
-            a[(1, 1)] = body.mass;
-            a[(2, 2)] = body.mass;
-            let d = Sym6 {
-                a,
-                b: Mat3::zeros(),
-                c: body.inertia,
-            };
+            let d = Sym6::body_about(body.mass, &body.inertia, &layout.reference_shift(k));
             if incremental {
                 pivot[k] = d;
                 rhs[k] = (Vec3::zeros(), Vec3::zeros());
@@ -228,6 +269,12 @@ impl TreeSolver {
                 }
             }
         }
+        // Those forces about each body's reference point: Z^-T (f, tau) = (f, tau + rho x f).
+        for (k, r) in rhs.iter_mut().enumerate() {
+            if dirty[k] {
+                r.1 += layout.reference_shift(k).cross(&r.0);
+            }
+        }
         // Leaves: (M + J^T (C/h)^-1 J) x = r + J^T (C/h)^-1 b on their body.
         for &ci in leaves.iter() {
             let node = &nodes[ci];
@@ -235,17 +282,25 @@ impl TreeSolver {
             if !dirty[k] {
                 continue;
             }
+            // Every row acts at one point `q` (about the reference point; the layout admits no other
+            // leaf): the rows' sum is that of their linear parts `L = sum w l l^T` shifted to `q`,
+            // X^T [[L, 0], [0, 0]] X with `T = [-q]x`, and the right-hand side `(f, q x f)` with
+            // `f = sum w b l`.
+            let q = leaf_point(node, layout.reference_shift(k));
+            let mut lin = Mat3::zeros();
+            let mut f = Vec3::zeros();
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
                 }
                 let w = 1.0 / cfm_h[ci][r];
-                let (l, g) = row_of(&node.ja, r);
-                pivot[k].add_outer(w, &l, &g);
-                let f = w * b[ci][r];
-                rhs[k].0 += l * f;
-                rhs[k].1 += g * f;
+                let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
+                add_outer_sym3(&mut lin, w, &l);
+                f += l * (w * b[ci][r]);
             }
+            pivot[k].add_linear_shifted(&lin, &-q);
+            rhs[k].0 += f;
+            rhs[k].1 += q.cross(&f);
         }
         // Children before parents: fold each child and its joint into the parent.
         // A full solve writes every edge's terms (every child is dirty), so they need no clearing.
@@ -256,12 +311,10 @@ impl TreeSolver {
                 free_axis: None,
             },
         );
-        for &child in order.iter().rev() {
-            let e = parent_edge[child];
-            if e == usize::MAX {
-                continue;
-            }
-            let edge = &edges[e];
+        // The edges are in breadth-first order (layout), so backwards every child comes before
+        // its parent.
+        for (e, edge) in edges.iter().enumerate().rev() {
+            let child = edge.child;
             if !dirty[child] {
                 // Unchanged subtree: the child's softened pivot and right-hand side and the edge's
                 // terms are the last solve's. A changed parent takes it in again, by the same
@@ -293,10 +346,10 @@ impl TreeSolver {
                 bj[5] = 0.0;
             }
             let (bl, ba) = split(&bj);
-            // u = J_c^-1 b = sigma (b_l - S_c P^T b_a, P^T b_a).
+            // u = J_c^-1 b = sigma (b_l, P^T b_a) about the anchor (where S_c vanishes).
             // P: the orthonormal angular block of the joint's rows 3..6 (body a's sign).
             let pb = node.ja.fixed_view::<3, 3>(3, 3).tr_mul(&ba);
-            let u = ((bl - edge.s_child.cross(&pb)) * edge.sigma, pb * edge.sigma);
+            let u = (bl * edge.sigma, pb * edge.sigma);
             // Every row keeps its CFM: the child as the joint sees it is (D^-1 + K)^-1 with
             // K = J_c^-1 C J_c^-T. The anchor rows' part is diag(c_0, c_1, c_2, 0, 0, 0) (a translation
             // of the child moves the anchor rows only), by Woodbury with a 3x3 inverse; the back
@@ -306,18 +359,19 @@ impl TreeSolver {
                 cfm_h[edge.node][1],
                 cfm_h[edge.node][2],
             );
-            if c_anchor != Vec3::zeros() && !soften(&mut pivot[child], &mut rhs[child], &c_anchor) {
+            if c_anchor != Vec3::zeros()
+                && !soften_translation(&mut pivot[child], &mut rhs[child], &c_anchor)
+            {
                 return false;
             }
             // The angular rows keep theirs too (ODE gives every row its CFM): one rank-one
-            // softening each.
+            // softening each, along a pure rotation about the anchor.
             for r in angular_rows(clamped) {
                 let c = cfm_h[edge.node][r];
-                if c != 0.0 {
-                    let u = angular_row_motion(node, edge, r);
-                    if !soften_along(&mut pivot[child], &mut rhs[child], c, &u) {
-                        return false;
-                    }
+                if c != 0.0
+                    && !soften_rotation(&mut pivot[child], &mut rhs[child], c, &row_axis(node, r))
+                {
+                    return false;
                 }
             }
             let d_c = &pivot[child];
@@ -328,15 +382,15 @@ impl TreeSolver {
             let mut projected = None;
             let mut free_axis = None;
             if clamped {
-                // The free rotation about the axis through the anchor: s = J_c^-1 e_6.
-                let ax = Vec3::new(node.ja[(5, 3)], node.ja[(5, 4)], node.ja[(5, 5)]);
-                let s = (-(edge.s_child.cross(&ax)), ax);
-                let g = d_c.mul(&s.0, &s.1);
-                let d = s.0.dot(&g.0) + s.1.dot(&g.1);
-                if !(d > 0.0 && d.is_finite()) {
+                // The free rotation about the axis through the anchor: s = J_c^-1 e_6 = (0, axis).
+                let ax = row_axis(node, 5);
+                let s = (Vec3::zeros(), ax);
+                let g = d_c.mul_rotation(&ax);
+                let d = ax.dot(&g.1);
+                if !positive_finite(d) {
                     return false;
                 }
-                let sr = s.0.dot(&r_c.0) + s.1.dot(&r_c.1);
+                let sr = ax.dot(&r_c.1);
                 let gu = g.0.dot(&u.0) + g.1.dot(&u.1);
                 let eta = (sr - gu) / d;
                 let mut art = *d_c;
@@ -370,13 +424,8 @@ impl TreeSolver {
             x[root] = sol;
         }
         // Parents before children: each body's acceleration and its joint's forces.
-        for &child in order.iter() {
-            let e = parent_edge[child];
-            if e == usize::MAX {
-                continue;
-            }
-            let edge = &edges[e];
-            let terms = &terms[e];
+        for (edge, terms) in edges.iter().zip(terms.iter()) {
+            let child = edge.child;
             // X x_p = -(x_l + T x_a, x_a).
             let (xl, xa) = match edge.parent {
                 Some(p) => {
@@ -405,18 +454,17 @@ impl TreeSolver {
                 cfm_h[edge.node][2],
             );
             let mut xc = (cl - c_anchor.component_mul(&yl), ca);
+            let node = &nodes[edge.node];
             for r in angular_rows(terms.free_axis.is_some()) {
                 let c = cfm_h[edge.node][r];
                 if c != 0.0 {
-                    let u = angular_row_motion(&nodes[edge.node], edge, r);
-                    let k = c * (u.0.dot(&yl) + u.1.dot(&ya));
-                    xc.0 -= u.0 * k;
-                    xc.1 -= u.1 * k;
+                    let p = row_axis(node, r);
+                    xc.1 -= p * (c * p.dot(&ya));
                 }
             }
             x[child] = xc;
-            let p = nodes[edge.node].ja.fixed_view::<3, 3>(3, 3);
-            let la = p * (ya - yl.cross(&edge.s_child)) * edge.sigma;
+            let p = node.ja.fixed_view::<3, 3>(3, 3);
+            let la = p * ya * edge.sigma;
             let ll = yl * edge.sigma;
             let mut lam = crate::solver::ldl::V6::new(ll.x, ll.y, ll.z, la.x, la.y, la.z);
             if terms.free_axis.is_some() {
@@ -428,17 +476,21 @@ impl TreeSolver {
         for &ci in leaves.iter() {
             let node = &nodes[ci];
             let (xl, xa) = x[node.a];
+            // J x at the leaf's point: l . (x_l + x_a x q) for every row.
+            let v = xl + xa.cross(&leaf_point(node, layout.reference_shift(node.a)));
             let mut lam = crate::solver::ldl::V6::zeros();
             for r in 0..node.len {
                 if states[ci][r] != RowState::Free {
                     continue;
                 }
-                let (l, g) = row_of(&node.ja, r);
-                lam[r] = (b[ci][r] - l.dot(&xl) - g.dot(&xa)) / cfm_h[ci][r];
+                let l = Vec3::new(node.ja[(r, 0)], node.ja[(r, 1)], node.ja[(r, 2)]);
+                lam[r] = (b[ci][r] - l.dot(&v)) / cfm_h[ci][r];
             }
             out[nb + ci] = lam;
         }
+        // Back from reference coordinates: x = Z^-1 x'' = (x_l - rho x x_a, x_a).
         for (k, (l, a)) in x.iter().enumerate() {
+            let l = l - layout.reference_shift(k).cross(a);
             out[k] = crate::solver::ldl::V6::new(l.x, l.y, l.z, a.x, a.y, a.z);
         }
         true
@@ -446,67 +498,59 @@ impl TreeSolver {
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + K)^-1` and `(I + D K)^-1 r` for
-/// `K = diag(c, 0)` (a compliance of the child's translation): `D - W W^T` and `r - W y` with
-/// `V = D [I; 0]`, `G = diag(1/c) + D_ll = L L^T` (3x3 Cholesky), `W = V L^-T` and `L y = r_l`; the
-/// symmetric blocks are computed once per entry pair. False if `G` is not positive definite.
-fn soften(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
-    let a = &d.a;
-    let g00 = a[(0, 0)] + 1.0 / c[0];
-    let g11 = a[(1, 1)] + 1.0 / c[1];
-    let g22 = a[(2, 2)] + 1.0 / c[2];
-    if !(g00 > 0.0 && g00.is_finite()) {
-        return false;
-    }
-    let l00 = g00.sqrt();
-    let i00 = 1.0 / l00;
-    let l10 = a[(1, 0)] * i00;
-    let l20 = a[(2, 0)] * i00;
-    let p11 = g11 - l10 * l10;
-    if !(p11 > 0.0 && p11.is_finite()) {
-        return false;
-    }
-    let l11 = p11.sqrt();
-    let i11 = 1.0 / l11;
-    let l21 = (a[(2, 1)] - l20 * l10) * i11;
-    let p22 = g22 - l20 * l20 - l21 * l21;
-    if !(p22 > 0.0 && p22.is_finite()) {
-        return false;
-    }
-    let l22 = p22.sqrt();
-    // Forward substitution L w = v with the pivots' reciprocals (three divisions, not one per entry).
-    let i22 = 1.0 / l22;
-    let fwd = |v0: f64, v1: f64, v2: f64| -> [f64; 3] {
-        let w0 = v0 * i00;
-        let w1 = (v1 - l10 * w0) * i11;
-        let w2 = (v2 - l20 * w0 - l21 * w1) * i22;
-        [w0, w1, w2]
-    };
-    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-    // Rows of W: the linear rows of V are the rows of D_ll, the angular ones the columns of D_la.
-    let b = &d.b;
-    let w = [
-        fwd(a[(0, 0)], a[(0, 1)], a[(0, 2)]),
-        fwd(a[(1, 0)], a[(1, 1)], a[(1, 2)]),
-        fwd(a[(2, 0)], a[(2, 1)], a[(2, 2)]),
-        fwd(b[(0, 0)], b[(1, 0)], b[(2, 0)]),
-        fwd(b[(0, 1)], b[(1, 1)], b[(2, 1)]),
-        fwd(b[(0, 2)], b[(1, 2)], b[(2, 2)]),
+/// `K = diag(c, 0)` (a compliance of the child's translation), by Woodbury: `D - V M^-1 V^T` and
+/// `r - V M^-1 r_l` with `V = D [I; 0]` (the translation columns of `D`) and `M = diag(1/c) + D_ll`.
+/// `M^-1` is the adjugate over the determinant: one division, where a Cholesky factor chains three
+/// square roots and three divisions (the elimination waits on that chain more than on its arithmetic,
+/// docs/benchmarks.md). False unless `M` is positive definite (Sylvester's criterion: its leading
+/// minors positive). The symmetric blocks of the update are computed once per entry pair.
+fn soften_translation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: &Vec3) -> bool {
+    let (a, b) = (&d.a, &d.b);
+    // Rows of V: the rows of D_ll, then the columns of D_la.
+    let v = [
+        [a[(0, 0)], a[(0, 1)], a[(0, 2)]],
+        [a[(1, 0)], a[(1, 1)], a[(1, 2)]],
+        [a[(2, 0)], a[(2, 1)], a[(2, 2)]],
+        [b[(0, 0)], b[(1, 0)], b[(2, 0)]],
+        [b[(0, 1)], b[(1, 1)], b[(2, 1)]],
+        [b[(0, 2)], b[(1, 2)], b[(2, 2)]],
     ];
-    let y = fwd(r.0.x, r.0.y, r.0.z);
-    for i in 0..3 {
-        r.0[i] -= dot(&w[i], &y);
-        r.1[i] -= dot(&w[3 + i], &y);
+    let (m00, m01, m02) = (a[(0, 0)] + 1.0 / c[0], a[(0, 1)], a[(0, 2)]);
+    let (m11, m12, m22) = (a[(1, 1)] + 1.0 / c[1], a[(1, 2)], a[(2, 2)] + 1.0 / c[2]);
+    let utr = [r.0.x, r.0.y, r.0.z];
+    let c00 = m11 * m22 - m12 * m12;
+    let c01 = m02 * m12 - m01 * m22;
+    let c02 = m01 * m12 - m02 * m11;
+    let c11 = m00 * m22 - m02 * m02;
+    let c12 = m01 * m02 - m00 * m12;
+    let c22 = m00 * m11 - m01 * m01;
+    let det = m00 * c00 + m01 * c01 + m02 * c02;
+    if !(positive_finite(m00) && positive_finite(c22) && positive_finite(det)) {
+        return false;
     }
-    // D -= W W^T, each symmetric pair once.
+    let inv = 1.0 / det;
+    let mi = [
+        [c00 * inv, c01 * inv, c02 * inv],
+        [c01 * inv, c11 * inv, c12 * inv],
+        [c02 * inv, c12 * inv, c22 * inv],
+    ];
+    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    // H = V M^-1, row by row (M^-1 symmetric: row i of H is M^-1 times row i of V).
+    let h = v.map(|vi| [dot(&mi[0], &vi), dot(&mi[1], &vi), dot(&mi[2], &vi)]);
+    let y = [dot(&mi[0], &utr), dot(&mi[1], &utr), dot(&mi[2], &utr)];
+    for i in 0..3 {
+        r.0[i] -= dot(&v[i], &y);
+        r.1[i] -= dot(&v[3 + i], &y);
+    }
     for i in 0..3 {
         for j in 0..3 {
-            d.b[(i, j)] -= dot(&w[i], &w[3 + j]);
+            d.b[(i, j)] -= dot(&h[i], &v[3 + j]);
         }
         for j in i..3 {
-            let va = d.a[(i, j)] - dot(&w[i], &w[j]);
+            let va = d.a[(i, j)] - dot(&h[i], &v[j]);
             d.a[(i, j)] = va;
             d.a[(j, i)] = va;
-            let vc = d.c[(i, j)] - dot(&w[3 + i], &w[3 + j]);
+            let vc = d.c[(i, j)] - dot(&h[3 + i], &v[3 + j]);
             d.c[(i, j)] = vc;
             d.c[(j, i)] = vc;
         }
@@ -522,27 +566,26 @@ fn angular_rows(clamped: bool) -> std::ops::Range<usize> {
     3..if clamped { 5 } else { 6 }
 }
 
-/// `u_r = J_c^-1 e_r` up to the sign `sigma` (which a compliance `c u u^T` does not see) for an angular
-/// row `r` (3..6): the child's motion that moves row `r` alone, the rotation about the row's direction
-/// `p_r` through the anchor, `(-(s_child x p_r), p_r)`.
-fn angular_row_motion(node: &ConstraintNode, edge: &super::layout::Edge, r: usize) -> (Vec3, Vec3) {
-    let p = Vec3::new(node.ja[(r, 3)], node.ja[(r, 4)], node.ja[(r, 5)]);
-    (-(edge.s_child.cross(&p)), p)
+/// The direction `p_r` of angular row `r` (3..6; body a's sign): about the anchor, the motion that
+/// moves row `r` alone is the rotation `(0, p_r)` (`J_c^-1 e_r` up to the sign `sigma`, which a
+/// compliance `c u u^T` does not see).
+fn row_axis(node: &ConstraintNode, r: usize) -> Vec3 {
+    Vec3::new(node.ja[(r, 3)], node.ja[(r, 4)], node.ja[(r, 5)])
 }
 
 /// Replace a child's pivot `D` and right-hand side `r` by `(D^-1 + c u u^T)^-1` and
-/// `(I + c D u u^T)^-1 r` (Sherman-Morrison): with `g = D u`, `D - g g^T / (1/c + u^T g)` and
-/// `r - g (u^T r) / (1/c + u^T g)`; the symmetric blocks' entries once per pair. False if the
-/// denominator is not positive.
+/// `(I + c D u u^T)^-1 r` for the rotation `u = (0, p)` (Sherman-Morrison): with `g = D u`,
+/// `D - g g^T / (1/c + u^T g)` and `r - g (u^T r) / (1/c + u^T g)`; the symmetric blocks' entries
+/// once per pair. False if the denominator is not positive.
 #[inline(always)]
-fn soften_along(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, u: &(Vec3, Vec3)) -> bool {
-    let g = d.mul(&u.0, &u.1);
-    let den = 1.0 / c + u.0.dot(&g.0) + u.1.dot(&g.1);
-    if !(den > 0.0 && den.is_finite()) {
+fn soften_rotation(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, p: &Vec3) -> bool {
+    let g = d.mul_rotation(p);
+    let den = 1.0 / c + p.dot(&g.1);
+    if !positive_finite(den) {
         return false;
     }
     let inv = 1.0 / den;
-    let k = (u.0.dot(&r.0) + u.1.dot(&r.1)) * inv;
+    let k = p.dot(&r.1) * inv;
     r.0 -= g.0 * k;
     r.1 -= g.1 * k;
     let (gl, ga) = (g.0 * inv, g.1 * inv);
@@ -562,12 +605,32 @@ fn soften_along(d: &mut Sym6, r: &mut (Vec3, Vec3), c: f64, u: &(Vec3, Vec3)) ->
     true
 }
 
+/// `m += k l l^T` for a symmetric `m`, each pair once.
+#[inline(always)]
+fn add_outer_sym3(m: &mut Mat3, k: f64, l: &Vec3) {
+    let kl = l * k;
+    for i in 0..3 {
+        for j in i..3 {
+            let v = m[(i, j)] + kl[i] * l[j];
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
+}
+
 /// Row `r` of a Jacobian block as (linear, angular) parts.
 fn row_of(j: &nalgebra::Matrix6<f64>, r: usize) -> (Vec3, Vec3) {
     (
         Vec3::new(j[(r, 0)], j[(r, 1)], j[(r, 2)]),
         Vec3::new(j[(r, 3)], j[(r, 4)], j[(r, 5)]),
     )
+}
+
+/// A leaf's point about its body's reference point: `point_a` (relative to the centre of mass) plus
+/// the body's reference shift `rho` (the centre minus the reference point). The layout admits only
+/// leaves with a point.
+fn leaf_point(node: &ConstraintNode, rho: Vec3) -> Vec3 {
+    node.point_a.unwrap_or_default() + rho
 }
 
 /// `v += lam * (row r of J)^T`.

@@ -16,10 +16,16 @@ pub(super) struct Edge {
     pub(super) parent: Option<usize>,
     /// +1 if the child is the node's body a, -1 if it is body b.
     pub(super) sigma: f64,
-    /// `S` of the child side, a cross product: `S_child v = s_child x v`.
+    /// `S` of the child side, a cross product: `S_child v = s_child x v` (the child's centre of mass
+    /// minus the anchor). It is the child's reference shift: the elimination describes the child's
+    /// motion at this joint's anchor, where `S_child` vanishes.
     pub(super) s_child: Vec3,
-    /// `T = S_parent - S_child` likewise: `T v = t x v`.
+    /// `S` of the parent side likewise, about the parent's reference point (its own joint's anchor,
+    /// or its centre of mass at the root): `T v = t x v`, so that `J_child^-1 J_parent` is
+    /// `-[[I, T], [0, I]]` in reference coordinates. Set by `Layout::set_reference_shifts`.
     pub(super) t: Vec3,
+    /// `S_parent` about the parent's centre of mass (what `t` is made from).
+    s_parent: Vec3,
 }
 
 /// The elimination layout of one island shape.
@@ -38,6 +44,28 @@ pub(super) struct Layout {
     pub(super) leaves: Vec<usize>,
     /// True when the world is the root (a joint to the static world).
     pub(super) world_root: bool,
+}
+
+impl Layout {
+    /// The reference shift of body `k` (its centre of mass minus its reference point): its parent
+    /// joint's `s_child`, zero for a root body without one.
+    pub(super) fn reference_shift(&self, k: usize) -> Vec3 {
+        match self.parent_edge[k] {
+            usize::MAX => Vec3::zeros(),
+            e => self.edges[e].s_child,
+        }
+    }
+
+    /// Every edge's `t`: its parent side's `S` about the parent's reference point.
+    fn set_reference_shifts(&mut self) {
+        for e in 0..self.edges.len() {
+            let edge = self.edges[e];
+            let parent_shift = edge
+                .parent
+                .map_or(Vec3::zeros(), |p| self.reference_shift(p));
+            self.edges[e].t = edge.s_parent - parent_shift;
+        }
+    }
 }
 
 /// The vector `s` of the anchor rows' angular block `S = [s]x` (`S v = s x v`; rows 0..3, columns
@@ -61,16 +89,14 @@ impl TreeSolver {
         // The anchor rows' CFM is either positive (softened exactly) or zero (hard) on all three rows.
         for n in nodes.iter().filter(|n| n.rigid) {
             let c = &n.cfm;
-            let soft = c[0] > 0.0
-                && c[1] > 0.0
-                && c[2] > 0.0
-                && c[0].is_finite()
-                && c[1].is_finite()
-                && c[2].is_finite();
+            // (For a positive number, finite is below infinity: two comparisons where `is_finite`
+            // takes integer work.)
+            let inf = f64::INFINITY;
+            let soft =
+                c[0] > 0.0 && c[1] > 0.0 && c[2] > 0.0 && c[0] < inf && c[1] < inf && c[2] < inf;
             let hard = c[0] == 0.0 && c[1] == 0.0 && c[2] == 0.0;
             // Each angular row is softened on its own (a rank-one update), so any CFM >= 0 will do.
-            let angular =
-                c[3] >= 0.0 && c[4] >= 0.0 && c[5] >= 0.0 && (c[3] + c[4] + c[5]).is_finite();
+            let angular = c[3] >= 0.0 && c[4] >= 0.0 && c[5] >= 0.0 && c[3] + c[4] + c[5] < inf;
             if n.len != 6 || !(soft || hard) || !angular {
                 return false;
             }
@@ -141,11 +167,20 @@ impl TreeSolver {
             self.layout.leaves.clear();
             return false;
         }
-        for edge in self.layout.edges.iter_mut() {
-            match Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent) {
-                Some(e) => *edge = e,
-                None => return false,
-            }
+        // Breadth-first: a parent's edge is refreshed before its children's, whose `t` reads the
+        // parent's reference shift.
+        let layout = &mut self.layout;
+        for e in 0..layout.edges.len() {
+            let edge = layout.edges[e];
+            let Some(fresh) = Self::edge(&nodes[edge.node], edge.node, edge.child, edge.parent)
+            else {
+                return false;
+            };
+            layout.edges[e] = fresh;
+            let parent_shift = edge
+                .parent
+                .map_or(Vec3::zeros(), |p| layout.reference_shift(p));
+            layout.edges[e].t = fresh.s_parent - parent_shift;
         }
         true
     }
@@ -244,15 +279,23 @@ impl TreeSolver {
         }
         self.fill = visited;
         // With nb - 1 body joints, reaching every body means the joints form a spanning tree.
-        self.layout.order.len() == nb
+        if self.layout.order.len() != nb {
+            return false;
+        }
+        self.layout.set_reference_shifts();
+        true
     }
 
-    /// The contact nodes as leaves: each on one body and the static world, with a positive CFM on
-    /// every row (false otherwise).
+    /// The contact nodes as leaves: each on one body and the static world, all its rows acting at
+    /// one point (`point_a`), with a positive CFM on every row (false otherwise).
     fn collect_leaves(nodes: &[ConstraintNode], leaves: &mut Vec<usize>) -> bool {
         leaves.clear();
         for (ci, node) in nodes.iter().enumerate().filter(|(_, n)| !n.rigid) {
-            if node.b.is_some() || !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0) {
+            let on_one_point = node.point_a.is_some();
+            if node.b.is_some()
+                || !on_one_point
+                || !node.cfm[..node.len.min(6)].iter().all(|&c| c > 0.0)
+            {
                 return false;
             }
             leaves.push(ci);
@@ -276,7 +319,8 @@ impl TreeSolver {
             parent,
             sigma,
             s_child,
-            t: s_parent - s_child,
+            t: Vec3::zeros(),
+            s_parent,
         })
     }
 }
